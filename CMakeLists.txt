@@ -1,0 +1,48 @@
+cmake_minimum_required(VERSION 3.16)
+project(superquadric_grasp VERSION 0.1.0 LANGUAGES C CXX)
+
+# The superquadric grasping toolkit: one core library (namespace sq), thin command-line tools on
+# top of it, tests and benchmarks. Every dependency is a Debian 12 package (scripts/setup.sh).
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SQ_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(SQ_BUILD_BENCHMARKS "Build the benchmarks" ON)
+option(SQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+if(SQ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Debian's VTK (pulled in by PCL's config) refers to MPI::MPI_C without finding it itself.
+find_package(MPI COMPONENTS C QUIET)
+find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search filters sample_consensus segmentation features)
+find_package(Ceres REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+
+add_subdirectory(lib)
+add_subdirectory(tools)
+
+if(SQ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SQ_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+install(DIRECTORY robot/ DESTINATION ${CMAKE_INSTALL_DATADIR}/sq/robot)

@@ -1,0 +1,78 @@
+#include "test_support.h"
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+namespace sq::test {
+
+std::string ToolPath(const std::string& tool) { return std::string(SQ_TOOLS_DIR) + "/" + tool; }
+
+std::string SharedDataDir() {
+  const char* env = std::getenv("SQ_SHARED_DATA");
+  const std::string dir = env && *env ? env : SQ_SHARED_DATA_DIR;
+  struct stat st {};
+  if (::stat((dir + "/README.md").c_str(), &st) != 0) return "";
+  return dir;
+}
+
+namespace {
+struct ScratchRegistry {
+  std::vector<std::string> dirs;
+  ~ScratchRegistry() {
+    for (const auto& d : dirs) std::system(("rm -rf '" + d + "'").c_str());
+  }
+};
+ScratchRegistry& Registry() {
+  static ScratchRegistry r;
+  return r;
+}
+}  // namespace
+
+std::string ScratchDir() {
+  const char* tmp = std::getenv("TMPDIR");
+  std::string tmpl = std::string(tmp && *tmp ? tmp : "/tmp") + "/sq-test-XXXXXX";
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  const char* dir = ::mkdtemp(buf.data());
+  std::string d = dir ? dir : "/tmp";
+  Registry().dirs.push_back(d);
+  return d;
+}
+
+RunResult Run(const std::string& command_line) {
+  const std::string dir = ScratchDir();
+  const std::string out = dir + "/stdout", err = dir + "/stderr";
+  const std::string full = "( " + command_line + " ) >'" + out + "' 2>'" + err + "' </dev/null";
+  const int rc = std::system(full.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : 128 + (WIFSIGNALED(rc) ? WTERMSIG(rc) : 0);
+  r.out = ReadText(out);
+  r.err = ReadText(err);
+  return r;
+}
+
+bool FileExists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void WriteText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+}  // namespace sq::test

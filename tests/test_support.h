@@ -1,0 +1,34 @@
+// Shared helpers for the tests: paths, running the built tools, scratch directories.
+#pragma once
+
+#include <string>
+
+namespace sq::test {
+
+// Absolute path of a built tool ("sq-fit").
+std::string ToolPath(const std::string& tool);
+// The shared reference data folder (../shared/data from the source tree), or "" when absent.
+std::string SharedDataDir();
+// A fresh empty directory under the system temporary directory, removed at exit.
+std::string ScratchDir();
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs a shell command line (through /bin/sh), capturing stdout and stderr.
+RunResult Run(const std::string& command_line);
+
+bool FileExists(const std::string& path);
+std::string ReadText(const std::string& path);
+void WriteText(const std::string& path, const std::string& text);
+
+}  // namespace sq::test
+
+// Skips the current test with a message when ../shared/data is absent.
+#define SQ_REQUIRE_SHARED_DATA()                                                   \
+  do {                                                                             \
+    if (::sq::test::SharedDataDir().empty())                                       \
+      GTEST_SKIP() << "../shared/data is absent: skipping the real-data test";     \
+  } while (0)

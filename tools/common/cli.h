@@ -1,0 +1,100 @@
+// The option layer every tool shares: each option is declared once (name, short letter, help,
+// bound variable, range), and that one declaration drives getopt_long, validation and the --help
+// text (whose defaults are the bound variables' values at declaration time). The common flags mean
+// the same in every tool: -h/--help, --version, -v/--verbose, -q/--quiet, and, where a tool has
+// them, -o/--output and --seed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "sq/status.h"
+
+namespace sq::cli {
+
+// Exit codes of docs/design.md, the same in every tool.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitInternal = 1,  // a bug (an unexpected exception); please report it
+  kExitUsage = 2,     // bad command line
+  kExitInput = 3,     // unreadable or invalid input
+  kExitSolver = 4,    // the solver could not produce a valid result / no feasible grasp
+  kExitOutput = 5,    // an output could not be written (full disk, closed pipe)
+};
+int ExitCodeFor(const Status& status);
+const char* ExitCodeHelp();  // the table above, for --help
+
+struct ToolInfo {
+  std::string name;      // "sq-fit"
+  std::string synopsis;  // "[options] [INPUT|-]"
+  std::string summary;   // one paragraph: what the tool does
+  std::string examples;  // lines of example pipelines
+};
+
+// Verbosity shared by the tools: 0 = -q (errors only), 1 = default, 2 = -v.
+int Verbosity();
+// Diagnostics on stderr, prefixed with the tool name. Info is hidden by -q, Detail shown only by -v.
+void Info(const std::string& message);
+void Detail(const std::string& message);
+void Warn(const std::string& message);
+// Prints "tool: message" for a failure and returns its exit code.
+int Fail(const Status& status);
+
+class OptionTable {
+ public:
+  explicit OptionTable(ToolInfo info);
+
+  void Flag(const char* name, char short_name, const char* help, bool* target);
+  void String(const char* name, char short_name, const char* metavar, const char* help, std::string* target);
+  void Double(const char* name, char short_name, const char* metavar, const char* help, double* target,
+              double min = -std::numeric_limits<double>::infinity(),
+              double max = std::numeric_limits<double>::infinity());
+  void Int(const char* name, char short_name, const char* metavar, const char* help, int* target,
+           int min = std::numeric_limits<int>::min(), int max = std::numeric_limits<int>::max());
+  void Size(const char* name, char short_name, const char* metavar, const char* help, std::size_t* target,
+            std::size_t min = 0, std::size_t max = std::numeric_limits<std::size_t>::max());
+  // One of `choices`; anything else is a usage error that lists them.
+  void Choice(const char* name, char short_name, const char* help, std::vector<std::string> choices,
+              std::string* target);
+  // `count` comma-separated numbers ("a,b,c,d"); count 0 accepts any number of them.
+  void Doubles(const char* name, char short_name, const char* metavar, const char* help, int count,
+               std::vector<double>* target);
+  // The standard -o/--output (default "-", stdout) and --seed.
+  void Output(std::string* target, const char* help = "output file, '-' for stdout");
+  void Seed(std::uint64_t* target);
+
+  // Parses argv. On success returns the positional arguments; on --help / --version prints to
+  // stdout and sets exit_now with code 0; on a usage error prints the problem and a hint to stderr
+  // and sets exit_now with code 2.
+  struct Outcome {
+    bool exit_now = false;
+    int exit_code = kExitOk;
+    std::vector<std::string> positional;
+  };
+  Outcome Parse(int argc, char** argv, std::size_t max_positional = 1);
+
+  std::string Help() const;
+
+ private:
+  struct Option {
+    std::string name;
+    char short_name = 0;
+    std::string metavar;  // empty: a flag without argument
+    std::string help;
+    std::string default_text;
+    std::function<Status(const char*)> set;
+  };
+  void Add(Option option);
+
+  ToolInfo info_;
+  std::vector<Option> options_;
+};
+
+// Runs a tool's body: ignores SIGPIPE (so a closed pipe is a write error, not a silent death),
+// sets the program name for messages, and turns an escaped exception into exit 1 with a message.
+int RunTool(const char* name, const std::function<int()>& body);
+
+}  // namespace sq::cli

@@ -1,0 +1,20 @@
+#include "tool_io.h"
+
+#include "cli.h"
+#include "sq/file_io.h"
+
+namespace sq::cli {
+
+Expected<PointCloud> LoadCloud(const std::string& path, const CloudReadOptions& options) {
+  auto read = ReadCloud(path, options);
+  if (!read.ok()) return read.status();
+  const std::string name = DisplayName(path);
+  if (read->non_finite_dropped > 0)
+    Info(name + ": dropped " + std::to_string(read->non_finite_dropped) + " non-finite points of " +
+         std::to_string(read->points_in_file));
+  Detail(name + ": read " + std::to_string(read->cloud.size()) + " points (" + CloudFormatName(read->format) + ")");
+  if (read->cloud.empty()) return InvalidInput(name + ": no finite points");
+  return std::move(read->cloud);
+}
+
+}  // namespace sq::cli
