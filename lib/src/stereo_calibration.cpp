@@ -104,7 +104,18 @@ Expected<cv::Mat> MatrixField(const cv::FileStorage& fs, const char* key, int ro
   if (node.empty()) return InvalidInput(name + ": missing field '" + key + "'");
   cv::Mat m;
   try {
-    node >> m;
+    if (node.isSeq()) {
+      // A plain list of numbers ("D1: [ 0.1, 0, 0, 0, 0 ]") is accepted as a row.
+      std::vector<double> values;
+      for (const cv::FileNode& item : node) {
+        if (!item.isReal() && !item.isInt())
+          return InvalidInput(name + ": field '" + key + "': expected numbers");
+        values.push_back(double(item));
+      }
+      m = cv::Mat(values, true).reshape(1, 1);
+    } else {
+      node >> m;
+    }
   } catch (const cv::Exception&) {
     m.release();
   }

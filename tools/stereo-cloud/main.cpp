@@ -131,6 +131,10 @@ int Body(int argc, char** argv) {
   if (!roi.empty()) {
     for (int i = 0; i < 4; ++i) o.roi[i] = int(roi[i]);
   }
+  if (Status valid = ValidateStereoCloudOptions(o); !valid.ok()) {
+    Fail(valid);
+    return kExitUsage;
+  }
 
   if (!synthetic_dir.empty()) return MakeSynthetic(synthetic_dir, synthetic_yaw_deg * M_PI / 180.0);
   if (calibrate) return Calibrate(args, board, square_m, output);

@@ -1,0 +1,50 @@
+// Stereo calibration from OpenCV's sample chessboard pairs (skipped without ../shared/data), and
+// a board that is not there.
+#include <gtest/gtest.h>
+
+#include "sq/stereo_chessboard.h"
+#include "sq/stereo_synthetic.h"
+#include "test_support.h"
+
+namespace sq {
+namespace {
+
+TEST(StereoChessboard, OpenCvSamplePairs) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::SharedDataDir() + "/opencv/";
+  std::vector<std::string> left, right;
+  for (const char* n : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
+    left.push_back(dir + "left" + n + ".jpg");
+    right.push_back(dir + "right" + n + ".jpg");
+  }
+  Expected<StereoCalibrationRun> run = CalibrateStereoFromChessboards(left, right, ChessboardOptions{});
+  ASSERT_TRUE(run.ok()) << run.status().message();
+  std::printf("RMS %.4f px, baseline %.4f m\n", run->rms_px, run->calibration.T.norm());
+  EXPECT_EQ(run->pairs, 13u);
+  EXPECT_LT(run->rms_px, 0.6);
+  EXPECT_GT(run->rms_px, 0.05);
+  // A horizontal rig, right camera at +x of the left (T = -R c_right, so T.x < 0), about 8 cm.
+  EXPECT_LT(run->calibration.T.x(), 0.0);
+  EXPECT_NEAR(run->calibration.T.norm(), 0.083, 0.01);
+  // The focal length agrees with OpenCV's own sample result (intrinsics.yml: 534.8 px).
+  EXPECT_NEAR(run->calibration.K1(0, 0), 534.8, 15.0);
+}
+
+TEST(StereoChessboard, BoardNotFoundNamesTheFile) {
+  const std::string dir = test::ScratchDir();
+  const SyntheticStereoPair pair = RenderSyntheticStereoPair({});
+  ASSERT_TRUE(WriteImagePng(pair.left, dir + "/left.png").ok());
+  std::vector<std::string> files(3, dir + "/left.png");
+  Expected<StereoCalibrationRun> run = CalibrateStereoFromChessboards(files, files, ChessboardOptions{});
+  ASSERT_FALSE(run.ok());
+  EXPECT_EQ(run.status().code(), StatusCode::kInvalidInput);
+  EXPECT_NE(run.status().message().find(dir + "/left.png: chessboard with 9x6 inner corners not found"),
+            std::string::npos)
+      << run.status().message();
+  run = CalibrateStereoFromChessboards({dir + "/missing.png", dir + "/a", dir + "/b"}, files, ChessboardOptions{});
+  ASSERT_FALSE(run.ok());
+  EXPECT_NE(run.status().message().find("missing.png"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sq
