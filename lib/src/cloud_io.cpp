@@ -9,12 +9,11 @@
 #include <fstream>
 #include <sstream>
 
-#include <sys/stat.h>
-
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>
+#include <pcl/io/ply_io.h>  // writing only: reading is cloud_readers.h
 
+#include "cloud_readers.h"
 #include "sq/file_io.h"
 
 namespace sq {
@@ -33,64 +32,6 @@ ContentKind DetectContent(const std::string& bytes) {
     if (bytes.compare(i, std::strlen(key), key) == 0) return ContentKind::kPcd;
   if (bytes[i] == '{' || bytes[i] == '[') return ContentKind::kJson;
   return ContentKind::kText;
-}
-
-// One field of a PCLPointCloud2 point, as double.
-double ReadField(const std::uint8_t* p, std::uint8_t datatype) {
-  switch (datatype) {
-    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: return *p;
-    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-    default: return std::nan("");
-  }
-}
-
-Expected<PointCloud> FromPcl(const pcl::PCLPointCloud2& in, const std::string& name) {
-  const pcl::PCLPointField* fx = nullptr;
-  const pcl::PCLPointField* fy = nullptr;
-  const pcl::PCLPointField* fz = nullptr;
-  const pcl::PCLPointField* frgb = nullptr;
-  std::vector<const pcl::PCLPointField*> extras;
-  const std::size_t n = static_cast<std::size_t>(in.width) * in.height;
-  for (const auto& f : in.fields) {
-    const std::size_t size = pcl::getFieldSize(f.datatype);
-    if (size == 0) return InvalidInput(name + ": field '" + f.name + "' has an unknown type");
-    if (static_cast<std::size_t>(f.offset) + size * std::max<std::uint32_t>(f.count, 1) > in.point_step)
-      return InvalidInput(name + ": field '" + f.name + "' lies outside the point record");
-    if (f.name == "x") fx = &f;
-    else if (f.name == "y") fy = &f;
-    else if (f.name == "z") fz = &f;
-    else if (f.name == "rgb" || f.name == "rgba") frgb = &f;
-    else if (f.count == 1 && f.name != "_") extras.push_back(&f);
-  }
-  if (!fx || !fy || !fz) return InvalidInput(name + ": no x, y and z fields");
-  if (in.data.size() < n * in.point_step)
-    return InvalidInput(name + ": the data holds fewer points than the header declares (" + std::to_string(n) + ")");
-  PointCloud cloud;
-  cloud.width = in.width;
-  cloud.height = in.height;
-  cloud.points.resize(n);
-  if (frgb) cloud.rgb.resize(n);
-  for (const auto* f : extras) cloud.extra_names.push_back(f->name);
-  cloud.extra.resize(n * extras.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* rec = in.data.data() + i * in.point_step;
-    cloud.points[i] = Eigen::Vector3d(ReadField(rec + fx->offset, fx->datatype), ReadField(rec + fy->offset, fy->datatype),
-                                      ReadField(rec + fz->offset, fz->datatype));
-    if (frgb) {
-      std::uint32_t packed;
-      std::memcpy(&packed, rec + frgb->offset, 4);
-      cloud.rgb[i] = packed & 0x00FFFFFFu;
-    }
-    for (std::size_t j = 0; j < extras.size(); ++j)
-      cloud.extra[i * extras.size() + j] = static_cast<float>(ReadField(rec + extras[j]->offset, extras[j]->datatype));
-  }
-  return cloud;
 }
 
 pcl::PCLPointCloud2 ToPcl(const PointCloud& cloud) {
@@ -220,7 +161,7 @@ std::string EncodeText(const PointCloud& cloud) {
   return out;
 }
 
-// PCL's readers take a file name; bytes from stdin go through a scratch file.
+// PCL's writers take a file name; the encoded bytes go through a scratch file.
 class ScratchFile {
  public:
   explicit ScratchFile(const std::string& suffix) : path_(MakeTemporaryPath(suffix)) {}
@@ -230,58 +171,6 @@ class ScratchFile {
  private:
   std::string path_;
 };
-
-Expected<CloudReadResult> ReadWithPcl(ContentKind kind, const std::string& file, const std::string& name,
-                                      std::size_t max_points) {
-  pcl::PCLPointCloud2 blob;
-  Eigen::Vector4f origin;
-  Eigen::Quaternionf orientation;
-  int rc = -1;
-  CloudReadResult result;
-  try {
-    if (kind == ContentKind::kPcd) {
-      pcl::PCDReader reader;
-      int version = 0, data_type = 0;
-      unsigned int data_idx = 0;
-      pcl::PCLPointCloud2 header;
-      if (reader.readHeader(file, header, origin, orientation, version, data_type, data_idx) != 0)
-        return InvalidInput(name + ": malformed PCD header");
-      result.format = data_type == 0   ? CloudFormat::kPcdAscii
-                      : data_type == 1 ? CloudFormat::kPcdBinary
-                                       : CloudFormat::kPcdBinaryCompressed;
-      // PCL fills a truncated binary body with whatever the mapping holds; refuse it up front.
-      const std::uint64_t declared = std::uint64_t(header.width) * header.height;
-      if (declared > max_points)
-        return InvalidInput(name + ": the header declares " + std::to_string(declared) + " points, more than the limit of " +
-                            std::to_string(max_points));
-      if (data_type == 1) {
-        struct stat st {};
-        const std::uint64_t need = std::uint64_t(data_idx) + declared * header.point_step;
-        if (::stat(file.c_str(), &st) != 0 || std::uint64_t(st.st_size) < need)
-          return InvalidInput(name + ": truncated PCD: the header declares " + std::to_string(declared) +
-                              " points but the binary data is shorter");
-      }
-      rc = reader.read(file, blob, origin, orientation, version);
-    } else {
-      pcl::PLYReader reader;
-      int version = 0;
-      rc = reader.read(file, blob, origin, orientation, version);
-      std::ifstream head(file, std::ios::binary);
-      std::string first(256, '\0');
-      head.read(&first[0], 256);
-      result.format = first.find("format ascii") != std::string::npos ? CloudFormat::kPlyAscii : CloudFormat::kPlyBinary;
-    }
-  } catch (const std::exception& e) {
-    return InvalidInput(name + ": " + e.what());
-  }
-  if (rc != 0)
-    return InvalidInput(name + (kind == ContentKind::kPcd ? ": malformed or truncated PCD file"
-                                                          : ": malformed or truncated PLY file"));
-  auto cloud = FromPcl(blob, name);
-  if (!cloud.ok()) return cloud.status();
-  result.cloud = std::move(cloud).value();
-  return result;
-}
 
 Expected<CloudReadResult> Finish(Expected<CloudReadResult> r, const CloudReadOptions& options) {
   if (!r.ok()) return r;
@@ -347,9 +236,13 @@ Expected<CloudReadResult> ParseCloud(const std::string& bytes, const std::string
     }
     case ContentKind::kPcd:
     case ContentKind::kPly: {
-      ScratchFile scratch(kind == ContentKind::kPcd ? ".pcd" : ".ply");
-      SQ_RETURN_IF_ERROR(WriteFileAtomically(scratch.path(), bytes).WithContext(name));
-      return Finish(ReadWithPcl(kind, scratch.path(), name, options.max_points), options);
+      auto parsed = kind == ContentKind::kPcd ? internal::ParsePcd(bytes, name, options.max_points)
+                                              : internal::ParsePly(bytes, name, options.max_points);
+      if (!parsed.ok()) return parsed.status();
+      CloudReadResult r;
+      r.cloud = std::move(parsed->cloud);
+      r.format = parsed->format;
+      return Finish(std::move(r), options);
     }
   }
   return Internal("unreachable");
@@ -358,11 +251,7 @@ Expected<CloudReadResult> ParseCloud(const std::string& bytes, const std::string
 Expected<CloudReadResult> ReadCloud(const std::string& path, const CloudReadOptions& options) {
   auto bytes = ReadFileBytes(path);
   if (!bytes.ok()) return bytes.status();
-  const std::string name = DisplayName(path);
-  const ContentKind kind = DetectContent(*bytes);
-  if (path != "-" && (kind == ContentKind::kPcd || kind == ContentKind::kPly))
-    return Finish(ReadWithPcl(kind, path, name, options.max_points), options);  // no scratch copy needed
-  return ParseCloud(*bytes, name, options);
+  return ParseCloud(*bytes, DisplayName(path), options);
 }
 
 Expected<std::string> EncodeCloud(const PointCloud& cloud, CloudFormat format) {
