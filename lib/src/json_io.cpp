@@ -106,6 +106,8 @@ Expected<nlohmann::json> ParseJson(const std::string& text, const std::string& n
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     return InvalidInput(name + ": not valid JSON (at byte " + std::to_string(e.byte) + ")");
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number too large for a double
+    return InvalidInput(name + ": not usable JSON: " + e.what());
   }
 }
 
