@@ -32,8 +32,13 @@ TEST(StereoChessboard, OpenCvSamplePairs) {
 
 TEST(StereoChessboard, BoardNotFoundNamesTheFile) {
   const std::string dir = test::ScratchDir();
-  const SyntheticStereoPair pair = RenderSyntheticStereoPair({});
-  ASSERT_TRUE(WriteImagePng(pair.left, dir + "/left.png").ok());
+  // A small textured image without a board (the synthetic pair's renderer at 160x120).
+  SyntheticStereoOptions o;
+  o.width = 160;
+  o.height = 120;
+  o.focal_px = 150;
+  o.supersample = 1;
+  ASSERT_TRUE(WriteImagePng(RenderSyntheticStereoPair(o).left, dir + "/left.png").ok());
   std::vector<std::string> files(3, dir + "/left.png");
   Expected<StereoCalibrationRun> run = CalibrateStereoFromChessboards(files, files, ChessboardOptions{});
   ASSERT_FALSE(run.ok());

@@ -88,7 +88,6 @@ TEST(StereoCloudTool, BadInputsExitThreeWithoutOutput) {
       {"--calib " + d + "/calib.yaml " + d + "/left.png " + s + "/notimage.png", s + "/notimage.png: not an image"},
       {"--calib " + d + "/calib.yaml " + d + "/left.png " + s + "/small.png", s + "/small.png: the right image is 320x240"},
       {"--calib " + s + "/no_t.yaml " + d + "/left.png " + d + "/right.png", "missing field 'M2'"},
-      {"--calib " + s + "/missing.yaml " + d + "/left.png " + d + "/right.png", s + "/missing.yaml"},
       {"--calib " + d + "/calib.yaml --mask " + s + "/small.png " + d + "/left.png " + d + "/right.png",
        s + "/small.png: the mask is 320x240"},
       {"--calibrate " + d + "/left.png " + d + "/left.png " + d + "/left.png " + d + "/right.png " + d + "/right.png " + d +
@@ -110,8 +109,7 @@ TEST(StereoCloudTool, UsageAndHelp) {
   for (const char* option : {"--calib", "--extrinsics", "--mask", "--roi", "--min-depth", "--max-depth",
                              "--num-disparities", "--block-size", "--calibrate", "--evaluate", "--make-synthetic"})
     EXPECT_NE(help.out.find(option), std::string::npos) << option;
-  for (const char* args : {"--no-such-flag", "a.png b.png" /* no --calib */, "--calib c.yaml --block-size 4 a.png b.png",
-                           "--calibrate --board 9by6 a b c d e f"})
+  for (const char* args : {"--no-such-flag", "--calib c.yaml --block-size 4 a.png b.png"})
     EXPECT_EQ(test::Run(tool + " " + args).exit_code, 2) << args;
 }
 

@@ -151,11 +151,32 @@ Expected<StereoCloudResult> ComputeStereoCloud(const StereoCalibration& calibrat
     return InvalidInput("the mask must be a grey image of the left image's size " + SizeText(left.width, left.height));
   Expected<StereoRectifier> rectifier = StereoRectifier::Create(calibration, left.width, left.height);
   if (!rectifier.ok()) return rectifier.status();
+  const double create_ms = MsSince(t0);
+  Expected<StereoCloudResult> result = ComputeStereoCloud(*rectifier, calibration, left, right, mask, options);
+  if (result.ok()) {
+    result->rectify_ms += create_ms;
+    result->total_ms += create_ms;
+  }
+  return result;
+}
+
+Expected<StereoCloudResult> ComputeStereoCloud(const StereoRectifier& rectifier, const StereoCalibration& calibration,
+                                               const Image& left, const Image& right, const Image& mask,
+                                               const StereoCloudOptions& options) {
+  SQ_RETURN_IF_ERROR(ValidateStereoCloudOptions(options));
+  const auto t0 = std::chrono::steady_clock::now();
+  if (left.width != rectifier.geometry().width || left.height != rectifier.geometry().height ||
+      right.width != left.width || right.height != left.height)
+    return InvalidInput("the images (" + SizeText(left.width, left.height) + ", " + SizeText(right.width, right.height) +
+                        ") do not have the rectifier's size " +
+                        SizeText(rectifier.geometry().width, rectifier.geometry().height));
+  if (!mask.empty() && (mask.width != left.width || mask.height != left.height || mask.channels != 1))
+    return InvalidInput("the mask must be a grey image of the left image's size " + SizeText(left.width, left.height));
   StereoCloudResult result;
-  result.geometry = rectifier->geometry();
-  const Image left_rect = rectifier->RectifyLeft(left);
-  const Image right_rect = rectifier->RectifyRight(right);
-  const Image mask_rect = mask.empty() ? Image() : rectifier->RectifyLeft(mask, /*nearest=*/true);
+  result.geometry = rectifier.geometry();
+  const Image left_rect = rectifier.RectifyLeft(left);
+  const Image right_rect = rectifier.RectifyRight(right);
+  const Image mask_rect = mask.empty() ? Image() : rectifier.RectifyLeft(mask, /*nearest=*/true);
   result.rectify_ms = MsSince(t0);
 
   const RectifiedGeometry& g = result.geometry;

@@ -39,6 +39,50 @@ std::size_t FillHoles(cv::Mat& disparity) {
   return filled;
 }
 
+// Step 3 of the header, as two 1-D passes (rows, then columns) of the disparity-range-weighted
+// mean: 2 (2r+1) taps per pixel instead of (2r+1)^2 (OpenCV's bilateralFilter, which is not
+// separable, cost three times more here for the same Middlebury scores). Weights
+// exp(-(d_i - d)^2 / (2 sigma^2)) come from a table in steps of sigma / 16 up to 4 sigma; holes
+// (negative) neither contribute nor change.
+void SmoothSeparable(cv::Mat& disparity, int radius, double sigma) {
+  constexpr int kSteps = 16;
+  std::vector<float> table(4 * kSteps + 1);
+  for (std::size_t i = 0; i < table.size(); ++i) table[i] = float(std::exp(-0.5 * std::pow(double(i) / kSteps, 2)));
+  const float scale = float(kSteps / sigma);
+  const float limit = float(4 * kSteps);
+  auto pass = [&](const cv::Mat& in, cv::Mat& out) {  // along rows
+    out.create(in.size(), CV_32F);
+    cv::parallel_for_(cv::Range(0, in.rows), [&](const cv::Range& rows) {
+      for (int y = rows.start; y < rows.end; ++y) {
+        const float* src = in.ptr<float>(y);
+        float* dst = out.ptr<float>(y);
+        for (int x = 0; x < in.cols; ++x) {
+          const float d = src[x];
+          if (d < 0) {
+            dst[x] = d;
+            continue;
+          }
+          float sum = 0, weight = 0;
+          for (int k = std::max(0, x - radius); k <= std::min(in.cols - 1, x + radius); ++k) {
+            if (src[k] < 0) continue;
+            const float t = std::abs(src[k] - d) * scale;
+            if (t >= limit) continue;
+            const float w = table[int(t + 0.5f)];
+            sum += w * src[k];
+            weight += w;
+          }
+          dst[x] = sum / weight;
+        }
+      }
+    });
+  };
+  cv::Mat tmp, transposed, smoothed;
+  pass(disparity, tmp);
+  cv::transpose(tmp, transposed);
+  pass(transposed, smoothed);
+  cv::transpose(smoothed, disparity);
+}
+
 }  // namespace
 
 Status ValidateStereoMatchOptions(const StereoMatchOptions& o) {
@@ -97,13 +141,7 @@ Expected<StereoMatchResult> MatchStereo(const Image& left, const Image& right, c
     }
     result.matched_pixels = std::size_t(disparity.total()) - std::size_t(cv::countNonZero(invalid));
     if (options.fill_holes) result.filled_pixels = FillHoles(disparity);
-    if (options.smooth_radius_px > 0) {
-      cv::Mat smoothed;
-      const cv::Mat valid = disparity >= 0;
-      // sigmaSpace far above the radius: a flat window, weights from the disparity difference only.
-      cv::bilateralFilter(disparity, smoothed, 2 * options.smooth_radius_px + 1, options.smooth_sigma_px, 1e3);
-      smoothed.copyTo(disparity, valid);
-    }
+    if (options.smooth_radius_px > 0) SmoothSeparable(disparity, options.smooth_radius_px, options.smooth_sigma_px);
     if (options.min_disparity < 0) {
       const cv::Mat valid = disparity >= 0;
       cv::Mat shifted = disparity + float(options.min_disparity);

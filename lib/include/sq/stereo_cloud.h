@@ -95,6 +95,12 @@ Expected<StereoCloudResult> ComputeStereoCloud(const StereoCalibration& calibrat
                                                const Image& right, const Image& mask,
                                                const StereoCloudOptions& options);
 
+// The same with a rectifier made once for the rig (StereoRectifier::Create), for a stream of pairs:
+// the rectification maps are then not recomputed per pair.
+Expected<StereoCloudResult> ComputeStereoCloud(const StereoRectifier& rectifier, const StereoCalibration& calibration,
+                                               const Image& left, const Image& right, const Image& mask,
+                                               const StereoCloudOptions& options);
+
 // The cloud from a disparity map of the rectified left image (NaN = none): the second half of
 // ComputeStereoCloud, exposed for tests and evaluation. `colour` is the rectified left image (or
 // empty), `mask` a rectified mask (or empty).
