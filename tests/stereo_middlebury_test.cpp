@@ -34,6 +34,8 @@ TEST(StereoMiddlebury, PlainSgbmIsWorse) {
   o.match.pad_left = false;
   o.match.fill_holes = false;
   o.match.smooth_radius_px = 0;
+  o.match.pre_filter_cap = 15;
+  o.match.p1 = 600;
   Expected<MiddleburyEvaluation> e =
       EvaluateMiddleburyPair(test::SharedDataDir() + "/middlebury/MiddEval3-trainingQ/ArtL", o);
   ASSERT_TRUE(e.ok()) << e.status().message();

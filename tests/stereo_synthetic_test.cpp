@@ -81,8 +81,8 @@ TEST(StereoSynthetic, RectifiedPairGivesAccurateDepth) {
   const DepthErrors e = Score(pair, r->cloud);
   std::printf("rectified: %zu finite, %.4f within 1 %%, median %.5f\n", e.finite, e.within_1pct, e.median);
   EXPECT_GT(e.finite, 0.97 * 640 * 480);
-  EXPECT_GT(e.within_1pct, 0.96);
-  EXPECT_LT(e.median, 0.002);
+  EXPECT_GT(e.within_1pct, 0.97);
+  EXPECT_LT(e.median, 0.001);
 }
 
 TEST(StereoSynthetic, UnrectifiedPairIsRectifiedFirst) {
@@ -94,8 +94,8 @@ TEST(StereoSynthetic, UnrectifiedPairIsRectifiedFirst) {
   const DepthErrors e = Score(pair, r->cloud);
   std::printf("unrectified: %zu finite, %.4f within 1 %%, median %.5f\n", e.finite, e.within_1pct, e.median);
   EXPECT_GT(e.finite, 0.90 * 640 * 480);
-  EXPECT_GT(e.within_1pct, 0.93);
-  EXPECT_LT(e.median, 0.003);
+  EXPECT_GT(e.within_1pct, 0.96);
+  EXPECT_LT(e.median, 0.0015);
   // Matching the toed-in pair as if it were rectified is far worse: the rectification matters.
   StereoCalibration wrong;
   wrong.rectified = true;

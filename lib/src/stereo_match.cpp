@@ -92,6 +92,7 @@ Status ValidateStereoMatchOptions(const StereoMatchOptions& o) {
   if (o.p1 < 0 || o.p2 < 0) return InvalidArgument("p1 and p2 must be >= 0");
   if (o.p1 > 0 && o.p2 > 0 && o.p2 <= o.p1) return InvalidArgument("p2 must be larger than p1");
   if (o.uniqueness_ratio < 0 || o.uniqueness_ratio > 100) return InvalidArgument("uniqueness_ratio must be in 0..100");
+  if (o.pre_filter_cap < 1 || o.pre_filter_cap > 63) return InvalidArgument("pre_filter_cap must be in 1..63");
   if (o.speckle_window < 0 || o.speckle_range < 0) return InvalidArgument("speckle_window and speckle_range must be >= 0");
   if (o.smooth_radius_px < 0 || o.smooth_radius_px > 15) return InvalidArgument("smooth_radius_px must be in 0..15");
   if (!(o.smooth_sigma_px > 0)) return InvalidArgument("smooth_sigma_px must be > 0");
@@ -118,7 +119,7 @@ Expected<StereoMatchResult> MatchStereo(const Image& left, const Image& right, c
   cv::Mat disparity;  // float px, negative = none
   try {
     const cv::Ptr<cv::StereoSGBM> sgbm =
-        cv::StereoSGBM::create(options.min_disparity, n, b, p1, p2, options.disp12_max_diff, 0,
+        cv::StereoSGBM::create(options.min_disparity, n, b, p1, p2, options.disp12_max_diff, options.pre_filter_cap,
                                options.uniqueness_ratio, options.speckle_window, options.speckle_range,
                                cv::StereoSGBM::MODE_SGBM_3WAY);
     const int pad = options.pad_left ? n + std::max(0, options.min_disparity) : 0;

@@ -110,6 +110,7 @@ int Body(int argc, char** argv) {
   t.Int("p1", 0, "N", "SGBM penalty for 1 px disparity changes; 0 = 4*channels*block^2", &o.match.p1, 0);
   t.Int("p2", 0, "N", "SGBM penalty for larger disparity changes; 0 = 32*channels*block^2", &o.match.p2, 0);
   t.Int("uniqueness", 0, "PCT", "SGBM uniqueness margin [%]", &o.match.uniqueness_ratio, 0, 100);
+  t.Int("pre-filter-cap", 0, "N", "SGBM prefilter clipping, 1..63", &o.match.pre_filter_cap, 1, 63);
   t.Int("speckle-window", 0, "PX", "speckle filter region size [px]; 0 disables", &o.match.speckle_window, 0);
   t.Int("speckle-range", 0, "PX", "speckle filter disparity variation [px]", &o.match.speckle_range, 0);
   t.Int("smooth-radius", 0, "PX", "disparity smoothing window radius [px]; 0 disables", &o.match.smooth_radius_px, 0, 15);
