@@ -1,6 +1,7 @@
 // stereo-cloud: a calibrated stereo pair to an organized metric point cloud (PCD), a stereo
 // calibration from chessboard pairs, an accuracy evaluation on Middlebury pairs, or a synthetic pair.
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <sstream>
 
@@ -64,6 +65,9 @@ int Evaluate(const std::vector<std::string>& folders, const StereoCloudOptions& 
 }
 
 int MakeSynthetic(const std::string& dir, double yaw_rad) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error) return Fail(IoError(dir + ": cannot create the directory: " + error.message()));
   SyntheticStereoOptions o;
   o.right_yaw_rad = yaw_rad;
   const SyntheticStereoPair pair = RenderSyntheticStereoPair(o);
@@ -101,7 +105,7 @@ int Body(int argc, char** argv) {
   t.String("extrinsics", 'e', "FILE", "output_from_left transform: 12 or 16 numbers, row-major [R | t] or 4x4 (overrides the calibration's)", &extrinsics_path);
   t.String("frame", 0, "NAME", "frame name written with --extrinsics", &frame);
   t.String("mask", 'm', "FILE", "grey image of the left camera's size: pixels that are 0 get no point", &mask_path);
-  t.Doubles("roi", 0, "X,Y,W,H", "keep only this rectangle of the rectified left image [px] (default: all)", 4, &roi);
+  t.Doubles("roi", 0, "X,Y,W,H", "keep only this rectangle of the rectified left image [px]; none = the whole image", 4, &roi);
   t.Double("min-depth", 0, "M", "nearest depth kept [m]; also bounds the disparity search when no hint is given", &o.min_depth_m, 0.0);
   t.Double("max-depth", 0, "M", "farthest depth kept [m]", &o.max_depth_m, 0.0);
   t.Int("num-disparities", 'n', "N", "disparity search range [px], rounded up to 16; 0 = calibration's ndisp, else from --min-depth, else 128", &o.match.num_disparities, 0, 1024);
