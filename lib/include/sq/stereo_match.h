@@ -7,10 +7,10 @@
 //  2. hole filling: each run of pixels SGBM rejected (uniqueness, speckles) takes, row by row, the
 //     smaller of the two disparities bounding it: holes are mostly occlusions or textureless
 //     patches, and the farther (background) side is the better guess there;
-//  3. smoothing: each disparity becomes the mean of its (2r+1)^2 neighbours weighted by
-//     exp(-(d_i - d)^2 / (2 sigma^2)) (a bilateral filter on the disparity), which averages the
-//     sub-pixel noise on surfaces without blurring depth edges (neighbours a few px of disparity
-//     away get no weight).
+//  3. smoothing: each disparity becomes the mean of its 2r+1 neighbours along the row, then
+//     along the column, weighted by exp(-(d_i - d)^2 / (2 sigma^2)) (a separable bilateral filter
+//     on the disparity alone), which averages the sub-pixel noise on surfaces without blurring
+//     depth edges (neighbours a few px of disparity away get no weight).
 // Defaults were tuned on the four Middlebury 2014 quarter-size training pairs Adirondack, Recycle,
 // Playtable and ArtL (see README, "stereo-cloud": no held-out pair).
 #pragma once
