@@ -156,6 +156,9 @@ SyntheticStereoPair RenderSyntheticStereoPair(const SyntheticStereoOptions& o) {
   c.height = o.height;
   Matrix3d k;
   k << o.focal_px, 0, cx, 0, o.focal_px, cy, 0, 0, 1;
+  // The nearest surface (the table at the image's bottom edge) is about 0.45 m away: search
+  // disparities up to f B / 0.4 m.
+  c.num_disparities_hint = int(std::ceil(o.focal_px * o.baseline_m / 0.4));
   if (o.right_yaw_rad == 0.0) {
     c.rectified = true;
     c.focal_px = o.focal_px;

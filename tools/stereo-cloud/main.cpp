@@ -73,11 +73,28 @@ int MakeSynthetic(const std::string& dir, double yaw_rad) {
   const SyntheticStereoPair pair = RenderSyntheticStereoPair(o);
   Expected<std::string> yaml = EncodeStereoCalibrationYaml(pair.calibration);
   if (!yaml.ok()) return Fail(yaml.status());
+  // The table frame (z up, table z = 0) as an --extrinsics file, and the object's true shape.
+  std::ostringstream extrinsics;
+  extrinsics << std::setprecision(17);
+  const Eigen::Matrix4d world_from_left = pair.scene.world_from_left.matrix();
+  for (int i = 0; i < 3; ++i)
+    extrinsics << world_from_left(i, 0) << " " << world_from_left(i, 1) << " " << world_from_left(i, 2) << " "
+               << world_from_left(i, 3) << "\n";
+  const nlohmann::json truth = {
+      {"frame", "world (table z = 0, z up)"},
+      {"object", {{"shape", "ellipsoid"},
+                  {"center", {pair.scene.object_center_world.x(), pair.scene.object_center_world.y(),
+                              pair.scene.object_center_world.z()}},
+                  {"semi_axes", {pair.scene.object_semi_axes_m.x(), pair.scene.object_semi_axes_m.y(),
+                                 pair.scene.object_semi_axes_m.z()}}}},
+      {"plane", {0.0, 0.0, 1.0, 0.0}}};
   for (const Status& s : {WriteImagePng(pair.left, dir + "/left.png"), WriteImagePng(pair.right, dir + "/right.png"),
                           WriteImagePng(pair.object_mask, dir + "/mask.png"),
-                          WriteFileAtomically(dir + "/calib.yaml", *yaml)})
+                          WriteFileAtomically(dir + "/calib.yaml", *yaml),
+                          WriteFileAtomically(dir + "/world_from_left.txt", extrinsics.str()),
+                          WriteFileAtomically(dir + "/truth.json", truth.dump(2) + "\n")})
     if (!s.ok()) return Fail(s);
-  Info("wrote " + dir + "/{left,right,mask}.png and " + dir + "/calib.yaml");
+  Info("wrote " + dir + "/{left,right,mask}.png, calib.yaml, world_from_left.txt (for --extrinsics) and truth.json");
   return kExitOk;
 }
 
@@ -125,7 +142,7 @@ int Body(int argc, char** argv) {
   t.String("board", 0, "COLSxROWS", "chessboard inner corners for --calibrate", &board);
   t.Double("square", 0, "M", "chessboard square side [m] for --calibrate", &square_m, 1e-6);
   t.Flag("evaluate", 0, "evaluate against Middlebury ground truth: positional pair folders, writes JSON", &evaluate);
-  t.String("make-synthetic", 0, "DIR", "render the synthetic pair into DIR (left.png right.png mask.png calib.yaml)", &synthetic_dir);
+  t.String("make-synthetic", 0, "DIR", "render the synthetic pair into DIR (left.png right.png mask.png calib.yaml world_from_left.txt truth.json)", &synthetic_dir);
   t.Double("synthetic-yaw", 0, "DEG", "toe-in of the synthetic right camera [deg]; non-zero makes the pair unrectified", &synthetic_yaw_deg, -10, 10);
   t.Output(&output);
   OptionTable::Outcome parsed = t.Parse(argc, argv, std::size_t(1) << 20);
