@@ -150,6 +150,21 @@ TEST(StereoSynthetic, ExtrinsicsDepthRangeAndRoi) {
   EXPECT_GT(double(on_table) / r->finite_points, 0.98);
 }
 
+TEST(StereoSynthetic, CalibrationFileExtrinsicsAreUsed) {
+  const SyntheticStereoPair& pair = RectifiedPair();
+  StereoCalibration c = pair.calibration;
+  c.output_from_left = pair.scene.world_from_left;  // as read from `output_from_left` in a YAML file
+  c.output_frame = "table";
+  StereoCloudOptions o = Defaults();
+  o.roi = {100, 400, 440, 80};  // table only
+  Expected<StereoCloudResult> r = ComputeStereoCloud(c, pair.left, pair.right, Image(), o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->cloud.frame, "table");
+  std::size_t on_table = 0;
+  for (const Vector3d& p : r->cloud.points) on_table += p.allFinite() && std::abs(p.z()) < 0.003 ? 1 : 0;
+  EXPECT_GT(double(on_table), 0.98 * 440 * 80);
+}
+
 TEST(StereoSynthetic, ImagesOfDifferentSizesAreRejected) {
   const SyntheticStereoPair& pair = RectifiedPair();
   Image small = pair.right;
