@@ -1,0 +1,140 @@
+#include "sq/parts.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Eigenvalues>
+
+#include "sq/metrics.h"
+
+namespace sq {
+namespace {
+
+std::vector<Eigen::Vector3d> PointsAt(const PointCloud& cloud, const std::vector<std::size_t>& idx) {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(idx.size());
+  for (std::size_t i : idx) out.push_back(cloud.points[i]);
+  return out;
+}
+
+// Recursive binary split by the plane through the centroid normal to the main principal axis.
+void Split(const PointCloud& cloud, const std::vector<std::size_t>& idx, int depth, const PartsOptions& o,
+           std::vector<std::vector<std::size_t>>* leaves) {
+  if (depth >= o.max_depth || idx.size() < 2 * o.min_points_per_part) {
+    leaves->push_back(idx);
+    return;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i : idx) mean += cloud.points[i];
+  mean /= static_cast<double>(idx.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t i : idx) {
+    const Eigen::Vector3d d = cloud.points[i] - mean;
+    cov += d * d.transpose();
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
+  const Eigen::Vector3d axis = eig.eigenvectors().col(2);  // largest eigenvalue
+  std::vector<std::size_t> a, b;
+  for (std::size_t i : idx) ((cloud.points[i] - mean).dot(axis) < 0 ? a : b).push_back(i);
+  if (a.size() < o.min_points_per_part || b.size() < o.min_points_per_part) {
+    leaves->push_back(idx);
+    return;
+  }
+  Split(cloud, a, depth + 1, o, leaves);
+  Split(cloud, b, depth + 1, o, leaves);
+}
+
+double ClosestDistance(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
+  const auto d = NearestNeighbourDistances(a, b);
+  return d.empty() ? std::numeric_limits<double>::infinity() : *std::min_element(d.begin(), d.end());
+}
+
+}  // namespace
+
+double MeanRadialDistance(const Superquadric& m, const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0.0;
+  double sum = 0.0;
+  for (const auto& p : points) sum += RadialDistance(m.size, m.epsilon, m.ObjectFromWorld(p));
+  return sum / static_cast<double>(points.size());
+}
+
+Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter, const PartsOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (o.max_depth < 0 || o.max_depth > 5) return InvalidArgument("parts: max_depth must be in 0..5");
+  if (o.min_points_per_part < 11) return InvalidArgument("parts: min_points_per_part must be >= 11");
+  if (!(o.adjacency > 0.0 && o.adjacency <= 1.0)) return InvalidArgument("parts: adjacency must be in (0, 1]");
+  if (cloud.size() < 11) return InvalidInput("parts: fewer than 11 points");
+
+  PartsResult result;
+  std::vector<std::size_t> all(cloud.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  std::vector<std::vector<std::size_t>> leaves;
+  Split(cloud, all, 0, o, &leaves);
+  result.leaves = static_cast<int>(leaves.size());
+
+  Eigen::Vector3d lo = cloud.points[0], hi = cloud.points[0];
+  for (const auto& p : cloud.points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double touch = o.adjacency * (hi - lo).maxCoeff();
+
+  auto fit_part = [&](const std::vector<std::size_t>& idx) -> Expected<SuperquadricPart> {
+    ++result.fits;
+    auto model = fitter(cloud.Select(idx));
+    if (!model.ok()) return model.status();
+    SuperquadricPart part;
+    part.model = *model;
+    part.point_indices = idx;
+    part.mean_distance_m = MeanRadialDistance(*model, PointsAt(cloud, idx));
+    return part;
+  };
+
+  std::vector<SuperquadricPart> parts;
+  for (const auto& leaf : leaves) {
+    auto part = fit_part(leaf);
+    if (!part.ok()) return part.status();
+    parts.push_back(std::move(part).value());
+  }
+
+  // Greedy merging: among neighbouring pairs, take the merge whose union fits best relative to the
+  // allowance; repeat until no pair qualifies.
+  while (parts.size() > 1) {
+    double best_score = std::numeric_limits<double>::infinity();
+    std::size_t best_i = 0, best_j = 0;
+    SuperquadricPart best_union;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      for (std::size_t j = i + 1; j < parts.size(); ++j) {
+        const auto pi = PointsAt(cloud, parts[i].point_indices), pj = PointsAt(cloud, parts[j].point_indices);
+        if (ClosestDistance(pi, pj) > touch) continue;
+        std::vector<std::size_t> idx = parts[i].point_indices;
+        idx.insert(idx.end(), parts[j].point_indices.begin(), parts[j].point_indices.end());
+        std::sort(idx.begin(), idx.end());
+        auto merged = fit_part(idx);
+        if (!merged.ok()) continue;
+        const double allowance = std::max(parts[i].mean_distance_m, parts[j].mean_distance_m) * (1.0 + o.merge_tolerance) +
+                                 o.merge_slack_m;
+        const double score = merged->mean_distance_m / allowance;
+        if (score <= 1.0 && score < best_score) {
+          best_score = score;
+          best_i = i;
+          best_j = j;
+          best_union = std::move(merged).value();
+        }
+      }
+    }
+    if (!std::isfinite(best_score)) break;
+    parts[best_i] = std::move(best_union);
+    parts.erase(parts.begin() + static_cast<std::ptrdiff_t>(best_j));
+    ++result.merges;
+  }
+  std::sort(parts.begin(), parts.end(),
+            [](const SuperquadricPart& a, const SuperquadricPart& b) { return a.point_indices.size() > b.point_indices.size(); });
+  result.parts = std::move(parts);
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace sq
