@@ -1,0 +1,166 @@
+// The accuracy table of sq-fit (README, "sq-fit"): single partial views of posed superquadrics
+// with known truth, scored by the symmetric Chamfer distance between the full closed fitted and
+// true surfaces (SuperquadricChamfer), so that the occluded side counts.
+//
+// Shapes: six sizes x four exponent pairs (box, cylinder, ellipsoid, rounded box) = 24, each in a
+// random pose seen from a random direction 0.3-0.5 m away. The paper's Table I sizes are not
+// reproduced here; the six sizes span 3-12 cm semi-axes. Conditions: clean, 2 mm Gaussian noise,
+// 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise.
+//
+// Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ipopt|ceres]
+//        [cost=radial|eq2|fe1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+//        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both]
+//        [verbose=0|1]
+// Prints one row per (points, condition): median / 90th percentile / max Chamfer [mm], median
+// and 90th percentile fit time [ms], median iterations.
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sq/fit.h"
+#include "sq/metrics.h"
+#include "sq/synthetic_view.h"
+
+namespace {
+
+struct Scene {
+  sq::Superquadric truth;
+  sq::Vector3d camera;
+  std::string name;
+};
+
+std::vector<Scene> MakeScenes(std::uint64_t seed) {
+  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
+                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
+  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
+  const char* eps_name[4] = {"box", "cylinder", "ellipsoid", "rounded"};
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Scene> scenes;
+  for (int s = 0; s < 6; ++s) {
+    for (int e = 0; e < 4; ++e) {
+      Scene sc;
+      sc.truth.size = sq::Vector3d(sizes[s][0], sizes[s][1], sizes[s][2]);
+      sc.truth.epsilon = Eigen::Vector2d(eps[e][0], eps[e][1]);
+      Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
+      sc.truth.rotation = qr.normalized().toRotationMatrix();
+      sc.truth.center = sq::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
+      sq::Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
+      sc.camera = sc.truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
+      sc.name = std::string(eps_name[e]) + "_" + std::to_string(s);
+      scenes.push_back(sc);
+    }
+  }
+  return scenes;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v.back();
+}
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> args = {{"seeds", "tune"},  {"points", "200,1000,5000"},
+                                             {"solver", "ipopt"}, {"cost", "radial"},
+                                             {"loss", "cauchy"},  {"restarts", "1"},
+                                             {"conditions", "clean,noise,outliers"}, {"verbose", "0"}};
+  sq::FitOptions options;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "expected key=value, got %s\n", a.c_str());
+      return 2;
+    }
+    args[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  auto check = [](auto e) {
+    if (!e.ok()) {
+      std::fprintf(stderr, "%s\n", e.status().message().c_str());
+      std::exit(2);
+    }
+    return *e;
+  };
+  options.solver = check(sq::ParseFitSolver(args["solver"]));
+  options.cost = check(sq::ParseFitCost(args["cost"]));
+  options.loss = check(sq::ParseFitLoss(args["loss"]));
+  options.restarts = args["restarts"] != "0";
+  if (args.count("loss_scale")) options.loss_scale = std::atof(args["loss_scale"].c_str());
+  if (args.count("max_points")) options.max_points = std::strtoul(args["max_points"].c_str(), nullptr, 10);
+  if (args.count("candidate_points"))
+    options.candidate_points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
+  if (args.count("candidate_iterations"))
+    options.candidate_iterations = std::atoi(args["candidate_iterations"].c_str());
+  if (args.count("hessian")) options.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
+  if (args.count("tolerance")) options.tolerance = std::atof(args["tolerance"].c_str());
+  const bool verbose = args["verbose"] == "1";
+  // Tuning and reporting use disjoint seeds (scenes and views).
+  const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;
+
+  const std::vector<Scene> scenes = MakeScenes(base_seed);
+  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g restarts=%d max_points=%zu hessian=%s\n",
+              scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
+              sq::FitLossName(options.loss), options.loss_scale, options.restarts ? 1 : 0, options.max_points,
+              sq::FitHessianName(options.ipopt_hessian));
+  std::printf("%-7s %-9s %8s %8s %8s %9s %9s %6s %5s\n", "points", "condition", "med_mm", "p90_mm", "max_mm",
+              "med_ms", "p90_ms", "iters", "fail");
+  for (const std::string& pts : Split(args["points"])) {
+    for (const std::string& cond : Split(args["conditions"])) {
+      std::vector<double> chamfer_mm, time_ms, iterations;
+      int failures = 0;
+      for (std::size_t k = 0; k < scenes.size(); ++k) {
+        const Scene& sc = scenes[k];
+        sq::PartialViewOptions view;
+        view.camera_position = sc.camera;
+        view.num_points = std::strtoul(pts.c_str(), nullptr, 10);
+        view.noise_sigma_m = (cond == "noise" || cond == "both") ? 0.002 : 0.0;
+        view.outlier_fraction = (cond == "outliers" || cond == "both") ? 0.1 : 0.0;
+        view.seed = base_seed * 100 + k;
+        const sq::PartialView pv = sq::MakePartialView(sc.truth, view);
+        auto fit = sq::FitSuperquadric(pv.cloud, options);
+        if (!fit.ok()) {
+          ++failures;
+          if (verbose) std::printf("  %s: %s\n", sc.name.c_str(), fit.status().message().c_str());
+          chamfer_mm.push_back(1e3);
+          continue;
+        }
+        const double c = 1e3 * sq::SuperquadricChamfer(fit->superquadric, sc.truth).symmetric;
+        chamfer_mm.push_back(c);
+        time_ms.push_back(fit->time_ms);
+        iterations.push_back(fit->iterations);
+        if (verbose)
+          std::printf("  %-12s chamfer %.2f mm  e=(%.2f %.2f) size=(%.1f %.1f %.1f) mm  %s cand %d/%d  %.1f ms\n",
+                      sc.name.c_str(), c, fit->superquadric.epsilon[0], fit->superquadric.epsilon[1],
+                      1e3 * fit->superquadric.size[0], 1e3 * fit->superquadric.size[1],
+                      1e3 * fit->superquadric.size[2], fit->status.c_str(), fit->best_candidate, fit->restarts,
+                      fit->time_ms);
+      }
+      std::printf("%-7s %-9s %8.2f %8.2f %8.2f %9.2f %9.2f %6.0f %5d\n", pts.c_str(), cond.c_str(),
+                  Percentile(chamfer_mm, 0.5), Percentile(chamfer_mm, 0.9),
+                  *std::max_element(chamfer_mm.begin(), chamfer_mm.end()),
+                  time_ms.empty() ? 0.0 : Percentile(time_ms, 0.5), time_ms.empty() ? 0.0 : Percentile(time_ms, 0.9),
+                  iterations.empty() ? 0.0 : Percentile(iterations, 0.5), failures);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,103 @@
+// Speed and peak memory of FitSuperquadric (README, "sq-fit"), single thread, on partial views of
+// a posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise) with 200 / 1,000 / 5,000 / 50,000
+// points, for both solvers and with or without restarts.
+//
+// Counters: peak_heap_kB is the high-water mark of live heap bytes allocated through operator new
+// during one fit (counted by the replacement operators below; Ipopt's and Ceres' C++ allocations
+// go through them, Fortran/C malloc inside MUMPS does not), rss_kB the process's peak resident set
+// after the run (getrusage; run one benchmark per process with --benchmark_filter for a clean
+// figure).
+//
+//     build/bench/fit_bench --benchmark_filter='Ipopt' --benchmark_min_time=1
+#include <sys/resource.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <benchmark/benchmark.h>
+
+#include "sq/fit.h"
+#include "sq/synthetic_view.h"
+
+namespace {
+std::atomic<std::size_t> g_live{0}, g_peak{0};
+}
+
+void* operator new(std::size_t n) {
+  // A size header in front of each block so that delete can subtract it.
+  void* p = std::malloc(n + 16);
+  if (p == nullptr) throw std::bad_alloc();
+  *static_cast<std::size_t*>(p) = n;
+  const std::size_t live = g_live.fetch_add(n) + n;
+  std::size_t peak = g_peak.load();
+  while (live > peak && !g_peak.compare_exchange_weak(peak, live)) {
+  }
+  return static_cast<char*>(p) + 16;
+}
+void operator delete(void* p) noexcept {
+  if (p == nullptr) return;
+  char* base = static_cast<char*>(p) - 16;
+  g_live.fetch_sub(*reinterpret_cast<std::size_t*>(base));
+  std::free(base);
+}
+void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete[](void* p) noexcept { operator delete(p); }
+void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+
+namespace {
+
+sq::PointCloud MakeCloud(std::size_t points) {
+  sq::Superquadric truth;
+  truth.size = sq::Vector3d(0.06, 0.04, 0.03);
+  truth.epsilon = Eigen::Vector2d(0.5, 0.5);
+  truth.rotation = sq::RotationFromRpy(sq::Vector3d(0.3, -0.5, 0.9));
+  truth.center = sq::Vector3d(0.02, -0.01, 0.0);
+  sq::PartialViewOptions view;
+  view.camera_position = sq::Vector3d(0.1, 0.1, -0.4);
+  view.num_points = points;
+  view.noise_sigma_m = 0.002;
+  view.seed = 3;
+  return sq::MakePartialView(truth, view).cloud;
+}
+
+void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts) {
+  const sq::PointCloud cloud = MakeCloud(static_cast<std::size_t>(state.range(0)));
+  sq::FitOptions options;
+  options.solver = solver;
+  options.restarts = restarts;
+  std::size_t peak_heap = 0;
+  int iterations = 0;
+  for (auto _ : state) {
+    const std::size_t before = g_live.load();
+    g_peak.store(before);
+    auto fit = sq::FitSuperquadric(cloud, options);
+    if (!fit.ok()) {
+      state.SkipWithError(fit.status().message().c_str());
+      return;
+    }
+    peak_heap = std::max(peak_heap, g_peak.load() - before);
+    iterations = fit->iterations;
+    benchmark::DoNotOptimize(fit->superquadric.size);
+  }
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_heap_kB"] = static_cast<double>(peak_heap) / 1024.0;
+  state.counters["rss_kB"] = static_cast<double>(usage.ru_maxrss);
+  state.counters["final_iters"] = iterations;
+}
+
+void BM_FitIpopt(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, true); }
+void BM_FitCeres(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true); }
+void BM_FitIpoptNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, false); }
+void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, false); }
+
+}  // namespace
+
+BENCHMARK(BM_FitIpopt)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitCeres)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitIpoptNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitCeresNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
+
+BENCHMARK_MAIN();

@@ -1,0 +1,122 @@
+// Fitting one superquadric to a single-view point cloud (paper Eq. 2, docs/method.md section 2).
+//
+// FitSuperquadric(cloud, options) -> FitResult. The pipeline:
+//   1. validate the cloud (>= 11 points, not all equal, not collinear, not planar: covariance
+//      eigenvalues), then draw a deterministic random subset of `max_points` points;
+//   2. normalise: centre on the centroid, rotate into the principal axes and divide by a scale
+//      (the largest half-extent), so the problem the solver sees does not depend on the cloud's
+//      frame or units (the same cloud in millimetres gives the same shape, scaled by 1000);
+//   3. build candidate initial guesses (the principal-axis box, its axis permutations, the EMS 45
+//      degree rotation with e2 -> 2 - e2), solve each on a small subset, keep the best;
+//   4. polish the best candidate on all `max_points` points with Ipopt or Ceres
+//      Levenberg-Marquardt, both with exact analytic first derivatives (sq/fit_cost.h);
+//   5. map the solution back to the cloud's frame and units and validate it.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "sq/cloud.h"
+#include "sq/status.h"
+#include "sq/superquadric.h"
+
+namespace sq {
+
+// The per-point residual r_i minimised as sum_i rho(r_i^2) (docs/method.md section 2).
+enum class FitCost {
+  kRadial,  // r = |p| (1 - F^(-e1/2)): the radial (Euclidean-like) distance to the surface
+  kEq2,     // r = sqrt(a1 a2 a3) (F - 1): the paper's Eq. 2 as printed
+  kFe1,     // r = sqrt(a1 a2 a3) (F^e1 - 1): the reference code's (Solina & Bajcsy's) form
+};
+enum class FitSolver { kIpopt, kCeres };
+// Robust loss rho(s) on s = r^2, with scale c: kNone s; kCauchy c^2 ln(1 + s / c^2);
+// kHuber s if s <= c^2 else 2 c sqrt(s) - c^2.
+enum class FitLoss { kNone, kCauchy, kHuber };
+// Shape priors of the ICRA 2018 follow-up: bounds on the exponents.
+enum class FitPrior {
+  kNone,      // e1, e2 in [min_epsilon, max_epsilon]
+  kBox,       // e1, e2 in [0.05, 0.6]
+  kCylinder,  // e1 in [0.05, 0.3], e2 in [0.8, 1.2]
+  kSphere,    // e1 = e2 = 1 (held within 1 +- 1e-6)
+};
+// Ipopt's Hessian: L-BFGS (limited-memory) or the Gauss-Newton matrix 2 J^T J of the residuals.
+enum class FitHessian { kLbfgs, kGaussNewton };
+
+const char* FitCostName(FitCost cost);      // "radial", "eq2", "fe1"
+const char* FitSolverName(FitSolver solver);  // "ipopt", "ceres"
+const char* FitLossName(FitLoss loss);      // "none", "cauchy", "huber"
+const char* FitPriorName(FitPrior prior);   // "none", "box", "cylinder", "sphere"
+const char* FitHessianName(FitHessian hessian);  // "lbfgs", "gauss-newton"
+Expected<FitCost> ParseFitCost(const std::string& name);
+Expected<FitSolver> ParseFitSolver(const std::string& name);
+Expected<FitLoss> ParseFitLoss(const std::string& name);
+Expected<FitPrior> ParseFitPrior(const std::string& name);
+Expected<FitHessian> ParseFitHessian(const std::string& name);
+
+struct FitOptions {
+  FitSolver solver = FitSolver::kIpopt;
+  // Residual form; the radial distance is the most accurate one measured (README, sq-fit).
+  FitCost cost = FitCost::kRadial;
+  // Robust loss against outliers, and its scale c as a share of the object scale (the largest
+  // half-extent of the cloud along its principal axes), so that it does not depend on units.
+  // Range (0, 1]. Default 0.02: 1 mm for a 5 cm object.
+  FitLoss loss = FitLoss::kCauchy;
+  double loss_scale = 0.02;
+  FitPrior prior = FitPrior::kNone;
+  // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
+  double min_epsilon = 0.1;
+  double max_epsilon = 1.9;
+  // Points given to the final solve; a larger cloud is subsampled at random (deterministic in
+  // `seed`). 0 = use every point. Default 1000: measured (README).
+  std::size_t max_points = 1000;
+  // Try the symmetric candidates (axis permutations, the 45 degree rotation with e2 -> 2 - e2)
+  // on `candidate_points` points and polish only the best (true), or solve the principal-axis
+  // guess alone (false).
+  bool restarts = true;
+  std::size_t candidate_points = 100;  // >= 11
+  // Iteration limit of each candidate solve (>= 1); candidates only rank the basins, the final
+  // solve converges. Their tolerance is 100 x `tolerance`.
+  int candidate_iterations = 25;
+  // Iteration limit of each solve (>= 1), and the solver's convergence tolerance (> 0; Ipopt
+  // "tol", Ceres function/gradient tolerance).
+  int max_iterations = 200;
+  double tolerance = 1e-7;
+  FitHessian ipopt_hessian = FitHessian::kGaussNewton;
+  std::uint64_t seed = 1;
+};
+
+// Ok when every field is in its documented range (kInvalidArgument naming the field otherwise).
+Status ValidateFitOptions(const FitOptions& options);
+
+struct FitResult {
+  Superquadric superquadric;  // in the cloud's frame and units
+  FitSolver solver = FitSolver::kIpopt;
+  FitCost cost_form = FitCost::kRadial;
+  std::string status;        // the solver's termination ("Solve_Succeeded", "CONVERGENCE", ...)
+  bool converged = false;    // the solver reported convergence (not an iteration limit)
+  double cost = 0.0;         // final mean robustified squared residual, normalised units
+  int iterations = 0;        // of the final solve
+  double time_ms = 0.0;      // wall time of the whole fit, validation to result
+  std::size_t points_in = 0;    // cloud size
+  std::size_t points_used = 0;  // points in the final solve
+  int restarts = 0;             // candidate initial guesses tried (1 without restarts)
+  int best_candidate = 0;       // index of the candidate that won
+  double scale_m = 1.0;         // the normalisation scale, in the cloud's units
+  double rms_distance = 0.0;    // RMS radial distance of the used points to the surface, cloud units
+  double inlier_share = 0.0;    // share of used points within 3 loss scales of the surface
+
+  // {"superquadric": SuperquadricToJson(...), "fit": {"solver", "status", "cost", "iterations",
+  //  "time_ms", "points_in", "points_used", "restarts", ...}} (docs/design.md).
+  nlohmann::json ToJson() const;
+};
+
+// kInvalidInput for an unusable cloud (too few points, all equal, collinear, planar),
+// kInvalidArgument for bad options, kSolverFailure when no valid superquadric comes out.
+Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& options = {});
+
+// The checks of step 1 on their own: ok, or kInvalidInput saying what is wrong with the points.
+Status ValidateFitCloud(const std::vector<Eigen::Vector3d>& points);
+
+}  // namespace sq

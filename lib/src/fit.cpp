@@ -1,0 +1,346 @@
+// Options, validation, normalisation, initial guesses, restarts and the result of the fit; the
+// solvers are in fit_ipopt.cpp and fit_ceres.cpp, the residuals in fit_cost.cpp.
+#include "sq/fit.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include <Eigen/Eigenvalues>
+
+#include "fit_problem.h"
+#include "sq/json_io.h"
+
+namespace sq {
+namespace {
+
+template <typename Enum, std::size_t N>
+Expected<Enum> ParseName(const std::string& name, const char* what, const char* (*to_name)(Enum),
+                         const Enum (&values)[N]) {
+  std::string choices;
+  for (Enum v : values) {
+    if (name == to_name(v)) return v;
+    choices += std::string(choices.empty() ? "" : ", ") + to_name(v);
+  }
+  return InvalidArgument(std::string("unknown ") + what + " '" + name + "' (expected one of: " + choices + ")");
+}
+
+}  // namespace
+
+const char* FitCostName(FitCost c) {
+  switch (c) {
+    case FitCost::kRadial: return "radial";
+    case FitCost::kEq2: return "eq2";
+    case FitCost::kFe1: return "fe1";
+  }
+  return "?";
+}
+const char* FitSolverName(FitSolver s) { return s == FitSolver::kIpopt ? "ipopt" : "ceres"; }
+const char* FitLossName(FitLoss l) {
+  switch (l) {
+    case FitLoss::kNone: return "none";
+    case FitLoss::kCauchy: return "cauchy";
+    case FitLoss::kHuber: return "huber";
+  }
+  return "?";
+}
+const char* FitPriorName(FitPrior p) {
+  switch (p) {
+    case FitPrior::kNone: return "none";
+    case FitPrior::kBox: return "box";
+    case FitPrior::kCylinder: return "cylinder";
+    case FitPrior::kSphere: return "sphere";
+  }
+  return "?";
+}
+const char* FitHessianName(FitHessian h) { return h == FitHessian::kLbfgs ? "lbfgs" : "gauss-newton"; }
+
+Expected<FitCost> ParseFitCost(const std::string& n) {
+  static const FitCost v[] = {FitCost::kRadial, FitCost::kEq2, FitCost::kFe1};
+  return ParseName(n, "cost", FitCostName, v);
+}
+Expected<FitSolver> ParseFitSolver(const std::string& n) {
+  static const FitSolver v[] = {FitSolver::kIpopt, FitSolver::kCeres};
+  return ParseName(n, "solver", FitSolverName, v);
+}
+Expected<FitLoss> ParseFitLoss(const std::string& n) {
+  static const FitLoss v[] = {FitLoss::kNone, FitLoss::kCauchy, FitLoss::kHuber};
+  return ParseName(n, "loss", FitLossName, v);
+}
+Expected<FitPrior> ParseFitPrior(const std::string& n) {
+  static const FitPrior v[] = {FitPrior::kNone, FitPrior::kBox, FitPrior::kCylinder, FitPrior::kSphere};
+  return ParseName(n, "prior", FitPriorName, v);
+}
+Expected<FitHessian> ParseFitHessian(const std::string& n) {
+  static const FitHessian v[] = {FitHessian::kLbfgs, FitHessian::kGaussNewton};
+  return ParseName(n, "hessian", FitHessianName, v);
+}
+
+Status ValidateFitOptions(const FitOptions& o) {
+  if (!(o.loss_scale > 0.0 && o.loss_scale <= 1.0)) return InvalidArgument("loss_scale: expected a value in (0, 1]");
+  if (!(o.min_epsilon > 0.0 && o.min_epsilon < o.max_epsilon && o.max_epsilon < 2.0))
+    return InvalidArgument("min_epsilon, max_epsilon: expected 0 < min < max < 2");
+  if (o.max_points != 0 && o.max_points < 11) return InvalidArgument("max_points: expected 0 (all) or >= 11");
+  if (o.candidate_points < 11) return InvalidArgument("candidate_points: expected >= 11");
+  if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
+  if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
+  if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
+  return Status::Ok();
+}
+
+namespace {
+
+struct PrincipalAxes {
+  Vector3d centroid;
+  Matrix3d axes;         // columns: principal directions, decreasing variance, det +1
+  Vector3d std_dev;      // along those axes, decreasing
+};
+
+PrincipalAxes ComputePrincipalAxes(const std::vector<Vector3d>& points) {
+  PrincipalAxes pa;
+  pa.centroid = Vector3d::Zero();
+  for (const Vector3d& p : points) pa.centroid += p;
+  pa.centroid /= static_cast<double>(points.size());
+  Matrix3d cov = Matrix3d::Zero();
+  for (const Vector3d& p : points) {
+    const Vector3d d = p - pa.centroid;
+    cov += d * d.transpose();
+  }
+  cov /= static_cast<double>(points.size());
+  Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov);  // ascending eigenvalues
+  for (int k = 0; k < 3; ++k) {
+    Vector3d v = eig.eigenvectors().col(2 - k);
+    // A deterministic sign: the largest component positive (the shape is symmetric anyway).
+    Eigen::Index i;
+    v.cwiseAbs().maxCoeff(&i);
+    if (v[i] < 0.0) v = -v;
+    pa.axes.col(k) = v;
+    pa.std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
+  }
+  if (pa.axes.determinant() < 0.0) pa.axes.col(2) = -pa.axes.col(2);
+  return pa;
+}
+
+// The q-quantile of v (v is reordered).
+double Quantile(std::vector<double>& v, double q) {
+  const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
+// `count` indices of [0, n) drawn without replacement (deterministic in seed), in increasing order.
+std::vector<std::size_t> RandomSubset(std::size_t n, std::size_t count, std::uint64_t seed) {
+  std::vector<std::size_t> idx(n);
+  std::iota(idx.begin(), idx.end(), 0);
+  if (count >= n) return idx;
+  std::mt19937_64 rng(seed);
+  for (std::size_t i = 0; i < count; ++i) {  // partial Fisher-Yates
+    std::uniform_int_distribution<std::size_t> pick(i, n - 1);
+    std::swap(idx[i], idx[pick(rng)]);
+  }
+  idx.resize(count);
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+void EpsilonBounds(const FitOptions& o, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  switch (o.prior) {
+    case FitPrior::kNone: *lo << o.min_epsilon, o.min_epsilon; *hi << o.max_epsilon, o.max_epsilon; return;
+    case FitPrior::kBox: *lo << 0.05, 0.05; *hi << 0.6, 0.6; return;
+    case FitPrior::kCylinder: *lo << 0.05, 0.8; *hi << 0.3, 1.2; return;
+    case FitPrior::kSphere: *lo << 1.0 - 1e-6, 1.0 - 1e-6; *hi << 1.0 + 1e-6, 1.0 + 1e-6; return;
+  }
+}
+
+// The rotation vector of the cyclic permutation that makes principal axis `k` the object's z.
+Vector3d PermutationRotationVector(int k) {
+  Matrix3d m = Matrix3d::Zero();  // columns: object x, y, z in the principal frame
+  for (int c = 0; c < 3; ++c) m((k + 1 + c) % 3, c) = 1.0;
+  return RotationVectorFromRotation(m);
+}
+
+}  // namespace
+
+Status ValidateFitCloud(const std::vector<Vector3d>& points) {
+  if (points.size() < 11)
+    return InvalidInput("too few points: " + std::to_string(points.size()) + " (a superquadric has 11 parameters)");
+  for (const Vector3d& p : points)
+    if (!p.allFinite()) return InvalidInput("non-finite point");
+  const PrincipalAxes pa = ComputePrincipalAxes(points);
+  // Degenerate geometry from the spread along the principal axes, relative to the largest one.
+  const double magnitude = std::max(pa.centroid.cwiseAbs().maxCoeff(), 1e-300);
+  if (pa.std_dev[0] == 0.0 || pa.std_dev[0] < 1e-12 * magnitude)
+    return InvalidInput("all " + std::to_string(points.size()) + " points are equal");
+  if (pa.std_dev[1] < 1e-6 * pa.std_dev[0]) return InvalidInput("the points are collinear");
+  if (pa.std_dev[2] < 1e-4 * pa.std_dev[0])
+    return InvalidInput("the points are planar (thickness below 0.01 % of their extent)");
+  return Status::Ok();
+}
+
+Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  SQ_RETURN_IF_ERROR(ValidateFitOptions(o));
+  SQ_RETURN_IF_ERROR(ValidateFitCloud(cloud.points));
+
+  FitResult result;
+  result.solver = o.solver;
+  result.cost_form = o.cost;
+  result.points_in = cloud.size();
+
+  // 1. Deterministic subsets: the points of the final solve, and the smaller candidate set.
+  const std::size_t n_use = o.max_points == 0 ? cloud.size() : std::min(o.max_points, cloud.size());
+  std::vector<Vector3d> used;
+  used.reserve(n_use);
+  for (std::size_t i : RandomSubset(cloud.size(), n_use, o.seed)) used.push_back(cloud.points[i]);
+  result.points_used = used.size();
+
+  // 2. Normalisation: principal frame, and the scale s = largest robust half-extent.
+  const PrincipalAxes pa = ComputePrincipalAxes(used);
+  std::vector<Vector3d> q(used.size());
+  for (std::size_t i = 0; i < used.size(); ++i) q[i] = pa.axes.transpose() * (used[i] - pa.centroid);
+  Vector3d half, mid;
+  {
+    std::vector<double> c(q.size());
+    for (int k = 0; k < 3; ++k) {
+      for (std::size_t i = 0; i < q.size(); ++i) c[i] = q[i][k];
+      // 2 % / 98 % quantiles: the extents of the object, not of a few stray points.
+      const double lo = Quantile(c, 0.02), hi = Quantile(c, 0.98);
+      half[k] = 0.5 * (hi - lo);
+      mid[k] = 0.5 * (hi + lo);
+    }
+  }
+  const double scale = half.maxCoeff();
+  if (!(scale > 0.0)) return InvalidInput("the points have no extent");
+  result.scale_m = scale;
+  for (Vector3d& p : q) p /= scale;
+  half /= scale;
+  mid /= scale;
+
+  internal::FitProblem problem;
+  problem.cost = o.cost;
+  problem.loss = o.loss;
+  problem.loss_scale = o.loss_scale;
+  problem.max_iterations = o.max_iterations;
+  problem.tolerance = o.tolerance;
+  problem.hessian = o.ipopt_hessian;
+  Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
+  EpsilonBounds(o, &eps_lo, &eps_hi);
+  // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
+  // it around the initial centre; rotation vectors are free within +-2 pi.
+  problem.lower << Vector3d::Constant(1e-3), eps_lo, mid - Vector3d::Constant(2.0), Vector3d::Constant(-2 * M_PI);
+  problem.upper << Vector3d::Constant(2.0), eps_hi, mid + Vector3d::Constant(2.0), Vector3d::Constant(2 * M_PI);
+  const Eigen::Vector2d eps_start = Eigen::Vector2d::Ones().cwiseMax(eps_lo).cwiseMin(eps_hi);
+  // Partial views see only a shell: a zero extent along the view direction is no size guess.
+  const Vector3d size_start = half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
+
+  auto solve = [&](const FitVector& start) {
+    problem.start = start.cwiseMax(problem.lower).cwiseMin(problem.upper);
+    return o.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
+  };
+  auto start_for_axis = [&](int k) {
+    FitVector x;
+    Vector3d size;
+    for (int c = 0; c < 3; ++c) size[c] = size_start[(k + 1 + c) % 3];
+    x << size, eps_start, mid, PermutationRotationVector(k);
+    return x;
+  };
+
+  // 3. Candidates on a small subset: each principal axis as the object's z; then, when the two
+  // other sizes are within a ratio 0.6-1.4 (EMS), the same fit turned 45 degrees about z with
+  // e2 -> 2 - e2 and the x-y sizes set to the 45 degree radius 2^((1 - e2) / 2) a.
+  FitVector best = start_for_axis(0);
+  if (o.restarts) {
+    std::vector<Vector3d> q_small;
+    for (std::size_t i : RandomSubset(q.size(), std::min(o.candidate_points, q.size()), o.seed + 1))
+      q_small.push_back(q[i]);
+    problem.points = &q_small;
+    problem.max_iterations = o.candidate_iterations;
+    problem.tolerance = 100.0 * o.tolerance;
+    double best_cost = std::numeric_limits<double>::infinity();
+    auto consider = [&](const FitVector& start) {
+      const internal::SolveOutcome s = solve(start);
+      ++result.restarts;
+      if (s.usable && s.cost < best_cost) {
+        best_cost = s.cost;
+        best = s.x;
+        result.best_candidate = result.restarts - 1;
+      }
+      return s;
+    };
+    for (int k = 0; k < 3; ++k) {
+      const internal::SolveOutcome s = consider(start_for_axis(k));
+      if (!s.usable || o.prior == FitPrior::kSphere) continue;
+      const double ratio = s.x[kFitSize] / s.x[kFitSize + 1];
+      if (ratio < 0.6 || ratio > 1.4) continue;
+      FitVector turned = s.x;
+      const double e2 = s.x[kFitEpsilon + 1];
+      turned.segment<2>(kFitSize) *= std::pow(2.0, 0.5 * (1.0 - e2));
+      turned[kFitEpsilon + 1] = 2.0 - e2;
+      const Matrix3d r = RotationFromRotationVector(s.x.segment<3>(kFitRotation)) *
+                         RotationFromRotationVector(Vector3d(0.0, 0.0, M_PI / 4.0));
+      turned.segment<3>(kFitRotation) = RotationVectorFromRotation(r);
+      consider(turned);
+    }
+  } else {
+    result.restarts = 1;
+  }
+
+  // 4. The final solve on all the used points.
+  problem.points = &q;
+  problem.max_iterations = o.max_iterations;
+  problem.tolerance = o.tolerance;
+  const internal::SolveOutcome final_solve = solve(best);
+  result.status = final_solve.status;
+  result.converged = final_solve.converged;
+  result.iterations = final_solve.iterations;
+  result.cost = final_solve.cost;
+  if (!final_solve.usable) return SolverFailure("the " + std::string(FitSolverName(o.solver)) +
+                                               " solve failed (" + final_solve.status + ")");
+
+  // 5. Back to the cloud's frame and units: p = R0 (s q) + c0.
+  const Superquadric n = SuperquadricFromFitVector(final_solve.x);
+  Superquadric& out = result.superquadric;
+  out.size = n.size * scale;
+  out.epsilon = n.epsilon;
+  out.center = pa.centroid + pa.axes * (n.center * scale);
+  out.rotation = NearestRotation(pa.axes * n.rotation);
+  const Status valid = ValidateSuperquadric(out);
+  if (!valid.ok()) return SolverFailure("the solve gave no valid superquadric: " + valid.message());
+
+  double sum2 = 0.0;
+  std::size_t inliers = 0;
+  const double inlier_threshold = 3.0 * o.loss_scale * scale;
+  for (const Vector3d& p : used) {
+    const double d = RadialDistance(out.size, out.epsilon, out.ObjectFromWorld(p));
+    sum2 += d * d;
+    if (d <= inlier_threshold) ++inliers;
+  }
+  result.rms_distance = std::sqrt(sum2 / used.size());
+  result.inlier_share = static_cast<double>(inliers) / used.size();
+  result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  return result;
+}
+
+nlohmann::json FitResult::ToJson() const {
+  nlohmann::json fit = {
+      {"solver", FitSolverName(solver)},
+      {"status", status},
+      {"converged", converged},
+      {"cost_form", FitCostName(cost_form)},
+      {"cost", cost},
+      {"iterations", iterations},
+      {"time_ms", time_ms},
+      {"points_in", points_in},
+      {"points_used", points_used},
+      {"restarts", restarts},
+      {"best_candidate", best_candidate},
+      {"scale_m", scale_m},
+      {"rms_distance_m", rms_distance},
+      {"inlier_share", inlier_share},
+  };
+  return {{"superquadric", SuperquadricToJson(superquadric)}, {"fit", fit}};
+}
+
+}  // namespace sq

@@ -1,0 +1,68 @@
+// The Ceres Levenberg-Marquardt solve of the fitting problem (`--solver ceres`): one cost function
+// holding all N robustified residuals and their analytic N x 11 Jacobian, dense QR, bounds by
+// Ceres' projected trust-region steps.
+#include <ceres/ceres.h>
+
+#include "fit_problem.h"
+
+namespace sq::internal {
+namespace {
+
+class FitCostFunction : public ceres::CostFunction {
+ public:
+  explicit FitCostFunction(const FitProblem& problem) : problem_(problem) {
+    set_num_residuals(static_cast<int>(problem.points->size()));
+    mutable_parameter_block_sizes()->push_back(kFitParameterCount);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const FitVector x = Eigen::Map<const FitVector>(parameters[0]);
+    const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+    EvaluateFit(problem_, x, &residuals_, want_jacobian ? &jacobian_ : nullptr);
+    Eigen::Map<Eigen::VectorXd>(residuals, num_residuals()) = residuals_;
+    if (want_jacobian) Eigen::Map<FitJacobian>(jacobians[0], num_residuals(), kFitParameterCount) = jacobian_;
+    return residuals_.allFinite();
+  }
+
+ private:
+  const FitProblem& problem_;
+  mutable Eigen::VectorXd residuals_;
+  mutable FitJacobian jacobian_;
+};
+
+}  // namespace
+
+SolveOutcome SolveWithCeres(const FitProblem& problem) {
+  FitVector x = problem.start.cwiseMax(problem.lower).cwiseMin(problem.upper);
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
+  ceres::Problem ceres_problem(problem_options);
+  ceres_problem.AddResidualBlock(new FitCostFunction(problem), nullptr, x.data());
+  for (int i = 0; i < kFitParameterCount; ++i) {
+    ceres_problem.SetParameterLowerBound(x.data(), i, problem.lower[i]);
+    ceres_problem.SetParameterUpperBound(x.data(), i, problem.upper[i]);
+  }
+  ceres::Solver::Options options;
+  options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = problem.max_iterations;
+  options.function_tolerance = problem.tolerance;
+  options.gradient_tolerance = problem.tolerance * 1e-2;
+  options.parameter_tolerance = problem.tolerance;
+  options.num_threads = 1;
+  options.logging_type = ceres::SILENT;
+  options.minimizer_progress_to_stdout = false;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &ceres_problem, &summary);
+
+  SolveOutcome out;
+  out.status = ceres::TerminationTypeToString(summary.termination_type);
+  out.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  out.converged = summary.termination_type == ceres::CONVERGENCE;
+  out.usable = summary.IsSolutionUsable() && x.allFinite();
+  out.x = out.usable ? x : problem.start;
+  out.cost = EvaluateFit(problem, out.x, nullptr, nullptr);
+  return out;
+}
+
+}  // namespace sq::internal

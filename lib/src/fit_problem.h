@@ -1,0 +1,45 @@
+// Private to the fit module: the normalised problem the solvers see, and the two solvers.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "sq/fit.h"
+#include "sq/fit_cost.h"
+
+namespace sq::internal {
+
+using FitJacobian = Eigen::Matrix<double, Eigen::Dynamic, kFitParameterCount, Eigen::RowMajor>;
+
+// Minimise (1/N) sum_i rho(r_i(x)^2) over points q_i in the normalised frame, lower <= x <= upper.
+struct FitProblem {
+  const std::vector<Vector3d>* points = nullptr;
+  FitCost cost = FitCost::kRadial;
+  FitLoss loss = FitLoss::kCauchy;
+  double loss_scale = 0.02;  // normalised units
+  FitVector lower, upper, start;
+  int max_iterations = 200;
+  double tolerance = 1e-7;
+  FitHessian hessian = FitHessian::kGaussNewton;  // Ipopt only
+};
+
+struct SolveOutcome {
+  FitVector x;
+  double cost = 0.0;  // (1/N) sum rho(r^2) at x
+  int iterations = 0;
+  bool converged = false;
+  bool usable = false;  // x is finite and the solver ended without an error
+  std::string status;
+};
+
+// The objective at x; fills the robustified residuals r~_i / sqrt(N) (so that their squared sum
+// is the objective) and their Jacobian when asked.
+double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorXd* residuals,
+                   FitJacobian* jacobian);
+
+SolveOutcome SolveWithIpopt(const FitProblem& problem);
+SolveOutcome SolveWithCeres(const FitProblem& problem);
+
+}  // namespace sq::internal

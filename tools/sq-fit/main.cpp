@@ -1,0 +1,73 @@
+// sq-fit: fit one superquadric to a single-view point cloud (paper Eq. 2) and write the
+// fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface.
+#include <string>
+
+#include "cli.h"
+#include "sq/file_io.h"
+#include "sq/fit.h"
+#include "sq/json_io.h"
+#include "sq/mesh.h"
+#include "tool_io.h"
+
+int main(int argc, char** argv) {
+  return sq::cli::RunTool("sq-fit", [&]() -> int {
+    using namespace sq;
+    FitOptions o;
+    std::string output = "-", mesh_path, solver = FitSolverName(o.solver), cost = FitCostName(o.cost),
+                loss = FitLossName(o.loss), prior = FitPriorName(o.prior), hessian = FitHessianName(o.ipopt_hessian);
+    bool no_restarts = false;
+    cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
+                        "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
+                        "or stdin) and writes the model as JSON: size, exponents, pose, and how the fit went.",
+                        "  sq-fit cloud.pcd -o model.json --mesh model.ply\n"
+                        "  sq-filter scene.pcd | sq-fit --prior box | sq-grasp -"});
+    t.Choice("solver", 0, "optimiser: ceres (Levenberg-Marquardt) or ipopt (interior point)", {"ceres", "ipopt"},
+             &solver);
+    t.Choice("cost", 0, "residual: radial distance, eq2 = sqrt(a1a2a3)(F-1), fe1 = sqrt(a1a2a3)(F^e1-1)",
+             {"radial", "eq2", "fe1"}, &cost);
+    t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &loss);
+    t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss_scale,
+             1e-6, 1.0);
+    t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &prior);
+    t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.min_epsilon, 0.01, 1.99);
+    t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.max_epsilon, 0.01, 1.99);
+    t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.max_points);
+    t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &no_restarts);
+    t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidate_points, 11);
+    t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.max_iterations, 1, 100000);
+    t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.tolerance, 1e-14, 1.0);
+    t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &hessian);
+    t.Output(&output, "fitted-model JSON, '-' for stdout");
+    t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh", &mesh_path);
+    t.Seed(&o.seed);
+    const auto parsed = t.Parse(argc, argv, 1);
+    if (parsed.exit_now) return parsed.exit_code;
+    o.solver = *ParseFitSolver(solver);
+    o.cost = *ParseFitCost(cost);
+    o.loss = *ParseFitLoss(loss);
+    o.prior = *ParseFitPrior(prior);
+    o.ipopt_hessian = *ParseFitHessian(hessian);
+    o.restarts = !no_restarts;
+    if (const Status s = ValidateFitOptions(o); !s.ok()) return cli::Fail(s);
+
+    const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
+    auto cloud = cli::LoadCloud(input);
+    if (!cloud.ok()) return cli::Fail(cloud.status());
+    auto fit = FitSuperquadric(*cloud, o);
+    if (!fit.ok()) return cli::Fail(fit.status().WithContext(DisplayName(input)));
+    const FitResult& r = *fit;
+    cli::Info(DisplayName(input) + ": " + std::to_string(r.points_in) + " points (" + std::to_string(r.points_used) +
+              " used), " + FitSolverName(r.solver) + " " + r.status + ", " + std::to_string(r.iterations) +
+              " iterations, " + std::to_string(r.restarts) + " candidates, " + std::to_string(r.time_ms) + " ms");
+    if (!mesh_path.empty()) {
+      if (const Status s = WriteFileAtomically(mesh_path, EncodePlyMesh(MeshSuperquadric(r.superquadric)));
+          !s.ok())
+        return cli::Fail(s);
+    }
+    nlohmann::json doc = r.ToJson();
+    doc["input"] = DisplayName(input);
+    doc["frame"] = cloud->frame.empty() ? "input" : cloud->frame;
+    if (const Status s = WriteJsonFile(doc, output); !s.ok()) return cli::Fail(s);
+    return cli::kExitOk;
+  });
+}
