@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
+#include <utility>
 
 #include <Eigen/Eigenvalues>
 
@@ -92,42 +94,64 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
     return part;
   };
 
+  // Every part carries an id; the fit of a neighbouring pair's union is cached by the two ids, so
+  // each round refits only the pairs that involve the part merged last.
+  struct Candidate {
+    bool adjacent = false;
+    bool fitted = false;
+    SuperquadricPart merged;
+  };
   std::vector<SuperquadricPart> parts;
+  std::vector<int> ids;
+  int next_id = 0;
   for (const auto& leaf : leaves) {
     auto part = fit_part(leaf);
     if (!part.ok()) return part.status();
     parts.push_back(std::move(part).value());
+    ids.push_back(next_id++);
   }
+  std::map<std::pair<int, int>, Candidate> cache;
+  auto candidate = [&](std::size_t i, std::size_t j) -> Candidate& {
+    const auto key = std::minmax(ids[i], ids[j]);
+    auto it = cache.find(key);
+    if (it != cache.end()) return it->second;
+    Candidate c;
+    c.adjacent = ClosestDistance(PointsAt(cloud, parts[i].point_indices), PointsAt(cloud, parts[j].point_indices)) <= touch;
+    if (c.adjacent) {
+      std::vector<std::size_t> idx = parts[i].point_indices;
+      idx.insert(idx.end(), parts[j].point_indices.begin(), parts[j].point_indices.end());
+      std::sort(idx.begin(), idx.end());
+      auto merged = fit_part(idx);
+      c.fitted = merged.ok();
+      if (c.fitted) c.merged = std::move(merged).value();
+    }
+    return cache.emplace(key, std::move(c)).first->second;
+  };
 
   // Greedy merging: among neighbouring pairs, take the merge whose union fits best relative to the
   // allowance; repeat until no pair qualifies.
   while (parts.size() > 1) {
     double best_score = std::numeric_limits<double>::infinity();
     std::size_t best_i = 0, best_j = 0;
-    SuperquadricPart best_union;
     for (std::size_t i = 0; i < parts.size(); ++i) {
       for (std::size_t j = i + 1; j < parts.size(); ++j) {
-        const auto pi = PointsAt(cloud, parts[i].point_indices), pj = PointsAt(cloud, parts[j].point_indices);
-        if (ClosestDistance(pi, pj) > touch) continue;
-        std::vector<std::size_t> idx = parts[i].point_indices;
-        idx.insert(idx.end(), parts[j].point_indices.begin(), parts[j].point_indices.end());
-        std::sort(idx.begin(), idx.end());
-        auto merged = fit_part(idx);
-        if (!merged.ok()) continue;
+        const Candidate& c = candidate(i, j);
+        if (!c.adjacent || !c.fitted) continue;
         const double allowance = std::max(parts[i].mean_distance_m, parts[j].mean_distance_m) * (1.0 + o.merge_tolerance) +
                                  o.merge_slack_m;
-        const double score = merged->mean_distance_m / allowance;
+        const double score = c.merged.mean_distance_m / allowance;
         if (score <= 1.0 && score < best_score) {
           best_score = score;
           best_i = i;
           best_j = j;
-          best_union = std::move(merged).value();
         }
       }
     }
     if (!std::isfinite(best_score)) break;
-    parts[best_i] = std::move(best_union);
+    parts[best_i] = candidate(best_i, best_j).merged;
+    ids[best_i] = next_id++;
     parts.erase(parts.begin() + static_cast<std::ptrdiff_t>(best_j));
+    ids.erase(ids.begin() + static_cast<std::ptrdiff_t>(best_j));
     ++result.merges;
   }
   std::sort(parts.begin(), parts.end(),
