@@ -35,7 +35,10 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Debian's VTK (pulled in by PCL's config) refers to MPI::MPI_C without finding it itself.
 find_package(MPI COMPONENTS C QUIET)
-find_package(PCL 1.10 REQUIRED COMPONENTS common io kdtree search filters sample_consensus segmentation features)
+# PCL without its io module: cloud files are read and written by lib/src/cloud_{readers,writers}
+# (pcl_io links VTK, which would triple every tool's start-up time).
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation features)
+find_package(liblzf REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

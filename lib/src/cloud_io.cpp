@@ -9,11 +9,9 @@
 #include <fstream>
 #include <sstream>
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/io/pcd_io.h>
-#include <pcl/io/ply_io.h>  // writing only: reading is cloud_readers.h
 
 #include "cloud_readers.h"
+#include "cloud_writers.h"
 #include "sq/file_io.h"
 
 namespace sq {
@@ -32,46 +30,6 @@ ContentKind DetectContent(const std::string& bytes) {
     if (bytes.compare(i, std::strlen(key), key) == 0) return ContentKind::kPcd;
   if (bytes[i] == '{' || bytes[i] == '[') return ContentKind::kJson;
   return ContentKind::kText;
-}
-
-pcl::PCLPointCloud2 ToPcl(const PointCloud& cloud) {
-  pcl::PCLPointCloud2 out;
-  auto add = [&out](const std::string& name, std::uint8_t type) {
-    pcl::PCLPointField f;
-    f.name = name;
-    f.offset = out.point_step;
-    f.datatype = type;
-    f.count = 1;
-    out.fields.push_back(f);
-    out.point_step += 4;
-  };
-  add("x", pcl::PCLPointField::FLOAT32);
-  add("y", pcl::PCLPointField::FLOAT32);
-  add("z", pcl::PCLPointField::FLOAT32);
-  if (cloud.has_rgb()) add("rgb", pcl::PCLPointField::FLOAT32);  // PCL's packed-float convention
-  for (const auto& e : cloud.extra_names) add(e, pcl::PCLPointField::FLOAT32);
-  const bool organized = cloud.organized() && std::size_t(cloud.width) * cloud.height == cloud.size();
-  out.width = organized ? cloud.width : static_cast<std::uint32_t>(cloud.size());
-  out.height = organized ? cloud.height : 1;
-  out.row_step = out.point_step * out.width;
-  out.is_dense = true;
-  for (const auto& p : cloud.points)
-    if (!p.allFinite()) out.is_dense = false;
-  out.data.resize(cloud.size() * out.point_step);
-  const std::size_t k = cloud.extra_names.size();
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    std::uint8_t* rec = out.data.data() + i * out.point_step;
-    const float xyz[3] = {static_cast<float>(cloud.points[i].x()), static_cast<float>(cloud.points[i].y()),
-                          static_cast<float>(cloud.points[i].z())};
-    std::memcpy(rec, xyz, 12);
-    std::size_t off = 12;
-    if (cloud.has_rgb()) {
-      std::memcpy(rec + off, &cloud.rgb[i], 4);
-      off += 4;
-    }
-    for (std::size_t j = 0; j < k; ++j, off += 4) std::memcpy(rec + off, &cloud.extra[i * k + j], 4);
-  }
-  return out;
 }
 
 // Reads "x y z [more]" lines. Lines starting with '#' and blank lines are skipped. Every data line
@@ -161,17 +119,6 @@ std::string EncodeText(const PointCloud& cloud) {
   return out;
 }
 
-// PCL's writers take a file name; the encoded bytes go through a scratch file.
-class ScratchFile {
- public:
-  explicit ScratchFile(const std::string& suffix) : path_(MakeTemporaryPath(suffix)) {}
-  ~ScratchFile() { std::remove(path_.c_str()); }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
-
 Expected<CloudReadResult> Finish(Expected<CloudReadResult> r, const CloudReadOptions& options) {
   if (!r.ok()) return r;
   r->points_in_file = r->cloud.size();
@@ -255,29 +202,13 @@ Expected<CloudReadResult> ReadCloud(const std::string& path, const CloudReadOpti
 }
 
 Expected<std::string> EncodeCloud(const PointCloud& cloud, CloudFormat format) {
-  if (format == CloudFormat::kAuto) format = CloudFormat::kPcdBinary;
-  if (format == CloudFormat::kText) return EncodeText(cloud);
-  const pcl::PCLPointCloud2 blob = ToPcl(cloud);
-  ScratchFile scratch(".cloud");
-  int rc = -1;
-  try {
-    const Eigen::Vector4f origin = Eigen::Vector4f::Zero();
-    const Eigen::Quaternionf orientation = Eigen::Quaternionf::Identity();
-    switch (format) {
-      case CloudFormat::kPcdAscii: rc = pcl::PCDWriter().writeASCII(scratch.path(), blob, origin, orientation, 8); break;
-      case CloudFormat::kPcdBinary: rc = pcl::PCDWriter().writeBinary(scratch.path(), blob, origin, orientation); break;
-      case CloudFormat::kPcdBinaryCompressed:
-        rc = pcl::PCDWriter().writeBinaryCompressed(scratch.path(), blob, origin, orientation);
-        break;
-      case CloudFormat::kPlyAscii: rc = pcl::PLYWriter().writeASCII(scratch.path(), blob, origin, orientation, 8, false); break;
-      case CloudFormat::kPlyBinary: rc = pcl::PLYWriter().writeBinary(scratch.path(), blob, origin, orientation, false); break;
-      default: break;
-    }
-  } catch (const std::exception& e) {
-    return IoError(std::string("encoding the cloud failed: ") + e.what());
+  switch (format) {
+    case CloudFormat::kText: return EncodeText(cloud);
+    case CloudFormat::kPlyAscii: return internal::EncodePly(cloud, true);
+    case CloudFormat::kPlyBinary: return internal::EncodePly(cloud, false);
+    case CloudFormat::kAuto: return internal::EncodePcd(cloud, CloudFormat::kPcdBinary);
+    default: return internal::EncodePcd(cloud, format);
   }
-  if (rc != 0) return IoError(std::string("encoding the cloud as ") + CloudFormatName(format) + " failed");
-  return ReadFileBytes(scratch.path());
 }
 
 Status WriteCloud(const PointCloud& cloud, const std::string& path, CloudFormat format) {

@@ -5,8 +5,7 @@
 // sizes disagree with its fields), and they fill a truncated binary body with whatever the file
 // mapping holds. These readers validate every header field and every size against the bytes
 // actually present before touching the data, and never allocate more than the declared point
-// count (itself bounded by CloudReadOptions::max_points) allows. PCL is still used for LZF
-// decompression and for writing.
+// count (itself bounded by CloudReadOptions::max_points) allows. LZF decompression is liblzf's.
 #pragma once
 
 #include <string>

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include <pcl/io/lzf.h>
+#include <lzf.h>
 
 #include "cloud_readers.h"
 #include "field_table.h"
@@ -199,7 +199,7 @@ Expected<ParsedCloud> ParsePcd(const std::string& bytes, const std::string& name
         return InvalidInput(name + ": PCD binary_compressed: the declared size is impossible for the compressed block");
       if (total > 0) {
         decompressed.resize(total);
-        const unsigned got = pcl::lzfDecompress(body + 8, compressed_size, &decompressed[0], uncompressed_size);
+        const unsigned got = lzf_decompress(body + 8, compressed_size, &decompressed[0], uncompressed_size);
         if (got != total) return InvalidInput(name + ": PCD binary_compressed: corrupt compressed data");
       }
       data = reinterpret_cast<const unsigned char*>(decompressed.data());
