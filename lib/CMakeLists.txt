@@ -11,10 +11,13 @@ target_compile_options(sq PRIVATE -Wall -Wextra)
 # Eigen (poses and points) and nlohmann-json (the documents of docs/design.md) are part of the
 # public interface; the rest stays private, so a user of the installed package needs only those two
 # header-only libraries to compile against sq.
+# LAPACK: the dense Bunch-Kaufman factorisation behind Ipopt for small KKT systems
+# (ipopt_dense_solver.h).
+find_package(LAPACK REQUIRED)
 target_link_libraries(sq
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
   PRIVATE ${PCL_LIBRARIES} Ceres::ceres yaml-cpp
-          ${OpenCV_LIBS} PkgConfig::IPOPT)
+          ${OpenCV_LIBS} PkgConfig::IPOPT LAPACK::LAPACK)
 target_include_directories(sq SYSTEM PRIVATE ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(sq PRIVATE ${PCL_DEFINITIONS})
 set_target_properties(sq PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})

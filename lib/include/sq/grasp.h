@@ -1,0 +1,137 @@
+// The grasp pose (paper Eq. 3-5): the hand pose that puts the palm-side half of the hand ellipsoid H
+// on the object's superquadric surface, with the palm outside the object, every sampled point of H
+// above the support plane, the hand axes inside the robot's approach cones, the palm inside the
+// workspace box and clear of optional superquadric obstacles. Solved with Ipopt from several starts,
+// with analytic first derivatives; each candidate is then checked for reachability by inverse
+// kinematics on the arm's chain.
+//
+// Frames: everything here is in the robot's root frame (see robot.h); the hand pose is
+// root_from_hand, hand axes as the columns of its rotation.
+//
+// Cost (mean over the L points p_i(x) of H's palm-side half; paper Eq. 3 up to the constant volume
+// factor, which does not move the minimiser and is kept only in the reported `cost`):
+//     kInsideOutside:         a1 a2 a3 / L * sum (F_O(p_i) - 1)^2          (the paper's form)
+//     kInsideOutsidePowerE1:  a1 a2 a3 / L * sum (F_O(p_i)^e1 - 1)^2       (the reference code's)
+// F^e1 grows like the squared radial scale whatever the exponents, where F itself grows like its
+// 2/e1-th power (e1 = 0.1: the 20th), so the second form is far better conditioned for boxes and
+// cylinders; bench/grasp_bench.cpp measures both.
+//
+// Rotation: R = R_start Exp(w), w a rotation vector about each start's orientation (re-centred per
+// start, |w| well below pi in practice): no gimbal lock. With J_r(w) the right Jacobian of SO(3),
+// d(R h)/dw = -R [h]x J_r(w).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sq/kinematics.h"
+#include "sq/plane.h"
+#include "sq/robot.h"
+#include "sq/status.h"
+#include "sq/superquadric.h"
+
+namespace sq {
+
+enum class GraspCost { kInsideOutside, kInsideOutsidePowerE1 };
+const char* GraspCostName(GraspCost cost);  // "inside_outside", "inside_outside_e1"
+
+struct GraspOptions {
+  // Cost form (see the file comment). Default kInsideOutsidePowerE1 (measured better, README).
+  GraspCost cost = GraspCost::kInsideOutsidePowerE1;
+  // L, points on H's palm-side half; 0 takes the hand's `points` from the robot file. >= 3 or 0.
+  int num_points = 0;
+  // Ipopt starts per hand (>= 1): orientations aligning H's stretch axis and the palm normal with
+  // the object's axes, ranked by how well they meet the approach cones. Default 6.
+  int num_starts = 6;
+  // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
+  // III-C-3, centring the hand for lifting). Default true.
+  bool stretch_for_lifting = true;
+  // Clearance of every sampled point above the table [m]; negative takes the robot file's
+  // table.margin_m. Default -1.
+  double table_margin_m = -1.0;
+  // The palm must satisfy F_O(palm)^e1 >= 1 + palm_margin (>= 0; 0.1 is about 5 % of the radial
+  // scale). Default 0.02.
+  double palm_margin = 0.02;
+  // Extra obstacles, root frame: every sampled point and the palm keep F^e1 >= 1 for each.
+  std::vector<Superquadric> obstacles;
+  // Ipopt: tolerance on the scaled NLP error, constraint violation tolerance, iteration cap.
+  double tolerance = 1e-6;
+  double constraint_tolerance = 1e-6;
+  int max_iterations = 200;
+  // A start's result counts as feasible when no constraint or bound is violated by more than this
+  // (metres for the table, cosine for cones, F^e1 for the palm and obstacles). Default 1e-4.
+  double feasibility_tolerance = 1e-4;
+  // Run IK on each start's result and prefer reachable ones (within a hand and for `best`).
+  bool check_reachability = true;
+  IkOptions ik;
+};
+
+// Ok when every field is in range; the message names the field.
+Status ValidateGraspOptions(const GraspOptions& options);
+
+struct ConeValue {
+  std::string axis;
+  double angle_rad = 0.0;       // between the hand axis and the cone's direction
+  double half_angle_rad = 0.0;  // the cone's
+};
+
+struct GraspCandidate {
+  std::string hand;
+  Isometry3d root_from_hand = Isometry3d::Identity();
+  Superquadric hand_ellipsoid;  // H as posed (after stretching), root frame
+  bool stretched = false;
+  Isometry3d root_from_pregrasp = Isometry3d::Identity();
+  double cost = 0.0;           // the form named by `cost_form`, volume factor included
+  std::string cost_form;
+  std::string status;          // Ipopt's return status of the chosen start
+  bool feasible = false;       // all constraints and bounds hold (feasibility_tolerance)
+  double time_ms = 0.0;        // the whole hand: every start, its solve and its IK
+  double solve_time_ms = 0.0;  // Ipopt only, all starts
+  int iterations = 0;          // Ipopt iterations of the chosen start
+  int starts_tried = 0;
+  int starts_feasible = 0;
+  int start_chosen = -1;
+  // Constraint values at the solution.
+  double palm_value = 0.0;               // F_O(palm)^e1 - 1 (> 0: palm outside)
+  double table_clearance_m = 0.0;        // min over sampled points of h(p_i) (inf without plane)
+  std::vector<ConeValue> cones;
+  double obstacle_value = 0.0;           // min over obstacles and points of F^e1 - 1 (inf if none)
+  bool in_workspace = true;
+  std::optional<IkResult> reach;         // when check_reachability
+  std::vector<std::string> joint_names;
+  std::vector<Vector3d> points_root;     // the sampled points of H, root frame (for checks, meshes)
+};
+
+struct GraspResult {
+  Status status;                 // ok, kInfeasible (no feasible candidate), kInvalidInput ...
+  std::vector<GraspCandidate> grasps;  // one per hand tried, in the order asked
+  int best = -1;                 // index into grasps; -1 when none is feasible
+  std::string message;           // why, when not ok or when the best is not reachable
+  double time_ms = 0.0;
+};
+
+// Grasps for `hands` (names in the robot file) on `object` (root frame) standing on `table_root`
+// (required when robot.table_required). `best`: feasible and reachable first, then lowest cost.
+GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
+                          const RobotDescription& robot, const std::vector<std::string>& hands,
+                          const GraspOptions& options);
+
+// The points L on the palm-side half of H, in H's own frame, scaled by `size`: a Fibonacci spiral
+// on the unit hemisphere around `towards_palm` (uniform in area on the sphere, distinct), mapped by
+// the semi-axes.
+std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count);
+
+// The grasp document of docs/design.md. Poses are written in the input frame
+// (input_from_root = root_from_input^-1); when that is not the identity each candidate also
+// carries a "root" block and the document the "root_from_input" matrix.
+nlohmann::json GraspResultToJson(const GraspResult& result, const Superquadric& object_input,
+                                 const std::optional<Plane>& table_input, const Isometry3d& root_from_input);
+
+// The posed hand ellipsoid of a candidate and its frame axes (x red, y green, z blue, 0.1 m),
+// in the input frame, for viewing.
+TriangleMesh GraspMesh(const GraspCandidate& candidate, const Isometry3d& input_from_root);
+
+}  // namespace sq

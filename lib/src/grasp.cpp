@@ -1,0 +1,655 @@
+#include "sq/grasp.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include <coin/IpIpoptApplication.hpp>
+#include <coin/IpSolveStatistics.hpp>
+#include <coin/IpTNLP.hpp>
+
+#include "sq/ipopt_dense_solver.h"
+#include "sq/json_io.h"
+#include "sq/mesh.h"
+
+namespace sq {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double MsSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+
+// Right Jacobian of SO(3): Exp(w + d) ~ Exp(w) Exp(J_r(w) d).
+Matrix3d RightJacobian(const Vector3d& w) {
+  const double th = w.norm();
+  const Matrix3d k = Skew(w);
+  if (th < 1e-6) return Matrix3d::Identity() - 0.5 * k + k * k / 6.0;
+  return Matrix3d::Identity() - (1.0 - std::cos(th)) / (th * th) * k + (th - std::sin(th)) / (th * th * th) * k * k;
+}
+
+// F (power = false) or F^e1 (power = true) of `s` at a world point, and its gradient in the world.
+double Field(const Superquadric& s, const Vector3d& p_world, bool power, Vector3d* grad_world) {
+  const InsideOutsideDerivatives d = InsideOutsideWithDerivatives(s.size, s.epsilon, s.ObjectFromWorld(p_world));
+  Vector3d g = s.rotation * d.d_point;
+  double v = d.value;
+  if (power) {
+    const double e1 = s.epsilon[0];
+    const double vp = v > 0.0 ? std::pow(v, e1) : 0.0;
+    g *= v > 1e-300 ? e1 * vp / v : 0.0;
+    v = vp;
+  }
+  if (grad_world) *grad_world = g;
+  return v;
+}
+
+// The optimisation problem of one hand, root frame. Variables x = (t, w): palm position and the
+// rotation vector about the start orientation.
+struct HandProblem {
+  Superquadric object;
+  bool power = true;
+  std::vector<Vector3d> points_hand;  // h_i, hand frame
+  std::optional<Plane> table;
+  double table_margin_m = 0.0;
+  double palm_margin = 0.0;
+  std::vector<ApproachCone> cones;
+  std::vector<Superquadric> obstacles;
+  Vector3d ws_min, ws_max;
+
+  int NumConstraints() const {
+    const int l = static_cast<int>(points_hand.size());
+    return 1 + (table ? l : 0) + static_cast<int>(cones.size()) +
+           static_cast<int>(obstacles.size()) * (l + 1);
+  }
+  // Lower and upper bounds of every constraint, in the order of Evaluate.
+  void Bounds(double* lo, double* hi) const {
+    int k = 0;
+    lo[k] = palm_margin, hi[k++] = kInf;
+    if (table)
+      for (std::size_t i = 0; i < points_hand.size(); ++i) lo[k] = table_margin_m, hi[k++] = kInf;
+    for (const auto& c : cones) lo[k] = std::cos(c.half_angle_rad), hi[k++] = kInf;
+    for (std::size_t o = 0; o < obstacles.size(); ++o)
+      for (std::size_t i = 0; i <= points_hand.size(); ++i) lo[k] = 0.0, hi[k++] = kInf;
+  }
+
+  // Cost, its gradient, constraints and their (dense, row-major m x 6) Jacobian at x. Any output
+  // pointer may be null.
+  void Evaluate(const Matrix3d& r_start, const double* x, double* cost, double* grad, double* g, double* jac) const {
+    const Vector3d t(x[0], x[1], x[2]);
+    const Vector3d w(x[3], x[4], x[5]);
+    const Matrix3d r = r_start * RotationFromRotationVector(w);
+    const Matrix3d jr = RightJacobian(w);
+    // d(R h)/dw = -R [h]x J_r.
+    auto d_rot = [&](const Vector3d& h) -> Eigen::Matrix3d { return -r * Skew(h) * jr; };
+    const int l = static_cast<int>(points_hand.size());
+    if (cost || grad) {
+      double f = 0.0;
+      Eigen::Matrix<double, 6, 1> df = Eigen::Matrix<double, 6, 1>::Zero();
+      for (const Vector3d& h : points_hand) {
+        Vector3d gp;
+        const double res = Field(object, t + r * h, power, grad ? &gp : nullptr) - 1.0;
+        f += res * res;
+        if (grad) {
+          df.head<3>() += 2.0 * res * gp;
+          df.tail<3>() += 2.0 * res * (gp.transpose() * d_rot(h)).transpose();
+        }
+      }
+      if (cost) *cost = f / l;
+      if (grad)
+        for (int i = 0; i < 6; ++i) grad[i] = df[i] / l;
+    }
+    if (!g && !jac) return;
+    int k = 0;
+    auto put = [&](double value, const Vector3d& d_t, const Vector3d& d_w) {
+      if (g) g[k] = value;
+      if (jac) {
+        for (int i = 0; i < 3; ++i) jac[6 * k + i] = d_t[i], jac[6 * k + 3 + i] = d_w[i];
+      }
+      ++k;
+    };
+    {
+      Vector3d gp;
+      const double v = Field(object, t, true, &gp) - 1.0;  // palm outside: F^e1 - 1 >= margin
+      put(v, gp, Vector3d::Zero());
+    }
+    if (table) {
+      // h(p_i) = n . p_i + d >= margin for every point: smooth, and right for a tilted plane.
+      for (const Vector3d& h : points_hand) {
+        const Vector3d p = t + r * h;
+        put(table->SignedDistance(p), table->normal, (table->normal.transpose() * d_rot(h)).transpose());
+      }
+    }
+    for (const auto& c : cones) {
+      // (R a) . d >= cos(half angle).
+      put((r * c.axis_hand).dot(c.direction_root), Vector3d::Zero(),
+          (c.direction_root.transpose() * d_rot(c.axis_hand)).transpose());
+    }
+    for (const auto& ob : obstacles) {
+      for (int i = 0; i <= l; ++i) {
+        const Vector3d h = i < l ? points_hand[i] : Vector3d::Zero();
+        Vector3d gp;
+        const double v = Field(ob, t + r * h, true, &gp) - 1.0;
+        put(v, gp, (gp.transpose() * d_rot(h)).transpose());
+      }
+    }
+  }
+};
+
+// Ipopt's view of one start.
+class HandNlp : public Ipopt::TNLP {
+ public:
+  HandNlp(const HandProblem& p, const Matrix3d& r_start, const Vector3d& t_start)
+      : p_(p), r_start_(r_start), t_start_(t_start) {}
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = 6;
+    m = p_.NumConstraints();
+    nnz_jac = 6 * m;
+    nnz_h = 21;  // dense lower triangle of the 6 x 6 Hessian
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index, double* xl, double* xu, Ipopt::Index, double* gl, double* gu) override {
+    for (int i = 0; i < 3; ++i) {
+      xl[i] = p_.ws_min[i], xu[i] = p_.ws_max[i];
+      xl[3 + i] = -kPi, xu[3 + i] = kPi;
+    }
+    p_.Bounds(gl, gu);
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index, bool, double* x, bool, double*, double*, Ipopt::Index, bool,
+                          double*) override {
+    for (int i = 0; i < 3; ++i) x[i] = t_start_[i], x[3 + i] = 0.0;
+    return true;
+  }
+  bool eval_f(Ipopt::Index, const double* x, bool, double& f) override {
+    p_.Evaluate(r_start_, x, &f, nullptr, nullptr, nullptr);
+    return std::isfinite(f);
+  }
+  bool eval_grad_f(Ipopt::Index, const double* x, bool, double* grad) override {
+    p_.Evaluate(r_start_, x, nullptr, grad, nullptr, nullptr);
+    return true;
+  }
+  bool eval_g(Ipopt::Index, const double* x, bool, Ipopt::Index, double* g) override {
+    p_.Evaluate(r_start_, x, nullptr, nullptr, g, nullptr);
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index, const double* x, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* rows,
+                  Ipopt::Index* cols, double* values) override {
+    if (!values) {
+      for (int k = 0; k < m; ++k)
+        for (int i = 0; i < 6; ++i) rows[6 * k + i] = k, cols[6 * k + i] = i;
+      return true;
+    }
+    p_.Evaluate(r_start_, x, nullptr, nullptr, nullptr, values);
+    return true;
+  }
+  // Hessian of the Lagrangian sigma f + sum lambda_k g_k by forward differences of its ANALYTIC
+  // gradient (6 extra gradient evaluations, microseconds for n = 6): Newton steps converge in a
+  // fraction of the iterations a limited-memory quasi-Newton needs here, and each Ipopt
+  // iteration costs far more than these evaluations.
+  bool eval_h(Ipopt::Index, const double* x, bool, double sigma, Ipopt::Index m, const double* lambda, bool,
+              Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols, double* values) override {
+    if (!values) {
+      int k = 0;
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j <= i; ++j) rows[k] = i, cols[k] = j, ++k;
+      return true;
+    }
+    jac_.resize(6 * m);
+    auto lagrangian_gradient = [&](const double* xx, double* out) {
+      double gf[6];
+      p_.Evaluate(r_start_, xx, nullptr, gf, nullptr, jac_.data());
+      for (int i = 0; i < 6; ++i) {
+        out[i] = sigma * gf[i];
+        for (int k = 0; k < m; ++k) out[i] += lambda[k] * jac_[6 * k + i];
+      }
+    };
+    double g0[6], g1[6], hess[6][6], xx[6];
+    lagrangian_gradient(x, g0);
+    for (int j = 0; j < 6; ++j) {
+      const double h = 1e-6;
+      for (int i = 0; i < 6; ++i) xx[i] = x[i];
+      xx[j] += h;
+      lagrangian_gradient(xx, g1);
+      for (int i = 0; i < 6; ++i) hess[i][j] = (g1[i] - g0[i]) / h;
+    }
+    int k = 0;
+    for (int i = 0; i < 6; ++i)
+      for (int j = 0; j <= i; ++j) values[k++] = 0.5 * (hess[i][j] + hess[j][i]);
+    return true;
+  }
+
+  void finalize_solution(Ipopt::SolverReturn status, Ipopt::Index, const double* x, const double*, const double*,
+                         Ipopt::Index, const double*, const double*, double, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
+    status_ = status;
+    for (int i = 0; i < 6; ++i) x_[i] = x[i];
+  }
+
+  Ipopt::SolverReturn status_ = Ipopt::INTERNAL_ERROR;
+  double x_[6] = {0, 0, 0, 0, 0, 0};
+
+ private:
+  const HandProblem& p_;
+  std::vector<double> jac_;
+  Matrix3d r_start_;
+  Vector3d t_start_;
+};
+
+const char* SolverReturnName(Ipopt::SolverReturn s) {
+  switch (s) {
+    case Ipopt::SUCCESS: return "Solve_Succeeded";
+    case Ipopt::MAXITER_EXCEEDED: return "Maximum_Iterations_Exceeded";
+    case Ipopt::CPUTIME_EXCEEDED: return "Maximum_CpuTime_Exceeded";
+    case Ipopt::STOP_AT_TINY_STEP: return "Search_Direction_Becomes_Too_Small";
+    case Ipopt::STOP_AT_ACCEPTABLE_POINT: return "Solved_To_Acceptable_Level";
+    case Ipopt::LOCAL_INFEASIBILITY: return "Infeasible_Problem_Detected";
+    case Ipopt::RESTORATION_FAILURE: return "Restoration_Failed";
+    case Ipopt::DIVERGING_ITERATES: return "Diverging_Iterates";
+    default: return "Error";
+  }
+}
+
+// Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
+// normal along another, ranked by the smallest cone slack (the start nearest to violating a cone
+// comes last); the cones' own preferred frame first when it can be built.
+std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const Superquadric& object, int count) {
+  struct Scored {
+    Matrix3d r;
+    double score;
+  };
+  std::vector<Scored> all;
+  auto score = [&](const Matrix3d& r) {
+    double s = kInf;
+    for (const auto& c : hand.cones) s = std::min(s, (r * c.axis_hand).dot(c.direction_root) - std::cos(c.half_angle_rad));
+    return hand.cones.empty() ? 0.0 : s;
+  };
+  // Hand-frame axes: the stretch axis and the palm normal.
+  const Matrix3d e = hand.hand_from_ellipsoid;
+  const Vector3d y_hand = e.col(hand.stretch_axis >= 0 ? hand.stretch_axis : 1);
+  const Vector3d n_hand = hand.palm_normal_hand;
+  // R maps hand to root; we want R y_hand = u, R n_hand = v (u perpendicular to v), which fixes R
+  // through the two orthonormal triads (y_hand, n_hand, y_hand x n_hand) and (u, v, u x v).
+  Matrix3d hand_triad;
+  hand_triad << y_hand, n_hand, y_hand.cross(n_hand);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      if (i == j) continue;
+      for (int si : {1, -1}) {
+        for (int sj : {1, -1}) {
+          const Vector3d u = si * object.rotation.col(i), v = sj * object.rotation.col(j);
+          Matrix3d root_triad;
+          root_triad << u, v, u.cross(v);
+          const Matrix3d r = root_triad * hand_triad.transpose();
+          all.push_back({r, score(r)});
+        }
+      }
+    }
+  }
+  std::stable_sort(all.begin(), all.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+  std::vector<Matrix3d> out;
+  for (const auto& s : all) {
+    if (static_cast<int>(out.size()) >= count) break;
+    out.push_back(s.r);
+  }
+  return out;
+}
+
+// Palm start: outside the object along -n from its centre (n the palm normal in the root frame),
+// just beyond the surface, then clipped into the workspace.
+Vector3d StartPosition(const HandDescription& hand, const Superquadric& object, const Matrix3d& r) {
+  const Vector3d n_root = r * hand.palm_normal_hand;
+  const Vector3d dir_obj = object.rotation.transpose() * (-n_root);
+  const Vector3d surface = object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, dir_obj));
+  const Vector3d t = surface - 0.005 * n_root;
+  return t.cwiseMax(hand.workspace_min_root).cwiseMin(hand.workspace_max_root);
+}
+
+struct StartOutcome {
+  Matrix3d r;
+  Vector3d t;
+  double cost = kInf;
+  double violation = kInf;
+  std::string status;
+  std::optional<IkResult> reach;
+};
+
+double Violation(const HandProblem& p, const Matrix3d& r_start, const double* x) {
+  const int m = p.NumConstraints();
+  std::vector<double> g(m), lo(m), hi(m);
+  p.Evaluate(r_start, x, nullptr, nullptr, g.data(), nullptr);
+  p.Bounds(lo.data(), hi.data());
+  double v = 0.0;
+  for (int k = 0; k < m; ++k) v = std::max({v, lo[k] - g[k], g[k] - hi[k]});
+  for (int i = 0; i < 3; ++i) v = std::max({v, p.ws_min[i] - x[i], x[i] - p.ws_max[i]});
+  return v;
+}
+
+GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
+                         const HandDescription& hand, const GraspOptions& o, Ipopt::IpoptApplication& app) {
+  const auto t0 = Clock::now();
+  GraspCandidate c;
+  c.hand = hand.name;
+  c.cost_form = GraspCostName(o.cost);
+  for (const auto& l : hand.arm.links) c.joint_names.push_back(l.name);
+
+  // H, stretched for lifting (paper III-C-3).
+  Vector3d h_size = hand.ellipsoid_size_m;
+  if (o.stretch_for_lifting && hand.stretch_axis >= 0 && object.size.maxCoeff() > h_size[hand.stretch_axis]) {
+    h_size[hand.stretch_axis] = object.size.maxCoeff();
+    c.stretched = true;
+  }
+  const Vector3d c_hand = hand.ellipsoid_center_hand;
+  const Matrix3d e = hand.hand_from_ellipsoid;
+  // Towards the palm from H's centre, in H's frame (the palm is the hand frame's origin).
+  Vector3d towards_palm = e.transpose() * (-c_hand);
+  if (towards_palm.norm() < 1e-9) towards_palm = e.transpose() * (-hand.palm_normal_hand);
+  const int l = o.num_points > 0 ? o.num_points : hand.num_points;
+
+  HandProblem p;
+  p.object = object;
+  p.power = o.cost == GraspCost::kInsideOutsidePowerE1;
+  for (const Vector3d& q : PalmSidePoints(h_size, towards_palm, l)) p.points_hand.push_back(c_hand + e * q);
+  p.table = table;
+  p.table_margin_m = o.table_margin_m >= 0.0 ? o.table_margin_m : robot.table_margin_m;
+  p.palm_margin = o.palm_margin;
+  p.cones = hand.cones;
+  p.obstacles = o.obstacles;
+  p.ws_min = hand.workspace_min_root;
+  p.ws_max = hand.workspace_max_root;
+
+  const std::vector<Matrix3d> starts = StartOrientations(hand, object, o.num_starts);
+  std::vector<StartOutcome> outcomes;
+  int best = -1;
+  auto better = [&](const StartOutcome& a, const StartOutcome& b) {
+    // Feasible first, then reachable, then lower cost.
+    const bool fa = a.violation <= o.feasibility_tolerance, fb = b.violation <= o.feasibility_tolerance;
+    if (fa != fb) return fa;
+    if (!fa) return a.violation < b.violation;
+    const bool ra = a.reach && a.reach->reachable, rb = b.reach && b.reach->reachable;
+    if (ra != rb) return ra;
+    return a.cost < b.cost;
+  };
+  std::vector<int> iterations;
+  for (std::size_t s = 0; s < starts.size(); ++s) {
+    const auto ts = Clock::now();
+    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]));
+    const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
+    c.solve_time_ms += MsSince(ts);
+    StartOutcome out;
+    out.r = starts[s] * RotationFromRotationVector(Vector3d(nlp->x_[3], nlp->x_[4], nlp->x_[5]));
+    out.t = Vector3d(nlp->x_[0], nlp->x_[1], nlp->x_[2]);
+    out.status = SolverReturnName(nlp->status_);
+    int iters = 0;
+    if (Ipopt::IsValid(app.Statistics())) iters = app.Statistics()->IterationCount();
+    iterations.push_back(iters);
+    (void)rs;
+    p.Evaluate(starts[s], nlp->x_, &out.cost, nullptr, nullptr, nullptr);
+    out.violation = std::isfinite(out.cost) ? Violation(p, starts[s], nlp->x_) : kInf;
+    if (out.violation <= o.feasibility_tolerance) {
+      ++c.starts_feasible;
+      if (o.check_reachability) {
+        Isometry3d target = Isometry3d::Identity();
+        target.linear() = out.r;
+        target.translation() = out.t;
+        out.reach = SolveIk(hand.arm, target, o.ik);
+      }
+    }
+    outcomes.push_back(out);
+    if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
+  }
+  c.starts_tried = static_cast<int>(outcomes.size());
+  c.start_chosen = best;
+  if (best < 0) {
+    c.status = "no_start";
+    c.time_ms = MsSince(t0);
+    return c;
+  }
+  const StartOutcome& b = outcomes[best];
+  c.root_from_hand.linear() = b.r;
+  c.root_from_hand.translation() = b.t;
+  c.status = b.status;
+  c.iterations = iterations[best];
+  c.feasible = b.violation <= o.feasibility_tolerance;
+  c.cost = b.cost * object.size.prod();
+  c.reach = b.reach;
+
+  c.hand_ellipsoid.size = h_size;
+  c.hand_ellipsoid.epsilon = hand.ellipsoid_epsilon;
+  c.hand_ellipsoid.center = b.t + b.r * c_hand;
+  c.hand_ellipsoid.rotation = b.r * e;
+  c.root_from_pregrasp = c.root_from_hand;
+  c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
+
+  c.palm_value = Field(object, b.t, true, nullptr) - 1.0;
+  c.table_clearance_m = kInf;
+  for (const Vector3d& h : p.points_hand) {
+    const Vector3d q = b.t + b.r * h;
+    c.points_root.push_back(q);
+    if (table) c.table_clearance_m = std::min(c.table_clearance_m, table->SignedDistance(q));
+  }
+  for (const auto& cone : hand.cones) {
+    const double cosine = std::clamp((b.r * cone.axis_hand).dot(cone.direction_root), -1.0, 1.0);
+    c.cones.push_back({cone.axis_name, std::acos(cosine), cone.half_angle_rad});
+  }
+  c.obstacle_value = kInf;
+  for (const auto& ob : o.obstacles) {
+    c.obstacle_value = std::min(c.obstacle_value, Field(ob, b.t, true, nullptr) - 1.0);
+    for (const Vector3d& q : c.points_root) c.obstacle_value = std::min(c.obstacle_value, Field(ob, q, true, nullptr) - 1.0);
+  }
+  c.in_workspace = (b.t.array() >= hand.workspace_min_root.array() - 1e-9).all() &&
+                   (b.t.array() <= hand.workspace_max_root.array() + 1e-9).all();
+  c.time_ms = MsSince(t0);
+  return c;
+}
+
+nlohmann::json PoseJson(const Isometry3d& pose) {
+  nlohmann::json j;
+  j["position"] = ToJsonArray(pose.translation());
+  j["rotation"] = ToJsonArray(Matrix3d(pose.linear()));
+  j["quaternion_xyzw"] = ToJsonArray(QuaternionXyzwFromRotation(pose.linear()));
+  j["rpy"] = ToJsonArray(RpyFromRotation(pose.linear()));
+  j["axis_angle"] = ToJsonArray(AxisAngleFromRotation(pose.linear()));
+  return j;
+}
+
+// JSON has no infinity: absent values are null.
+nlohmann::json Finite(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+}  // namespace
+
+const char* GraspCostName(GraspCost cost) {
+  return cost == GraspCost::kInsideOutside ? "inside_outside" : "inside_outside_e1";
+}
+
+Status ValidateGraspOptions(const GraspOptions& o) {
+  if (o.num_points != 0 && (o.num_points < 3 || o.num_points > 10000))
+    return InvalidArgument("num_points: expected 0 (robot file) or 3..10000");
+  if (o.num_starts < 1 || o.num_starts > 24) return InvalidArgument("num_starts: expected 1..24");
+  if (!(o.palm_margin >= 0.0)) return InvalidArgument("palm_margin: expected >= 0");
+  if (!(o.tolerance > 0.0) || !(o.constraint_tolerance > 0.0) || !(o.feasibility_tolerance > 0.0))
+    return InvalidArgument("tolerances must be > 0");
+  if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
+  for (std::size_t i = 0; i < o.obstacles.size(); ++i)
+    SQ_RETURN_IF_ERROR(ValidateSuperquadric(o.obstacles[i]).WithContext("obstacles[" + std::to_string(i) + "]"));
+  return Status::Ok();
+}
+
+std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count) {
+  // Fibonacci spiral: heights uniform in (0, 1] (area-uniform on the hemisphere, Archimedes),
+  // azimuths stepped by the golden angle, so no two points coincide for any count.
+  const Vector3d m = towards_palm.normalized();
+  const Vector3d a = m.unitOrthogonal(), b = m.cross(a);
+  const double golden = kPi * (3.0 - std::sqrt(5.0));
+  std::vector<Vector3d> out;
+  out.reserve(count);
+  for (int k = 0; k < count; ++k) {
+    const double z = 1.0 - (k + 0.5) / count;
+    const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const double phi = golden * k;
+    const Vector3d u = z * m + r * (std::cos(phi) * a + std::sin(phi) * b);
+    out.push_back(u.cwiseProduct(size));
+  }
+  return out;
+}
+
+GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
+                          const RobotDescription& robot, const std::vector<std::string>& hands,
+                          const GraspOptions& o) {
+  const auto t0 = Clock::now();
+  GraspResult result;
+  auto fail = [&](Status st) {
+    result.status = st;
+    result.message = st.message();
+    result.time_ms = MsSince(t0);
+    return result;
+  };
+  if (Status st = ValidateGraspOptions(o); !st.ok()) return fail(st);
+  if (Status st = ValidateSuperquadric(object); !st.ok()) return fail(st.WithContext("superquadric"));
+  if (robot.table_required && !table_root)
+    return fail(InvalidInput("no support plane: " + robot.source +
+                             " requires one (give --table FILE or --plane a,b,c,d, or table.plane in the robot file)"));
+  std::vector<const HandDescription*> chosen;
+  for (const auto& name : hands) {
+    const HandDescription* h = robot.FindHand(name);
+    if (!h) return fail(InvalidArgument("no hand '" + name + "' in " + robot.source));
+    chosen.push_back(h);
+  }
+  if (chosen.empty()) return fail(InvalidArgument("no hand to try"));
+  // An object that no hand's workspace box can touch is an input error, not an infeasible grasp:
+  // the model is probably in the wrong frame.
+  bool any_near = false;
+  for (const auto* h : chosen) {
+    const double reach = object.size.maxCoeff() + 2.0 * h->ellipsoid_size_m.maxCoeff();
+    const Vector3d nearest = object.center.cwiseMax(h->workspace_min_root).cwiseMin(h->workspace_max_root);
+    if ((nearest - object.center).norm() <= reach) any_near = true;
+  }
+  if (!any_near)
+    return fail(InvalidInput("the superquadric (centre " + std::to_string(object.center.x()) + ", " +
+                             std::to_string(object.center.y()) + ", " + std::to_string(object.center.z()) +
+                             " in the root frame) is outside every hand's workspace in " + robot.source +
+                             "; is the frame right (root_from_camera)?"));
+  if (table_root && table_root->SignedDistance(object.center) <= 0.0)
+    return fail(InvalidInput("the superquadric's centre is below the support plane (is the plane's normal flipped?)"));
+
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+  app->Options()->SetIntegerValue("print_level", std::getenv("SQ_IPOPT_PRINT") ? std::atoi(std::getenv("SQ_IPOPT_PRINT")) : 0);
+  app->Options()->SetStringValue("sb", "yes");
+  app->Options()->SetStringValue("mu_strategy", std::getenv("SQ_MU") ? std::getenv("SQ_MU") : "adaptive");
+  app->Options()->SetNumericValue("tol", o.tolerance);
+  app->Options()->SetNumericValue("constr_viol_tol", o.constraint_tolerance);
+  app->Options()->SetNumericValue("acceptable_tol", 1e-4);
+  app->Options()->SetIntegerValue("max_iter", o.max_iterations);
+  // The dense KKT solver (ipopt_dense_solver.h): MUMPS's fixed cost per factorisation would
+  // dominate these ~40 x 40 systems by a factor of a hundred.
+  if (RegisterIpoptDenseSolver()) app->Options()->SetStringValue("linear_solver", "ma27");
+  if (app->Initialize("") != Ipopt::Solve_Succeeded) return fail(Internal("Ipopt could not be initialised"));
+
+  for (const auto* h : chosen) result.grasps.push_back(SolveHand(object, table_root, robot, *h, o, *app));
+
+  auto rank = [&](int i) {
+    const auto& g = result.grasps[i];
+    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.check_reachability ? 0 : 1, g.cost);
+  };
+  for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
+    if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
+  if (result.best < 0) {
+    result.status = Infeasible("no feasible grasp: no start of any hand met every constraint (palm outside the "
+                               "object, hand ellipsoid above the table, approach cones, workspace)");
+    result.message = result.status.message();
+  } else if (o.check_reachability && !(result.grasps[result.best].reach && result.grasps[result.best].reach->reachable)) {
+    result.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
+  }
+  result.time_ms = MsSince(t0);
+  return result;
+}
+
+nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& object_input,
+                                 const std::optional<Plane>& table_input, const Isometry3d& root_from_input) {
+  const Isometry3d input_from_root = root_from_input.inverse();
+  const bool same_frame = root_from_input.isApprox(Isometry3d::Identity(), 1e-12);
+  nlohmann::json doc;
+  doc["best"] = r.best >= 0 ? nlohmann::json(r.best) : nlohmann::json(nullptr);
+  doc["status"] = r.status.ok() ? "ok" : StatusCodeName(r.status.code());
+  if (!r.message.empty()) doc["message"] = r.message;
+  doc["frame"] = same_frame ? "root" : "input";
+  if (!same_frame) doc["root_from_input"] = ToJsonArray(Eigen::Matrix4d(root_from_input.matrix()));
+  doc["grasps"] = nlohmann::json::array();
+  for (const auto& c : r.grasps) {
+    nlohmann::json g;
+    g["hand"] = c.hand;
+    const Isometry3d pose = input_from_root * c.root_from_hand;
+    const nlohmann::json pose_json = PoseJson(pose);
+    for (auto it = pose_json.begin(); it != pose_json.end(); ++it) g[it.key()] = it.value();
+    Superquadric h = c.hand_ellipsoid;
+    h.center = input_from_root * h.center;
+    h.rotation = input_from_root.linear() * h.rotation;
+    g["hand_ellipsoid"] = {{"size", ToJsonArray(h.size)},
+                           {"epsilon", ToJsonArray(h.epsilon)},
+                           {"center", ToJsonArray(h.center)},
+                           {"rotation", ToJsonArray(h.rotation)},
+                           {"stretched", c.stretched}};
+    const Isometry3d pre = input_from_root * c.root_from_pregrasp;
+    g["pregrasp"] = PoseJson(pre);
+    g["cost"] = Finite(c.cost);
+    g["cost_form"] = c.cost_form;
+    g["status"] = c.status;
+    g["time_ms"] = c.time_ms;
+    g["solve_time_ms"] = c.solve_time_ms;
+    g["iterations"] = c.iterations;
+    g["feasible"] = c.feasible;
+    g["starts"] = {{"tried", c.starts_tried}, {"feasible", c.starts_feasible}, {"chosen", c.start_chosen}};
+    nlohmann::json cones = nlohmann::json::array();
+    for (const auto& cv : c.cones)
+      cones.push_back({{"axis", cv.axis}, {"angle_rad", cv.angle_rad}, {"half_angle_rad", cv.half_angle_rad}});
+    g["constraints"] = {{"palm_outside", Finite(c.palm_value)},
+                        {"table_clearance_m", Finite(c.table_clearance_m)},
+                        {"obstacle_clearance", Finite(c.obstacle_value)},
+                        {"in_workspace", c.in_workspace},
+                        {"approach_cones", cones}};
+    if (c.reach) {
+      nlohmann::json joints = nlohmann::json::object();
+      for (std::size_t i = 0; i < c.joint_names.size() && i < static_cast<std::size_t>(c.reach->joints_rad.size()); ++i)
+        joints[c.joint_names[i]] = c.reach->joints_rad[i];
+      g["reachability"] = {{"reachable", c.reach->reachable},
+                           {"position_error_m", c.reach->position_error_m},
+                           {"orientation_error_rad", c.reach->orientation_error_rad},
+                           {"joint_angles_rad", ToJsonArray(c.reach->joints_rad)},
+                           {"joints", joints},
+                           {"time_ms", c.reach->time_ms}};
+    } else {
+      g["reachability"] = nullptr;
+    }
+    if (!same_frame) {
+      g["root"] = PoseJson(c.root_from_hand);
+      g["root"]["pregrasp"] = PoseJson(c.root_from_pregrasp);
+    }
+    doc["grasps"].push_back(g);
+  }
+  doc["superquadric"] = SuperquadricToJson(object_input);
+  if (table_input) doc["plane"] = ToJsonArray(table_input->Coefficients());
+  doc["time_ms"] = r.time_ms;
+  return doc;
+}
+
+TriangleMesh GraspMesh(const GraspCandidate& c, const Isometry3d& input_from_root) {
+  Superquadric h = c.hand_ellipsoid;
+  h.center = input_from_root * h.center;
+  h.rotation = input_from_root.linear() * h.rotation;
+  TriangleMesh mesh = MeshSuperquadric(h, 16);
+  mesh.Paint(200, 200, 60);
+  const Isometry3d pose = input_from_root * c.root_from_hand;
+  const std::uint8_t colors[3][3] = {{230, 40, 40}, {40, 200, 40}, {40, 80, 230}};
+  for (int a = 0; a < 3; ++a) {
+    TriangleMesh axis = MakeSegmentMesh(pose.translation(), pose.translation() + 0.1 * pose.linear().col(a), 0.004);
+    axis.Paint(colors[a][0], colors[a][1], colors[a][2]);
+    mesh.Append(axis);
+  }
+  return mesh;
+}
+
+}  // namespace sq

@@ -1,0 +1,154 @@
+// sq-grasp: the hand pose for a fitted superquadric (paper Eq. 3), per hand of a robot file.
+#include <string>
+#include <vector>
+
+#include "cli.h"
+#include "sq/file_io.h"
+#include "sq/grasp.h"
+#include "sq/json_io.h"
+#include "sq/robot.h"
+
+namespace {
+
+using namespace sq;
+
+// The superquadric of a fit document ({"superquadric": {...}}) or a bare block.
+Expected<Superquadric> LoadModel(const std::string& path) {
+  auto doc = ReadJsonFile(path);
+  if (!doc.ok()) return doc.status();
+  const std::string name = DisplayName(path);
+  if (doc->is_object() && doc->contains("superquadric")) return SuperquadricFromJson(doc->at("superquadric"), name + ": superquadric");
+  return SuperquadricFromJson(*doc, name);
+}
+
+// Obstacles: {"obstacles": [block, ...]} or a bare list of superquadric blocks.
+Expected<std::vector<Superquadric>> LoadObstacles(const std::string& path) {
+  auto doc = ReadJsonFile(path);
+  if (!doc.ok()) return doc.status();
+  const std::string name = DisplayName(path);
+  const nlohmann::json list = doc->is_object() && doc->contains("obstacles") ? doc->at("obstacles") : *doc;
+  if (!list.is_array()) return InvalidInput(name + ": expected {\"obstacles\": [superquadric, ...]}");
+  std::vector<Superquadric> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const nlohmann::json& b = list[i].is_object() && list[i].contains("superquadric") ? list[i]["superquadric"] : list[i];
+    auto s = SuperquadricFromJson(b, name + ": obstacles[" + std::to_string(i) + "]");
+    if (!s.ok()) return s.status();
+    out.push_back(*s);
+  }
+  return out;
+}
+
+Plane ToRoot(const Plane& p_input, const Isometry3d& root_from_input) {
+  const Vector3d n = root_from_input.linear() * p_input.normal;
+  return {n, p_input.offset - n.dot(root_from_input.translation())};
+}
+
+int Run(int argc, char** argv) {
+  std::string robot_path, hand = "both", table_path, cost = "e1", mesh_path, obstacles_path, output = "-";
+  std::vector<double> plane, root_from_input;
+  GraspOptions options;
+  bool no_stretch = false, no_ik = false;
+  cli::OptionTable t({"sq-grasp", "--robot FILE [options] [FIT.json|-]",
+                      "Computes a grasp pose per hand for the superquadric of FIT.json (sq-fit output, or a bare "
+                      "superquadric block) standing on a support plane: paper Eq. 3 solved with Ipopt (analytic "
+                      "first derivatives, several starts), then reachability by inverse kinematics on the arm "
+                      "chain of the robot file. Writes the grasp JSON (best, grasps, superquadric) in the input "
+                      "frame. Exit 4 (the JSON still written, saying why) when no hand has a feasible grasp.",
+                      "  sq-fit view.pcd | sq-grasp --robot robot/icub.yaml --hand both -o grasp.json\n"
+                      "  sq-grasp --robot robot/icub.yaml --plane 0,0,1,0.19 --mesh hand.ply fit.json"});
+  t.String("robot", 'r', "FILE", "robot description (YAML), required", &robot_path);
+  t.Choice("hand", 0, "hand(s) to try", {"right", "left", "both"}, &hand);
+  t.String("table", 0, "FILE", "support plane JSON {\"plane\": [a,b,c,d]} in the input frame (sq-filter output)",
+           &table_path);
+  t.Doubles("plane", 0, "a,b,c,d", "support plane in the input frame, normal towards the object", 4, &plane);
+  t.Doubles("root-from-input", 0, "16 numbers", "4x4 row-major transform from the input frame to the robot root "
+            "frame (default: the robot file's root_from_camera, else identity)", 16, &root_from_input);
+  t.Choice("cost", 0, "cost form: e1 = (F^e1 - 1)^2, f = (F - 1)^2 (paper Eq. 3)", {"e1", "f"}, &cost);
+  t.Int("points", 'L', "N", "points on the palm-side half of the hand ellipsoid (0: robot file)", &options.num_points, 0,
+        10000);
+  t.Int("starts", 0, "N", "Ipopt starts per hand", &options.num_starts, 1, 24);
+  t.Double("table-margin", 0, "M", "clearance of the sampled points above the table [m] (negative: robot file)",
+           &options.table_margin_m);
+  t.String("obstacles", 0, "FILE", "JSON list of superquadric obstacles (input frame)", &obstacles_path);
+  t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);
+  t.Flag("no-ik", 0, "skip the reachability check", &no_ik);
+  t.String("mesh", 0, "FILE.ply", "also write the posed hand ellipsoids and hand frame axes (PLY)", &mesh_path);
+  t.Output(&output);
+  auto parsed = t.Parse(argc, argv, 1);
+  if (parsed.exit_now) return parsed.exit_code;
+  if (robot_path.empty()) return cli::Fail(InvalidArgument("--robot FILE is required"));
+  if (!plane.empty() && !table_path.empty()) return cli::Fail(InvalidArgument("give --table or --plane, not both"));
+  const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
+  options.cost = cost == "f" ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
+  options.stretch_for_lifting = !no_stretch;
+  options.check_reachability = !no_ik;
+
+  auto robot = ReadRobotFile(robot_path);
+  if (!robot.ok()) return cli::Fail(robot.status());
+  Isometry3d root_from = robot->root_from_camera.value_or(Isometry3d::Identity());
+  if (!root_from_input.empty()) {
+    Eigen::Matrix4d m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(root_from_input.data());
+    if (!IsRotation(m.topLeftCorner<3, 3>(), 1e-4) || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+      return cli::Fail(InvalidArgument("--root-from-input: expected a rigid transform (rotation block, last row 0 0 0 1)"));
+    root_from.matrix() = m;
+    root_from.linear() = NearestRotation(m.topLeftCorner<3, 3>());
+  }
+  auto model = LoadModel(input);
+  if (!model.ok()) return cli::Fail(model.status());
+
+  std::optional<Plane> table_input, table_root;
+  if (!plane.empty()) {
+    auto p = PlaneFromCoefficients(Vector4d(plane[0], plane[1], plane[2], plane[3]));
+    if (!p.ok()) return cli::Fail(p.status().WithContext("--plane"));
+    table_input = *p;
+  } else if (!table_path.empty()) {
+    auto doc = ReadJsonFile(table_path);
+    if (!doc.ok()) return cli::Fail(doc.status());
+    auto p = PlaneFromJson(*doc, DisplayName(table_path));
+    if (!p.ok()) return cli::Fail(p.status());
+    table_input = *p;
+  }
+  if (table_input) {
+    table_root = ToRoot(*table_input, root_from);
+  } else if (robot->table_root) {
+    table_root = robot->table_root;
+    table_input = ToRoot(*table_root, root_from.inverse());
+  }
+  if (!obstacles_path.empty()) {
+    auto obs = LoadObstacles(obstacles_path);
+    if (!obs.ok()) return cli::Fail(obs.status());
+    for (Superquadric s : *obs) {
+      s.center = root_from * s.center;
+      s.rotation = root_from.linear() * s.rotation;
+      options.obstacles.push_back(s);
+    }
+  }
+
+  Superquadric object_root = *model;
+  object_root.center = root_from * model->center;
+  object_root.rotation = root_from.linear() * model->rotation;
+  const std::vector<std::string> hands =
+      hand == "both" ? std::vector<std::string>{"right", "left"} : std::vector<std::string>{hand};
+  const GraspResult result = ComputeGrasps(object_root, table_root, *robot, hands, options);
+  if (!result.status.ok() && result.status.code() != StatusCode::kInfeasible) return cli::Fail(result.status);
+
+  for (const auto& g : result.grasps)
+    cli::Info(g.hand + ": " + (g.feasible ? "feasible" : "infeasible") + ", cost " + std::to_string(g.cost) +
+              ", reachable " + (g.reach && g.reach->reachable ? "yes" : "no") + ", " + std::to_string(g.time_ms) +
+              " ms (" + std::to_string(g.starts_feasible) + "/" + std::to_string(g.starts_tried) + " starts feasible)");
+  if (Status st = WriteJsonFile(GraspResultToJson(result, *model, table_input, root_from), output); !st.ok())
+    return cli::Fail(st);
+  if (!mesh_path.empty()) {
+    TriangleMesh mesh;
+    for (const auto& g : result.grasps)
+      if (g.start_chosen >= 0) mesh.Append(GraspMesh(g, root_from.inverse()));
+    if (Status st = WriteFileAtomically(mesh_path, EncodePlyMesh(mesh)); !st.ok()) return cli::Fail(st);
+  }
+  if (!result.status.ok()) return cli::Fail(result.status);
+  if (!result.message.empty()) cli::Warn(result.message);
+  return cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return sq::cli::RunTool("sq-grasp", [&] { return Run(argc, argv); }); }
