@@ -45,6 +45,23 @@ double Field(const Superquadric& s, const Vector3d& p_world, bool power, Vector3
   return v;
 }
 
+// Signed radial distance of a world point from the surface of `s` (method.md section 1):
+// r (1 - F^(-e1/2)) with r = |p_object|, > 0 outside, < 0 inside, and its world gradient. Exact
+// along the ray from the centre; a clearance in metres that does not depend on the exponents.
+double RadialClearance(const Superquadric& s, const Vector3d& p_world, Vector3d* grad_world) {
+  const Vector3d p = s.ObjectFromWorld(p_world);
+  const double r = p.norm();
+  const InsideOutsideDerivatives d = InsideOutsideWithDerivatives(s.size, s.epsilon, p);
+  if (r < 1e-9 || !(d.value > 0.0)) {
+    if (grad_world) *grad_world = Vector3d::Zero();
+    return -s.size.minCoeff();
+  }
+  const double e1 = s.epsilon[0];
+  const double fm = std::pow(d.value, -0.5 * e1);  // F^(-e1/2)
+  if (grad_world) *grad_world = s.rotation * ((p / r) * (1.0 - fm) + r * 0.5 * e1 * fm / d.value * d.d_point);
+  return r * (1.0 - fm);
+}
+
 // The optimisation problem of one hand, root frame. Variables x = (t, w): palm position and the
 // rotation vector about the start orientation.
 struct HandProblem {
@@ -53,10 +70,16 @@ struct HandProblem {
   std::vector<Vector3d> points_hand;  // h_i, hand frame
   std::optional<Plane> table;
   double table_margin_m = 0.0;
-  double palm_margin = 0.0;
+  double palm_clearance_m = 0.0;
   std::vector<ApproachCone> cones;
   std::vector<Superquadric> obstacles;
   Vector3d ws_min, ws_max;
+  // Centring term (GraspOptions::centring_weight): w / s^2 |P (c_H - c_O)|^2 with P the projector
+  // perpendicular to the palm normal n = R n_hand and c_H = t + R c_hand.
+  double centring_weight = 0.0;
+  double centring_scale_m = 0.03;
+  Vector3d c_hand = Vector3d::Zero();
+  Vector3d n_hand = Vector3d::UnitZ();
 
   int NumConstraints() const {
     const int l = static_cast<int>(points_hand.size());
@@ -66,7 +89,7 @@ struct HandProblem {
   // Lower and upper bounds of every constraint, in the order of Evaluate.
   void Bounds(double* lo, double* hi) const {
     int k = 0;
-    lo[k] = palm_margin, hi[k++] = kInf;
+    lo[k] = palm_clearance_m, hi[k++] = kInf;
     if (table)
       for (std::size_t i = 0; i < points_hand.size(); ++i) lo[k] = table_margin_m, hi[k++] = kInf;
     for (const auto& c : cones) lo[k] = std::cos(c.half_angle_rad), hi[k++] = kInf;
@@ -96,9 +119,26 @@ struct HandProblem {
           df.tail<3>() += 2.0 * res * (gp.transpose() * d_rot(h)).transpose();
         }
       }
-      if (cost) *cost = f / l;
+      f /= l;
+      df /= l;
+      if (centring_weight > 0.0) {
+        // e = P d, d = c_H - c_O, P = I - n n^T:  de = P dd - (n d^T + (n . d) I) dn, with
+        // dd/dt = I, dd/dw = -R [c_hand]x J_r and dn/dw = -R [n_hand]x J_r.
+        const double k = centring_weight / (centring_scale_m * centring_scale_m);
+        const Vector3d n = r * n_hand;
+        const Vector3d d = t + r * c_hand - object.center;
+        const Matrix3d proj = Matrix3d::Identity() - n * n.transpose();
+        const Vector3d e = proj * d;
+        f += k * e.squaredNorm();
+        if (grad) {
+          const Matrix3d de_dw = proj * d_rot(c_hand) - (n * d.transpose() + n.dot(d) * Matrix3d::Identity()) * d_rot(n_hand);
+          df.head<3>() += 2.0 * k * proj * e;
+          df.tail<3>() += 2.0 * k * de_dw.transpose() * e;
+        }
+      }
+      if (cost) *cost = f;
       if (grad)
-        for (int i = 0; i < 6; ++i) grad[i] = df[i] / l;
+        for (int i = 0; i < 6; ++i) grad[i] = df[i];
     }
     if (!g && !jac) return;
     int k = 0;
@@ -111,7 +151,7 @@ struct HandProblem {
     };
     {
       Vector3d gp;
-      const double v = Field(object, t, true, &gp) - 1.0;  // palm outside: F^e1 - 1 >= margin
+      const double v = RadialClearance(object, t, &gp);  // palm outside by a clearance [m]
       put(v, gp, Vector3d::Zero());
     }
     if (table) {
@@ -312,11 +352,21 @@ Vector3d StartPosition(const HandDescription& hand, const Superquadric& object, 
 struct StartOutcome {
   Matrix3d r;
   Vector3d t;
-  double cost = kInf;
+  double cost = kInf;          // the optimised objective (surface term + centring term)
+  double surface_cost = kInf;  // the surface term alone, mean over the points
   double violation = kInf;
   std::string status;
   std::optional<IkResult> reach;
 };
+
+double SurfaceCost(const HandProblem& p, const Matrix3d& r, const Vector3d& t) {
+  double f = 0.0;
+  for (const Vector3d& h : p.points_hand) {
+    const double res = Field(p.object, t + r * h, p.power, nullptr) - 1.0;
+    f += res * res;
+  }
+  return f / p.points_hand.size();
+}
 
 double Violation(const HandProblem& p, const Matrix3d& r_start, const double* x) {
   const int m = p.NumConstraints();
@@ -329,20 +379,16 @@ double Violation(const HandProblem& p, const Matrix3d& r_start, const double* x)
   return v;
 }
 
-GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
-                         const HandDescription& hand, const GraspOptions& o, Ipopt::IpoptApplication& app) {
-  const auto t0 = Clock::now();
-  GraspCandidate c;
-  c.hand = hand.name;
-  c.cost_form = GraspCostName(o.cost);
-  for (const auto& l : hand.arm.links) c.joint_names.push_back(l.name);
-
+HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
+                         const HandDescription& hand, const GraspOptions& o, bool* stretched, Vector3d* size) {
   // H, stretched for lifting (paper III-C-3).
   Vector3d h_size = hand.ellipsoid_size_m;
+  *stretched = false;
   if (o.stretch_for_lifting && hand.stretch_axis >= 0 && object.size.maxCoeff() > h_size[hand.stretch_axis]) {
     h_size[hand.stretch_axis] = object.size.maxCoeff();
-    c.stretched = true;
+    *stretched = true;
   }
+  *size = h_size;
   const Vector3d c_hand = hand.ellipsoid_center_hand;
   const Matrix3d e = hand.hand_from_ellipsoid;
   // Towards the palm from H's centre, in H's frame (the palm is the hand frame's origin).
@@ -356,11 +402,32 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   for (const Vector3d& q : PalmSidePoints(h_size, towards_palm, l)) p.points_hand.push_back(c_hand + e * q);
   p.table = table;
   p.table_margin_m = o.table_margin_m >= 0.0 ? o.table_margin_m : robot.table_margin_m;
-  p.palm_margin = o.palm_margin;
+  p.palm_clearance_m = o.palm_clearance_m;
   p.cones = hand.cones;
   p.obstacles = o.obstacles;
   p.ws_min = hand.workspace_min_root;
   p.ws_max = hand.workspace_max_root;
+  p.centring_weight = o.centring_weight;
+  p.centring_scale_m = hand.ellipsoid_size_m.minCoeff();
+  p.c_hand = c_hand;
+  p.n_hand = hand.palm_normal_hand;
+  return p;
+}
+
+GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
+                         const HandDescription& hand, const GraspOptions& o, Ipopt::IpoptApplication& app) {
+  const auto t0 = Clock::now();
+  GraspCandidate c;
+  c.hand = hand.name;
+  c.cost_form = GraspCostName(o.cost);
+  for (const auto& l : hand.arm.links) c.joint_names.push_back(l.name);
+
+  bool stretched = false;
+  Vector3d h_size;
+  const HandProblem p = BuildProblem(object, table, robot, hand, o, &stretched, &h_size);
+  c.stretched = stretched;
+  const Vector3d c_hand = hand.ellipsoid_center_hand;
+  const Matrix3d e = hand.hand_from_ellipsoid;
 
   const std::vector<Matrix3d> starts = StartOrientations(hand, object, o.num_starts);
   std::vector<StartOutcome> outcomes;
@@ -389,6 +456,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     iterations.push_back(iters);
     (void)rs;
     p.Evaluate(starts[s], nlp->x_, &out.cost, nullptr, nullptr, nullptr);
+    out.surface_cost = SurfaceCost(p, out.r, out.t);
     out.violation = std::isfinite(out.cost) ? Violation(p, starts[s], nlp->x_) : kInf;
     if (out.violation <= o.feasibility_tolerance) {
       ++c.starts_feasible;
@@ -415,7 +483,13 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.status = b.status;
   c.iterations = iterations[best];
   c.feasible = b.violation <= o.feasibility_tolerance;
-  c.cost = b.cost * object.size.prod();
+  c.cost = b.surface_cost * object.size.prod();
+  c.objective = b.cost;
+  {
+    const Vector3d n = b.r * hand.palm_normal_hand;
+    const Vector3d d = b.t + b.r * c_hand - object.center;
+    c.centre_offset_m = (d - d.dot(n) * n).norm();
+  }
   c.reach = b.reach;
 
   c.hand_ellipsoid.size = h_size;
@@ -425,7 +499,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.root_from_pregrasp = c.root_from_hand;
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
 
-  c.palm_value = Field(object, b.t, true, nullptr) - 1.0;
+  c.palm_clearance_m = RadialClearance(object, b.t, nullptr);
   c.table_clearance_m = kInf;
   for (const Vector3d& h : p.points_hand) {
     const Vector3d q = b.t + b.r * h;
@@ -470,7 +544,8 @@ Status ValidateGraspOptions(const GraspOptions& o) {
   if (o.num_points != 0 && (o.num_points < 3 || o.num_points > 10000))
     return InvalidArgument("num_points: expected 0 (robot file) or 3..10000");
   if (o.num_starts < 1 || o.num_starts > 24) return InvalidArgument("num_starts: expected 1..24");
-  if (!(o.palm_margin >= 0.0)) return InvalidArgument("palm_margin: expected >= 0");
+  if (!(o.palm_clearance_m >= 0.0)) return InvalidArgument("palm_clearance_m: expected >= 0");
+  if (!(o.centring_weight >= 0.0)) return InvalidArgument("centring_weight: expected >= 0");
   if (!(o.tolerance > 0.0) || !(o.constraint_tolerance > 0.0) || !(o.feasibility_tolerance > 0.0))
     return InvalidArgument("tolerances must be > 0");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
@@ -597,6 +672,8 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     g["pregrasp"] = PoseJson(pre);
     g["cost"] = Finite(c.cost);
     g["cost_form"] = c.cost_form;
+    g["objective"] = Finite(c.objective);
+    g["centre_offset_m"] = c.centre_offset_m;
     g["status"] = c.status;
     g["time_ms"] = c.time_ms;
     g["solve_time_ms"] = c.solve_time_ms;
@@ -606,7 +683,7 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     nlohmann::json cones = nlohmann::json::array();
     for (const auto& cv : c.cones)
       cones.push_back({{"axis", cv.axis}, {"angle_rad", cv.angle_rad}, {"half_angle_rad", cv.half_angle_rad}});
-    g["constraints"] = {{"palm_outside", Finite(c.palm_value)},
+    g["constraints"] = {{"palm_clearance_m", Finite(c.palm_clearance_m)},
                         {"table_clearance_m", Finite(c.table_clearance_m)},
                         {"obstacle_clearance", Finite(c.obstacle_value)},
                         {"in_workspace", c.in_workspace},
@@ -634,6 +711,26 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
   if (table_input) doc["plane"] = ToJsonArray(table_input->Coefficients());
   doc["time_ms"] = r.time_ms;
   return doc;
+}
+
+Expected<GraspProblemEvaluation> EvaluateGraspProblem(const Superquadric& object, const std::optional<Plane>& table,
+                                                       const RobotDescription& robot, const HandDescription& hand,
+                                                       const GraspOptions& o, const Matrix3d& r_start,
+                                                       const Eigen::Matrix<double, 6, 1>& x) {
+  SQ_RETURN_IF_ERROR(ValidateGraspOptions(o));
+  bool stretched;
+  Vector3d size;
+  const HandProblem p = BuildProblem(object, table, robot, hand, o, &stretched, &size);
+  GraspProblemEvaluation ev;
+  const int m = p.NumConstraints();
+  ev.constraints.resize(m);
+  ev.lower.resize(m);
+  ev.upper.resize(m);
+  std::vector<double> jac(6 * m);
+  p.Evaluate(r_start, x.data(), &ev.objective, ev.gradient.data(), ev.constraints.data(), jac.data());
+  p.Bounds(ev.lower.data(), ev.upper.data());
+  ev.jacobian = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor>>(jac.data(), m, 6);
+  return ev;
 }
 
 TriangleMesh GraspMesh(const GraspCandidate& c, const Isometry3d& input_from_root) {

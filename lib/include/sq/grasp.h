@@ -44,17 +44,23 @@ struct GraspOptions {
   // L, points on H's palm-side half; 0 takes the hand's `points` from the robot file. >= 3 or 0.
   int num_points = 0;
   // Ipopt starts per hand (>= 1): orientations aligning H's stretch axis and the palm normal with
-  // the object's axes, ranked by how well they meet the approach cones. Default 6.
-  int num_starts = 6;
+  // the object's axes, ranked by how well they meet the approach cones. Default 4.
+  int num_starts = 4;
   // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
   // III-C-3, centring the hand for lifting). Default true.
   bool stretch_for_lifting = true;
   // Clearance of every sampled point above the table [m]; negative takes the robot file's
   // table.margin_m. Default -1.
   double table_margin_m = -1.0;
-  // The palm must satisfy F_O(palm)^e1 >= 1 + palm_margin (>= 0; 0.1 is about 5 % of the radial
-  // scale). Default 0.02.
-  double palm_margin = 0.02;
+  // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m]
+  // (>= 0): room for the model's error, since the palm is checked against the true shape.
+  // Default 0.01.
+  double palm_clearance_m = 0.01;
+  // Weight of the centring term added to the cost: w |P (c_H - c_O)|^2 / s^2, the offset of H's
+  // centre from the object's centre perpendicular to the palm normal, s = H's smallest semi-axis.
+  // Eq. 3 alone fixes only the stretched axis (III-C-3); this centres the hand along the fingers
+  // too, which lifting needs. 0 turns it off (the paper's cost). Default 10 (measured, README).
+  double centring_weight = 10.0;
   // Extra obstacles, root frame: every sampled point and the palm keep F^e1 >= 1 for each.
   std::vector<Superquadric> obstacles;
   // Ipopt: tolerance on the scaled NLP error, constraint violation tolerance, iteration cap.
@@ -84,7 +90,9 @@ struct GraspCandidate {
   Superquadric hand_ellipsoid;  // H as posed (after stretching), root frame
   bool stretched = false;
   Isometry3d root_from_pregrasp = Isometry3d::Identity();
-  double cost = 0.0;           // the form named by `cost_form`, volume factor included
+  double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
+  double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
+  double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
   std::string cost_form;
   std::string status;          // Ipopt's return status of the chosen start
   bool feasible = false;       // all constraints and bounds hold (feasibility_tolerance)
@@ -95,7 +103,7 @@ struct GraspCandidate {
   int starts_feasible = 0;
   int start_chosen = -1;
   // Constraint values at the solution.
-  double palm_value = 0.0;               // F_O(palm)^e1 - 1 (> 0: palm outside)
+  double palm_clearance_m = 0.0;         // radial clearance of the palm from the model [m]
   double table_clearance_m = 0.0;        // min over sampled points of h(p_i) (inf without plane)
   std::vector<ConeValue> cones;
   double obstacle_value = 0.0;           // min over obstacles and points of F^e1 - 1 (inf if none)
@@ -123,6 +131,20 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
 // on the unit hemisphere around `towards_palm` (uniform in area on the sphere, distinct), mapped by
 // the semi-axes.
 std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count);
+
+// One hand's optimisation problem at x = (t, w) with R = r_start Exp(w), as Ipopt sees it: for
+// checking the analytic derivatives. Constraint order: palm clearance, the table per point (when
+// a plane is given), the cones, the obstacles per point and palm.
+struct GraspProblemEvaluation {
+  double objective = 0.0;
+  Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::VectorXd constraints, lower, upper;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian;
+};
+Expected<GraspProblemEvaluation> EvaluateGraspProblem(const Superquadric& object, const std::optional<Plane>& table,
+                                                       const RobotDescription& robot, const HandDescription& hand,
+                                                       const GraspOptions& options, const Matrix3d& r_start,
+                                                       const Eigen::Matrix<double, 6, 1>& x);
 
 // The grasp document of docs/design.md. Poses are written in the input frame
 // (input_from_root = root_from_input^-1); when that is not the identity each candidate also

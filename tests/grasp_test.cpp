@@ -1,0 +1,204 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "sq/grasp.h"
+#include "sq/grasp_eval.h"
+#include "sq/robot.h"
+#include "test_support.h"
+
+namespace sq {
+namespace {
+
+RobotDescription Icub() {
+  auto robot = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
+  EXPECT_TRUE(robot.ok()) << robot.status().message();
+  return *robot;
+}
+
+TEST(PalmSidePoints, DistinctEvenAndOnThePalmSideHalf) {
+  const Vector3d size(0.03, 0.06, 0.03);
+  const Vector3d towards(0, 0, -1);
+  for (int count : {19, 32, 46}) {
+    const auto pts = PalmSidePoints(size, towards, count);
+    ASSERT_EQ(static_cast<int>(pts.size()), count);
+    std::vector<double> nearest(count, 1e9);
+    for (int i = 0; i < count; ++i) {
+      EXPECT_NEAR(InsideOutside(size, Eigen::Vector2d(1, 1), pts[i]), 1.0, 1e-9);
+      EXPECT_LE(pts[i].z(), 1e-12);  // the palm-side half
+      for (int j = 0; j < count; ++j)
+        if (i != j) nearest[i] = std::min(nearest[i], (pts[i] - pts[j]).norm());
+    }
+    const double lo = *std::min_element(nearest.begin(), nearest.end());
+    const double hi = *std::max_element(nearest.begin(), nearest.end());
+    EXPECT_GT(lo, 0.004) << count;  // distinct, not clustered
+    EXPECT_LT(hi / lo, 4.0) << count;  // evenly spread (the ellipsoid is 2:1)
+  }
+}
+
+// The analytic gradient and Jacobian Ipopt gets, against central differences of the values.
+TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
+  const RobotDescription robot = Icub();
+  Superquadric obj;
+  obj.size = Vector3d(0.04, 0.03, 0.07);
+  obj.epsilon = Eigen::Vector2d(0.3, 0.8);
+  obj.rotation = RotationFromRpy(Vector3d(0.1, -0.2, 0.7));
+  obj.center = Vector3d(-0.3, 0.1, -0.11);
+  Superquadric obstacle = obj;
+  obstacle.center += Vector3d(0.0, -0.15, 0.0);
+  for (GraspCost cost : {GraspCost::kInsideOutside, GraspCost::kInsideOutsidePowerE1}) {
+    GraspOptions o;
+    o.cost = cost;
+    o.obstacles = {obstacle};
+    const Plane table{Vector3d(0.1, -0.05, 1.0).normalized(), 0.19};
+    const Matrix3d r0 = RotationFromRpy(Vector3d(-1.2, 0.3, 2.9));
+    Eigen::Matrix<double, 6, 1> x;
+    x << -0.29, 0.16, -0.08, 0.2, -0.1, 0.3;
+    auto ev = EvaluateGraspProblem(obj, table, robot, *robot.FindHand("right"), o, r0, x);
+    ASSERT_TRUE(ev.ok());
+    ASSERT_EQ(ev->constraints.size(), 1 + 32 + 2 + 33);
+    for (int i = 0; i < 6; ++i) {
+      const double h = 1e-6;
+      Eigen::Matrix<double, 6, 1> xp = x, xm = x;
+      xp[i] += h;
+      xm[i] -= h;
+      auto ep = EvaluateGraspProblem(obj, table, robot, *robot.FindHand("right"), o, r0, xp);
+      auto em = EvaluateGraspProblem(obj, table, robot, *robot.FindHand("right"), o, r0, xm);
+      const double fd = (ep->objective - em->objective) / (2 * h);
+      EXPECT_NEAR(ev->gradient[i], fd, 1e-5 * std::max(1.0, std::abs(fd))) << "variable " << i;
+      const Eigen::VectorXd jd = (ep->constraints - em->constraints) / (2 * h);
+      for (int k = 0; k < jd.size(); ++k)
+        EXPECT_NEAR(ev->jacobian(k, i), jd[k], 1e-5 * std::max(1.0, std::abs(jd[k]))) << "constraint " << k << " var " << i;
+    }
+  }
+}
+
+// The end-to-end check of issue 4 on a small deterministic set: the ten shapes of
+// MakeTableScenes, one pose each, exact and with fit-like errors; both hands; the chosen grasp
+// judged against the TRUE shape and table.
+TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
+  const RobotDescription robot = Icub();
+  const Plane table = IcubTable();
+  int total = 0, ok = 0;
+  for (const TableScene& scene : MakeTableScenes(1)) {
+    for (int noise = 0; noise < 2; ++noise) {
+      const Superquadric model =
+          noise == 0 ? scene.truth : PerturbSuperquadric(scene.truth, 0.05, 0.003, 0.05, 100 + total);
+      const GraspResult r = ComputeGrasps(model, table, robot, {"right", "left"}, GraspOptions{});
+      ++total;
+      ASSERT_TRUE(r.status.ok()) << scene.name << ": " << r.status.message();
+      ASSERT_GE(r.best, 0);
+      const GraspCandidate& g = r.grasps[r.best];
+      EXPECT_TRUE(g.feasible);
+      const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), scene.truth, table);
+      // The optimiser's own constraints hold on the model.
+      EXPECT_GE(g.table_clearance_m, robot.table_margin_m - 1e-4) << scene.name;
+      EXPECT_GE(g.palm_clearance_m, 0.01 - 1e-4) << scene.name;
+      for (const auto& cone : g.cones) EXPECT_LE(cone.angle_rad, cone.half_angle_rad + 1e-3) << scene.name;
+      EXPECT_TRUE(g.in_workspace);
+      // The pre-grasp is 0.075 m back along the fingers and 0.015 m off the palm.
+      const Vector3d back = g.root_from_hand.inverse() * g.root_from_pregrasp.translation();
+      EXPECT_NEAR(back.x(), -0.075, 1e-9);
+      EXPECT_NEAR(std::abs(back.z()), 0.015, 1e-9);
+      if (c.ok) ++ok;
+      else
+        ADD_FAILURE() << scene.name << " noise " << noise << ": palm F " << c.palm_inside_outside << ", clearance "
+                      << c.table_clearance_m << ", centre offset " << c.centre_offset_m << ", reachable "
+                      << c.reachable;
+    }
+  }
+  EXPECT_EQ(total, 20);
+  EXPECT_GE(ok, 19);
+}
+
+TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
+  const RobotDescription robot = Icub();
+  Superquadric tall;
+  tall.size = Vector3d(0.03, 0.03, 0.09);
+  tall.epsilon = Eigen::Vector2d(0.2, 1.0);
+  tall.center = Vector3d(-0.3, 0.1, -0.1);
+  GraspResult r = ComputeGrasps(tall, IcubTable(), robot, {"right"}, GraspOptions{});
+  ASSERT_EQ(r.grasps.size(), 1u);
+  EXPECT_TRUE(r.grasps[0].stretched);
+  EXPECT_NEAR(r.grasps[0].hand_ellipsoid.size.y(), 0.09, 1e-12);
+  // The stretched axis lines up with the bottle's (vertical) axis.
+  EXPECT_GT(std::abs(r.grasps[0].hand_ellipsoid.rotation.col(1).z()), 0.9);
+  GraspOptions no_stretch;
+  no_stretch.stretch_for_lifting = false;
+  r = ComputeGrasps(tall, IcubTable(), robot, {"right"}, no_stretch);
+  EXPECT_FALSE(r.grasps[0].stretched);
+  EXPECT_NEAR(r.grasps[0].hand_ellipsoid.size.y(), 0.06, 1e-12);
+}
+
+TEST(Grasp, TiltedTableIsClearedAtEverySampledPoint) {
+  const RobotDescription robot = Icub();
+  Plane tilted{Vector3d(0.25, -0.2, 1.0).normalized(), 0.0};
+  Superquadric box;
+  box.size = Vector3d(0.04, 0.03, 0.05);
+  box.epsilon = Eigen::Vector2d(0.2, 0.2);
+  box.center = Vector3d(-0.3, 0.05, -0.1);
+  box.rotation = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), tilted.normal).toRotationMatrix();
+  tilted.offset = -tilted.normal.dot(box.center) + 0.05;  // the box stands on the tilted plane
+  const GraspResult r = ComputeGrasps(box, tilted, robot, {"right", "left"}, GraspOptions{});
+  ASSERT_GE(r.best, 0) << r.message;
+  const GraspCandidate& g = r.grasps[r.best];
+  for (const Vector3d& p : g.points_root) EXPECT_GE(tilted.SignedDistance(p), 0.01 - 1e-4);
+}
+
+TEST(Grasp, ObstaclesAreAvoided) {
+  const RobotDescription robot = Icub();
+  Superquadric obj;
+  obj.size = Vector3d(0.03, 0.03, 0.06);
+  obj.epsilon = Eigen::Vector2d(0.2, 1.0);
+  obj.center = Vector3d(-0.3, 0.1, -0.13);
+  const GraspResult free = ComputeGrasps(obj, IcubTable(), robot, {"right"}, GraspOptions{});
+  ASSERT_GE(free.best, 0);
+  // A wall-like obstacle where the free grasp put the hand ellipsoid's far side.
+  Superquadric wall;
+  wall.size = Vector3d(0.04, 0.01, 0.08);
+  wall.epsilon = Eigen::Vector2d(0.2, 0.2);
+  const Vector3d n = free.grasps[0].root_from_hand.linear() * robot.FindHand("right")->palm_normal_hand;
+  wall.center = free.grasps[0].root_from_hand.translation() - 0.03 * n;
+  wall.rotation = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitY(), n).toRotationMatrix();
+  GraspOptions o;
+  o.obstacles = {wall};
+  const GraspResult r = ComputeGrasps(obj, IcubTable(), robot, {"right"}, o);
+  const GraspCandidate& g = r.grasps[0];
+  if (g.feasible) {
+    EXPECT_GE(g.obstacle_value, -1e-4);
+    for (const Vector3d& p : g.points_root) EXPECT_GE(InsideOutside(wall, p), 1.0 - 1e-3);
+  }
+  EXPECT_GT((g.root_from_hand.translation() - free.grasps[0].root_from_hand.translation()).norm(), 0.005);
+}
+
+TEST(Grasp, BadInputsAreReported) {
+  const RobotDescription robot = Icub();
+  Superquadric obj;
+  obj.size = Vector3d(0.03, 0.03, 0.05);
+  obj.center = Vector3d(-0.3, 0.1, -0.13);
+  // No plane although the robot needs one.
+  GraspResult r = ComputeGrasps(obj, std::nullopt, robot, {"right"}, GraspOptions{});
+  EXPECT_EQ(r.status.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(r.status.message().find("no support plane"), std::string::npos);
+  // Far outside the workspace (wrong frame).
+  Superquadric far = obj;
+  far.center = Vector3d(2.0, 0.0, 1.0);
+  r = ComputeGrasps(far, IcubTable(), robot, {"right"}, GraspOptions{});
+  EXPECT_EQ(r.status.code(), StatusCode::kInvalidInput);
+  EXPECT_NE(r.status.message().find("outside every hand's workspace"), std::string::npos);
+  // Unknown hand.
+  r = ComputeGrasps(obj, IcubTable(), robot, {"middle"}, GraspOptions{});
+  EXPECT_EQ(r.status.code(), StatusCode::kInvalidArgument);
+  // Infeasible: the table lifted above the top of every hand's workspace.
+  const Plane high{Vector3d::UnitZ(), -0.25};  // z > 0.25: above the workspace (palm z <= 0.2)
+  Superquadric above = obj;
+  above.center = Vector3d(-0.3, 0.1, 0.3);
+  r = ComputeGrasps(above, high, robot, {"right", "left"}, GraspOptions{});
+  EXPECT_EQ(r.status.code(), StatusCode::kInfeasible) << r.status.message();
+  EXPECT_EQ(r.best, -1);
+  EXPECT_EQ(r.grasps.size(), 2u);
+}
+
+}  // namespace
+}  // namespace sq
