@@ -442,6 +442,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     return a.cost < b.cost;
   };
   std::vector<int> iterations;
+  int reachable_found = 0;
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const auto ts = Clock::now();
     Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]));
@@ -469,6 +470,8 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     }
     outcomes.push_back(out);
     if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
+    if (out.reach && out.reach->reachable && ++reachable_found >= o.stop_after_reachable && o.stop_after_reachable > 0)
+      break;
   }
   c.starts_tried = static_cast<int>(outcomes.size());
   c.start_chosen = best;
@@ -549,6 +552,7 @@ Status ValidateGraspOptions(const GraspOptions& o) {
   if (!(o.tolerance > 0.0) || !(o.constraint_tolerance > 0.0) || !(o.feasibility_tolerance > 0.0))
     return InvalidArgument("tolerances must be > 0");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
+  if (o.stop_after_reachable < 0) return InvalidArgument("stop_after_reachable: expected >= 0");
   for (std::size_t i = 0; i < o.obstacles.size(); ++i)
     SQ_RETURN_IF_ERROR(ValidateSuperquadric(o.obstacles[i]).WithContext("obstacles[" + std::to_string(i) + "]"));
   return Status::Ok();
@@ -612,16 +616,16 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     return fail(InvalidInput("the superquadric's centre is below the support plane (is the plane's normal flipped?)"));
 
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
-  app->Options()->SetIntegerValue("print_level", std::getenv("SQ_IPOPT_PRINT") ? std::atoi(std::getenv("SQ_IPOPT_PRINT")) : 0);
+  app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("mu_strategy", std::getenv("SQ_MU") ? std::getenv("SQ_MU") : "adaptive");
+  app->Options()->SetStringValue("mu_strategy", "adaptive");
   app->Options()->SetNumericValue("tol", o.tolerance);
   app->Options()->SetNumericValue("constr_viol_tol", o.constraint_tolerance);
   app->Options()->SetNumericValue("acceptable_tol", 1e-4);
   app->Options()->SetIntegerValue("max_iter", o.max_iterations);
   // The dense KKT solver (ipopt_dense_solver.h): MUMPS's fixed cost per factorisation would
   // dominate these ~40 x 40 systems by a factor of a hundred.
-  if (RegisterIpoptDenseSolver()) app->Options()->SetStringValue("linear_solver", "ma27");
+  if (o.dense_kkt_solver && RegisterIpoptDenseSolver()) app->Options()->SetStringValue("linear_solver", "ma27");
   if (app->Initialize("") != Ipopt::Solve_Succeeded) return fail(Internal("Ipopt could not be initialised"));
 
   for (const auto* h : chosen) result.grasps.push_back(SolveHand(object, table_root, robot, *h, o, *app));

@@ -44,8 +44,11 @@ struct GraspOptions {
   // L, points on H's palm-side half; 0 takes the hand's `points` from the robot file. >= 3 or 0.
   int num_points = 0;
   // Ipopt starts per hand (>= 1): orientations aligning H's stretch axis and the palm normal with
-  // the object's axes, ranked by how well they meet the approach cones. Default 4.
-  int num_starts = 4;
+  // the object's axes, ranked by how well they meet the approach cones. Default 8.
+  int num_starts = 8;
+  // Stop trying starts once this many gave feasible, reachable candidates (0: try them all).
+  // Default 2.
+  int stop_after_reachable = 2;
   // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
   // III-C-3, centring the hand for lifting). Default true.
   bool stretch_for_lifting = true;
@@ -70,6 +73,9 @@ struct GraspOptions {
   // A start's result counts as feasible when no constraint or bound is violated by more than this
   // (metres for the table, cosine for cones, F^e1 for the palm and obstacles). Default 1e-4.
   double feasibility_tolerance = 1e-4;
+  // Ipopt's linear solver: the dense one of ipopt_dense_solver.h (true) or Debian's MUMPS.
+  // Default true (about 5x less time per iteration, bench/grasp_bench.cpp).
+  bool dense_kkt_solver = true;
   // Run IK on each start's result and prefer reachable ones (within a hand and for `best`).
   bool check_reachability = true;
   IkOptions ik;

@@ -1,0 +1,124 @@
+// sq-grasp's speed and its geometric success rate on generated table scenes (printed, never
+// asserted). Every rate is a geometric proxy judged against the TRUE shape (grasp_eval.h), not a
+// robot success rate.
+//
+//   build/bench/grasp_bench                 # the sweep tables, then the timing benchmark
+//   build/bench/grasp_bench --no-tables     # the timing benchmark only
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "sq/grasp.h"
+#include "sq/grasp_eval.h"
+#include "sq/robot.h"
+
+namespace {
+
+using namespace sq;
+
+const RobotDescription& Icub() {
+  static const RobotDescription robot = [] {
+    // Run from the source tree, build/ or build/bench/.
+    auto r = ReadRobotFile("robot/icub.yaml");
+    if (!r.ok()) r = ReadRobotFile("../robot/icub.yaml");
+    if (!r.ok()) r = ReadRobotFile("../../robot/icub.yaml");
+    if (!r.ok()) {
+      std::fprintf(stderr, "grasp_bench: %s (run from the source or build directory)\n", r.status().message().c_str());
+      std::exit(1);
+    }
+    return *r;
+  }();
+  return robot;
+}
+
+// Fit-like model errors: level k scales sizes by N(0, 5k %), moves the centre by N(0, 3k mm) per
+// axis and turns it by N(0, 0.05k rad).
+Superquadric Model(const Superquadric& truth, int level, std::uint64_t seed) {
+  return level == 0 ? truth : PerturbSuperquadric(truth, 0.05 * level, 0.003 * level, 0.05 * level, seed);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+void Sweep(const char* label, const GraspOptions& o, int poses, int noise) {
+  const Plane table = IcubTable();
+  int n = 0, ok = 0, palm = 0, above = 0, centred = 0, reach = 0, feasible = 0;
+  std::vector<double> times, iters;
+  for (const TableScene& s : MakeTableScenes(poses)) {
+    const GraspResult r = ComputeGrasps(Model(s.truth, noise, 1000 + n), table, Icub(), {"right", "left"}, o);
+    ++n;
+    for (const auto& g : r.grasps) times.push_back(g.time_ms);
+    if (r.best < 0) continue;
+    ++feasible;
+    const GraspCandidate& g = r.grasps[r.best];
+    const GraspCheck c = CheckGrasp(g, *Icub().FindHand(g.hand), s.truth, table);
+    ok += c.ok;
+    palm += c.palm_outside;
+    above += c.above_table;
+    centred += c.centred;
+    reach += c.reachable;
+  }
+  auto pct = [&](int k) { return 100.0 * k / std::max(n, 1); };
+  std::printf("%-34s noise %d  scenes %3d  ok %5.1f %%  palm out %5.1f  above table %5.1f  centred %5.1f  "
+              "reachable %5.1f  feasible %5.1f  | time per hand median %6.1f ms, max %6.1f ms\n",
+              label, noise, n, pct(ok), pct(palm), pct(above), pct(centred), pct(reach), pct(feasible), Median(times),
+              times.empty() ? 0.0 : *std::max_element(times.begin(), times.end()));
+  std::fflush(stdout);
+}
+
+void BM_GraspPerHand(benchmark::State& state) {
+  const std::vector<TableScene> scenes = MakeTableScenes(1);
+  GraspOptions o;
+  o.num_starts = static_cast<int>(state.range(0));
+  std::size_t k = 0;
+  std::vector<double> times;
+  for (auto _ : state) {
+    const TableScene& s = scenes[k++ % scenes.size()];
+    const GraspResult r = ComputeGrasps(s.truth, IcubTable(), Icub(), {"right"}, o);
+    times.push_back(r.grasps[0].time_ms);
+    benchmark::DoNotOptimize(r.best);
+  }
+  state.counters["median_time_ms"] = Median(times);
+}
+BENCHMARK(BM_GraspPerHand)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Iterations(20);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  bool tables = true;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--no-tables") tables = false;
+  benchmark::Initialize(&argc, argv);
+  if (tables) {
+    const GraspOptions defaults;
+    std::printf("grasp_bench: %zu scenes per sweep row with 4 poses (10 shapes), both hands, best judged "
+                "against the true shape\n", MakeTableScenes(4).size());
+    for (int noise : {0, 1, 2}) Sweep("defaults", defaults, 4, noise);
+    GraspOptions f = defaults;
+    f.cost = GraspCost::kInsideOutside;
+    Sweep("cost (F - 1)^2 (paper form)", f, 4, 1);
+    for (int starts : {1, 2, 4}) {
+      GraspOptions s = defaults;
+      s.num_starts = starts;
+      Sweep(("starts " + std::to_string(starts)).c_str(), s, 4, 1);
+    }
+    GraspOptions all = defaults;
+    all.stop_after_reachable = 0;
+    Sweep("starts 8, no early stop", all, 4, 1);
+    GraspOptions c = defaults;
+    c.centring_weight = 0.0;
+    Sweep("no centring term (Eq. 3 alone)", c, 4, 1);
+    GraspOptions m = defaults;
+    m.dense_kkt_solver = false;
+    Sweep("MUMPS linear solver", m, 2, 1);
+  }
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
