@@ -4,6 +4,7 @@
 //
 //   build/bench/grasp_bench                 # the sweep tables, then the timing benchmark
 //   build/bench/grasp_bench --no-tables     # the timing benchmark only
+//   build/bench/grasp_bench --fit-rows-only # only the rows fitting partial views with sq-fit
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -11,9 +12,11 @@
 #include <string>
 #include <vector>
 
+#include "sq/fit.h"
 #include "sq/grasp.h"
 #include "sq/grasp_eval.h"
 #include "sq/robot.h"
+#include "sq/synthetic_view.h"
 
 namespace {
 
@@ -34,7 +37,7 @@ const RobotDescription& Icub() {
   return robot;
 }
 
-// Fit-like model errors: level k scales sizes by N(0, 5k %), moves the centre by N(0, 3k mm) per
+// Rows "noise k" use fit-like model errors: level k scales sizes by N(0, 5k %), moves the centre by N(0, 3k mm) per
 // axis and turns it by N(0, 0.05k rad).
 Superquadric Model(const Superquadric& truth, int level, std::uint64_t seed) {
   return level == 0 ? truth : PerturbSuperquadric(truth, 0.05 * level, 0.003 * level, 0.05 * level, seed);
@@ -46,12 +49,26 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-void Sweep(const char* label, const GraspOptions& o, int poses, int noise) {
+// The model from sq-fit's library on a partial view of the truth seen from the iCub's head
+// (camera 0.3 m above the waist, looking at the object), 1000 points, Gaussian noise sigma.
+Superquadric FittedModel(const Superquadric& truth, double sigma_m, std::uint64_t seed) {
+  PartialViewOptions v;
+  v.camera_position = Vector3d(0.0, 0.0, 0.3);
+  v.num_points = 1000;
+  v.noise_sigma_m = sigma_m;
+  v.seed = seed;
+  auto fit = FitSuperquadric(MakePartialView(truth, v).cloud);
+  return fit.ok() ? fit->superquadric : truth;
+}
+
+void Sweep(const char* label, const GraspOptions& o, int poses, int noise, double view_sigma_m = -1.0) {
   const Plane table = IcubTable();
   int n = 0, ok = 0, palm = 0, above = 0, centred = 0, reach = 0, feasible = 0;
   std::vector<double> times, iters;
   for (const TableScene& s : MakeTableScenes(poses)) {
-    const GraspResult r = ComputeGrasps(Model(s.truth, noise, 1000 + n), table, Icub(), {"right", "left"}, o);
+    const Superquadric model =
+        view_sigma_m >= 0.0 ? FittedModel(s.truth, view_sigma_m, 2000 + n) : Model(s.truth, noise, 1000 + n);
+    const GraspResult r = ComputeGrasps(model, table, Icub(), {"right", "left"}, o);
     ++n;
     for (const auto& g : r.grasps) times.push_back(g.time_ms);
     if (r.best < 0) continue;
@@ -91,15 +108,24 @@ BENCHMARK(BM_GraspPerHand)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Itera
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool tables = true;
-  for (int i = 1; i < argc; ++i)
+  bool tables = true, fit_only = false;
+  for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--no-tables") tables = false;
+    if (std::string(argv[i]) == "--fit-rows-only") fit_only = true;
+  }
   benchmark::Initialize(&argc, argv);
+  if (fit_only) {
+    Sweep("sq-fit on a view, sigma 1 mm", GraspOptions{}, 4, 0, 0.001);
+    Sweep("sq-fit on a view, sigma 3 mm", GraspOptions{}, 4, 0, 0.003);
+    return 0;
+  }
   if (tables) {
     const GraspOptions defaults;
     std::printf("grasp_bench: %zu scenes per sweep row with 4 poses (10 shapes), both hands, best judged "
                 "against the true shape\n", MakeTableScenes(4).size());
     for (int noise : {0, 1, 2}) Sweep("defaults", defaults, 4, noise);
+    Sweep("sq-fit on a view, sigma 1 mm", defaults, 4, 0, 0.001);
+    Sweep("sq-fit on a view, sigma 3 mm", defaults, 4, 0, 0.003);
     GraspOptions f = defaults;
     f.cost = GraspCost::kInsideOutside;
     Sweep("cost (F - 1)^2 (paper form)", f, 4, 1);
