@@ -9,7 +9,7 @@ build=${1:-$here/build}
 packages=(
   build-essential cmake pkg-config make
   libeigen3-dev libpcl-dev coinor-libipopt-dev libceres-dev libyaml-cpp-dev nlohmann-json3-dev
-  libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libopencv-dev libgtest-dev libgmock-dev libbenchmark-dev liblapack-dev
 )
 missing=()
 for p in "${packages[@]}"; do
