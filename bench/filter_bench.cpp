@@ -1,0 +1,141 @@
+// Speed and peak memory of sq-filter's default chain (sq::FilterScene with default FilterOptions)
+// on a synthetic organized 600 x 500 = 300,000-point scene, and on the real PCL mug scene when
+// ../shared/data is present. Printed, never asserted. Run: build/bench/filter_bench
+//
+// The synthetic scene is ray-cast from a camera at the origin (optical frame: z forward, y down)
+// with fx = fy = 525: a table tilted 33 degrees towards the camera with three ellipsoids standing
+// on it, a floor 0.7 m below the table, 1.5 mm depth noise, 1% flying pixels (random depth along
+// the ray) and NaN where a ray hits nothing.
+#include <sys/resource.h>
+
+#include <cmath>
+#include <random>
+
+#include <Eigen/Geometry>
+#include <benchmark/benchmark.h>
+
+#include "sq/cloud_io.h"
+#include "sq/filter.h"
+
+namespace {
+
+using Eigen::Vector3d;
+
+struct Ellipsoid {
+  Vector3d center, radii;
+};
+
+sq::PointCloud MakeOrganizedScene(std::uint32_t width, std::uint32_t height) {
+  const double f = 525.0, cx = width / 2.0, cy = height / 2.0;
+  const Vector3d up = Vector3d(0.0, -0.84, -0.55).normalized();  // table normal, towards the camera
+  const Vector3d table_point(0.0, 0.25, 0.9);
+  const Vector3d table_x = Vector3d::UnitX(), table_y = up.cross(table_x);
+  const double table_half = 0.45;
+  std::vector<Ellipsoid> objects;
+  for (const auto& [u, v, r, h] : {std::array<double, 4>{-0.15, 0.05, 0.04, 0.07},
+                                   {0.05, -0.1, 0.035, 0.1}, {0.2, 0.1, 0.05, 0.05}})
+    objects.push_back({table_point + u * table_x + v * table_y + h * up, Vector3d(r, r, h)});
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.0015);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+
+  sq::PointCloud cloud;
+  cloud.width = width;
+  cloud.height = height;
+  cloud.points.resize(std::size_t(width) * height);
+  cloud.rgb.resize(cloud.points.size());
+  for (std::uint32_t v = 0; v < height; ++v)
+    for (std::uint32_t u = 0; u < width; ++u) {
+      const Vector3d ray = Vector3d((u - cx) / f, (v - cy) / f, 1.0).normalized();
+      double best = HUGE_VAL;
+      std::uint32_t colour = 0x808080;
+      // Ellipsoids with axis `up`: solve |A (t ray - c)| = 1 with A the scaling in the table frame.
+      for (const auto& e : objects) {
+        Eigen::Matrix3d frame;
+        frame << table_x, table_y, up;
+        const Vector3d a = (frame.transpose() * ray).cwiseQuotient(e.radii);
+        const Vector3d b = (frame.transpose() * (-e.center)).cwiseQuotient(e.radii);
+        const double qa = a.squaredNorm(), qb = 2 * a.dot(b), qc = b.squaredNorm() - 1.0;
+        const double disc = qb * qb - 4 * qa * qc;
+        if (disc < 0) continue;
+        const double t = (-qb - std::sqrt(disc)) / (2 * qa);
+        if (t > 0 && t < best) best = t, colour = 0xc02020;
+      }
+      for (double drop : {0.0, 0.7}) {  // the table, then the floor below it
+        const double denom = up.dot(ray);
+        if (std::abs(denom) < 1e-9) continue;
+        const double t = up.dot(table_point - drop * up) / denom;
+        if (t <= 0 || t >= best) continue;
+        const Vector3d p = t * ray - (table_point - drop * up);
+        if (drop == 0.0 && (std::abs(p.dot(table_x)) > table_half || std::abs(p.dot(table_y)) > table_half)) continue;
+        best = t, colour = drop == 0.0 ? 0x8b5a2b : 0x404040;
+      }
+      const std::size_t i = std::size_t(v) * width + u;
+      if (!std::isfinite(best)) {
+        cloud.points[i] = Vector3d::Constant(std::nan(""));
+        continue;
+      }
+      const double t = unit(rng) < 0.01 ? best * (0.3 + 0.7 * unit(rng)) : best + noise(rng);
+      cloud.points[i] = t * ray;
+      cloud.rgb[i] = colour;
+    }
+  cloud.frame = "camera_optical";
+  return cloud;
+}
+
+double PeakRssMb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+void Report(benchmark::State& state, const sq::FilterResult& r, std::size_t points_in) {
+  state.counters["points_in"] = static_cast<double>(points_in);
+  state.counters["object_points"] = static_cast<double>(r.object.size());
+  state.counters["clusters"] = static_cast<double>(r.clusters.size());
+  for (const auto& s : r.steps) state.counters[s.name + "_ms"] = s.time_ms;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+}
+
+void BM_DefaultChainOrganized300k(benchmark::State& state) {
+  const sq::PointCloud scene = MakeOrganizedScene(600, 500);
+  const sq::FilterOptions options;  // the default chain
+  sq::FilterResult last;
+  for (auto _ : state) {
+    auto r = sq::FilterScene(scene, options);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().message().c_str());
+      return;
+    }
+    last = std::move(*r);
+  }
+  Report(state, last, scene.size());
+}
+BENCHMARK(BM_DefaultChainOrganized300k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_DefaultChainMugScene(benchmark::State& state) {
+  const std::string path = std::string(SQ_SHARED_DATA_DIR) + "/pcl/table_scene_mug_stereo_textured.pcd";
+  sq::CloudReadOptions read_options;
+  read_options.keep_non_finite = true;  // 640 x 480 organized, NaN pixels included
+  auto scene = sq::ReadCloud(path, read_options);
+  if (!scene.ok()) {
+    state.SkipWithError(("../shared/data absent: " + scene.status().message()).c_str());
+    return;
+  }
+  const sq::FilterOptions options;
+  sq::FilterResult last;
+  for (auto _ : state) {
+    auto r = sq::FilterScene(scene->cloud, options);
+    if (!r.ok()) {
+      state.SkipWithError(r.status().message().c_str());
+      return;
+    }
+    last = std::move(*r);
+  }
+  Report(state, last, scene->cloud.size());
+}
+BENCHMARK(BM_DefaultChainMugScene)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
