@@ -14,19 +14,26 @@ namespace sq {
 
 namespace {
 
-// pcl::UniformSampling on the points `subset` of `xyz`; appends the kept indices.
-void SampleSubset(const pcl::PointCloud<pcl::PointXYZ>::Ptr& xyz, const pcl::IndicesPtr& subset, double voxel_size_m,
+// pcl::UniformSampling on the points `subset` of `cloud`; appends the kept indices. The subset is
+// copied into a cloud of its own because UniformSampling sizes its grid by the whole input cloud,
+// not by the indices it is given.
+void SampleSubset(const PointCloud& cloud, const std::vector<std::size_t>& subset, double voxel_size_m,
                   std::vector<std::size_t>* keep) {
+  auto xyz = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  xyz->resize(subset.size());
+  for (std::size_t k = 0; k < subset.size(); ++k) {
+    const auto& p = cloud.points[subset[k]];
+    (*xyz)[k] = pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+  }
   pcl::UniformSampling<pcl::PointXYZ> sampling(/*extract_removed_indices=*/true);
   sampling.setInputCloud(xyz);
-  sampling.setIndices(subset);
   sampling.setRadiusSearch(voxel_size_m);  // UniformSampling's name for the voxel side
   pcl::PointCloud<pcl::PointXYZ> sampled;
   sampling.filter(sampled);
-  std::vector<char> removed(xyz->size(), 0);
-  for (auto i : *sampling.getRemovedIndices()) removed[i] = 1;
-  for (auto i : *subset)
-    if (!removed[i]) keep->push_back(i);
+  std::vector<char> removed(subset.size(), 0);
+  for (auto k : *sampling.getRemovedIndices()) removed[k] = 1;
+  for (std::size_t k = 0; k < subset.size(); ++k)
+    if (!removed[k]) keep->push_back(subset[k]);
 }
 
 }  // namespace
@@ -56,18 +63,15 @@ Expected<std::vector<std::size_t>> DownsampleIndices(const PointCloud& cloud, do
   const auto layers_per_slab = static_cast<long long>(std::max(1.0, std::floor(max_cells / layer_cells)));
   const auto slabs = static_cast<std::size_t>((static_cast<long long>(cells[axis]) + layers_per_slab - 1) / layers_per_slab);
 
-  const auto xyz = filter_internal::ToPclXyz(cloud);
-  std::vector<pcl::IndicesPtr> members(slabs);
-  for (auto& m : members) m = pcl::make_shared<pcl::Indices>();
+  std::vector<std::vector<std::size_t>> members(slabs);
   const double first_layer = std::floor(lo[axis] / voxel_size_m);
   for (std::size_t i : finite) {
     const auto layer = static_cast<long long>(std::floor(cloud.points[i][axis] / voxel_size_m) - first_layer);
-    members[std::min<std::size_t>(slabs - 1, static_cast<std::size_t>(layer / layers_per_slab))]->push_back(
-        static_cast<pcl::index_t>(i));
+    members[std::min<std::size_t>(slabs - 1, static_cast<std::size_t>(layer / layers_per_slab))].push_back(i);
   }
   std::vector<std::size_t> keep;
   for (const auto& m : members)
-    if (!m->empty()) SampleSubset(xyz, m, voxel_size_m, &keep);
+    if (!m.empty()) SampleSubset(cloud, m, voxel_size_m, &keep);
   std::sort(keep.begin(), keep.end());
   return keep;
 }
