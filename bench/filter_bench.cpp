@@ -4,8 +4,8 @@
 //
 // The synthetic scene is ray-cast from a camera at the origin (optical frame: z forward, y down)
 // with fx = fy = 525: a table tilted 33 degrees towards the camera with three ellipsoids standing
-// on it, a floor 0.7 m below the table, 1.5 mm depth noise, 1% flying pixels (random depth along
-// the ray) and NaN where a ray hits nothing.
+// on it, a wall 2.5 m away behind it, 1.5 mm depth noise and 1% flying pixels (random depth
+// along the ray). Every pixel has a depth, so all 300,000 points are finite.
 #include <sys/resource.h>
 
 #include <cmath>
@@ -21,16 +21,22 @@ namespace {
 
 using Eigen::Vector3d;
 
+// Behind the table, a wall (as in the PCL mug scene) fills the rest of the image.
+constexpr double kWallDepthM = 2.5;
+
 struct Ellipsoid {
   Vector3d center, radii;
 };
 
-sq::PointCloud MakeOrganizedScene(std::uint32_t width, std::uint32_t height) {
+// `up`: the table normal (towards the camera); the table's centre is 0.9 m in front of the camera
+// along the optical axis, pushed `drop_m` down (optical y).
+sq::PointCloud MakeOrganizedScene(std::uint32_t width, std::uint32_t height, const Vector3d& up_direction,
+                                  double drop_m) {
   const double f = 525.0, cx = width / 2.0, cy = height / 2.0;
-  const Vector3d up = Vector3d(0.0, -0.84, -0.55).normalized();  // table normal, towards the camera
-  const Vector3d table_point(0.0, 0.25, 0.9);
+  const Vector3d up = up_direction.normalized();
+  const Vector3d table_point(0.0, drop_m, 0.9);
   const Vector3d table_x = Vector3d::UnitX(), table_y = up.cross(table_x);
-  const double table_half = 0.45;
+  const double table_half = 0.6;
   std::vector<Ellipsoid> objects;
   for (const auto& [u, v, r, h] : {std::array<double, 4>{-0.15, 0.05, 0.04, 0.07},
                                    {0.05, -0.1, 0.035, 0.1}, {0.2, 0.1, 0.05, 0.05}})
@@ -61,15 +67,14 @@ sq::PointCloud MakeOrganizedScene(std::uint32_t width, std::uint32_t height) {
         const double t = (-qb - std::sqrt(disc)) / (2 * qa);
         if (t > 0 && t < best) best = t, colour = 0xc02020;
       }
-      for (double drop : {0.0, 0.7}) {  // the table, then the floor below it
+      {  // the table
         const double denom = up.dot(ray);
-        if (std::abs(denom) < 1e-9) continue;
-        const double t = up.dot(table_point - drop * up) / denom;
-        if (t <= 0 || t >= best) continue;
-        const Vector3d p = t * ray - (table_point - drop * up);
-        if (drop == 0.0 && (std::abs(p.dot(table_x)) > table_half || std::abs(p.dot(table_y)) > table_half)) continue;
-        best = t, colour = drop == 0.0 ? 0x8b5a2b : 0x404040;
+        const double t = std::abs(denom) < 1e-9 ? -1.0 : up.dot(table_point) / denom;
+        const Vector3d p = t * ray - table_point;
+        if (t > 0 && t < best && std::abs(p.dot(table_x)) <= table_half && std::abs(p.dot(table_y)) <= table_half)
+          best = t, colour = 0x8b5a2b;
       }
+      if (!std::isfinite(best)) best = kWallDepthM / ray.z(), colour = 0x404040;  // the back wall
       const std::size_t i = std::size_t(v) * width + u;
       if (!std::isfinite(best)) {
         cloud.points[i] = Vector3d::Constant(std::nan(""));
@@ -93,12 +98,14 @@ void Report(benchmark::State& state, const sq::FilterResult& r, std::size_t poin
   state.counters["points_in"] = static_cast<double>(points_in);
   state.counters["object_points"] = static_cast<double>(r.object.size());
   state.counters["clusters"] = static_cast<double>(r.clusters.size());
-  for (const auto& s : r.steps) state.counters[s.name + "_ms"] = s.time_ms;
+  for (const auto& s : r.steps) {
+    state.counters[s.name + "_ms"] = s.time_ms;
+    state.counters[s.name + "_out"] = static_cast<double>(s.points_out);
+  }
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 
-void BM_DefaultChainOrganized300k(benchmark::State& state) {
-  const sq::PointCloud scene = MakeOrganizedScene(600, 500);
+void RunDefaultChain(benchmark::State& state, const sq::PointCloud& scene) {
   const sq::FilterOptions options;  // the default chain
   sq::FilterResult last;
   for (auto _ : state) {
@@ -111,7 +118,21 @@ void BM_DefaultChainOrganized300k(benchmark::State& state) {
   }
   Report(state, last, scene.size());
 }
+
+// A robot looking down at a table 70 degrees below its optical axis: the table fills most of the
+// image, the wall shows along the top (the usual grasping view).
+void BM_DefaultChainOrganized300k(benchmark::State& state) {
+  RunDefaultChain(state, MakeOrganizedScene(600, 500, Vector3d(0.0, -0.34, -0.94), 0.1));
+}
 BENCHMARK(BM_DefaultChainOrganized300k)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The harder case: a table seen at 33 degrees (the PCL mug scene's tilt) with the wall filling
+// the upper half of the image. The wall's points are ~5 mm apart at 2.5 m, so downsampling barely
+// thins them, and they go through every step.
+void BM_DefaultChainOrganized300kWall(benchmark::State& state) {
+  RunDefaultChain(state, MakeOrganizedScene(600, 500, Vector3d(0.0, -0.84, -0.55), 0.25));
+}
+BENCHMARK(BM_DefaultChainOrganized300kWall)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_DefaultChainMugScene(benchmark::State& state) {
   const std::string path = std::string(SQ_SHARED_DATA_DIR) + "/pcl/table_scene_mug_stereo_textured.pcd";

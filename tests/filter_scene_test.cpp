@@ -150,10 +150,14 @@ TEST(FilterSceneTest, OutliersRemovedAndFieldsKept) {
   ASSERT_EQ(r->object.extra.size(), r->object.size());
   for (std::size_t i = 0; i < r->object.size(); ++i)
     EXPECT_FLOAT_EQ(r->object.extra[i], static_cast<float>(r->object.points[i].x()));
-  // The density and outlier steps remove most outliers before the plane step sees them.
-  const auto& density = r->steps[3];
-  ASSERT_EQ(density.name, "density");
-  EXPECT_GE(density.removed() + r->steps[4].removed(), 300u);
+  // Without clustering, what is left after the plane, density and outlier steps: at most 2% of
+  // the outliers survive (those that happen to fall on the object or next to it).
+  o.cluster = false;
+  auto unclustered = FilterScene(cloud, o);
+  ASSERT_TRUE(unclustered.ok());
+  EXPECT_LE(CountTag(unclustered->object, test::kOutlierTag), 8u);
+  EXPECT_EQ(unclustered->steps[4].name, "density");
+  EXPECT_GT(unclustered->steps[4].removed(), 0u);
 }
 
 TEST(FilterSceneTest, DeterministicAndNonFiniteDropped) {

@@ -150,17 +150,7 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
     return *kept;
   }));
   SQ_RETURN_IF_ERROR(downsample_status);
-  // 4. density
-  SQ_RETURN_IF_ERROR(keep("density", o.density_min_neighbours > 0,
-                          "fewer than " + std::to_string(o.density_min_neighbours) + " neighbours within " +
-                              Num(o.density_radius_m) + " m",
-                          [&] { return DensityFilterIndices(cloud, o.density_radius_m, o.density_min_neighbours); }));
-  // 5. outliers
-  SQ_RETURN_IF_ERROR(keep("outliers", o.outlier_mean_k > 0,
-                          "mean distance to " + std::to_string(o.outlier_mean_k) + " neighbours above mean + " +
-                              Num(o.outlier_stddev_mul) + " sigma",
-                          [&] { return StatisticalOutlierIndices(cloud, o.outlier_mean_k, o.outlier_stddev_mul); }));
-  // 6. plane
+  // 4. plane
   {
     FilterStepReport report{"plane", o.plane_mode != PlaneMode::kOff, cloud.size(), cloud.size(), 0.0};
     if (report.enabled) {
@@ -181,6 +171,16 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
       return InvalidInput("plane step removed every point: nothing stands on the plane (band " +
                           Num(o.plane_distance_m) + " m)");
   }
+  // 5. density
+  SQ_RETURN_IF_ERROR(keep("density", o.density_min_neighbours > 0,
+                          "fewer than " + std::to_string(o.density_min_neighbours) + " neighbours within " +
+                              Num(o.density_radius_m) + " m",
+                          [&] { return DensityFilterIndices(cloud, o.density_radius_m, o.density_min_neighbours); }));
+  // 6. outliers
+  SQ_RETURN_IF_ERROR(keep("outliers", o.outlier_mean_k > 0,
+                          "mean distance to " + std::to_string(o.outlier_mean_k) + " neighbours above mean + " +
+                              Num(o.outlier_stddev_mul) + " sigma",
+                          [&] { return StatisticalOutlierIndices(cloud, o.outlier_mean_k, o.outlier_stddev_mul); }));
   // 7. cluster
   {
     FilterStepReport report{"cluster", o.cluster, cloud.size(), cloud.size(), 0.0};

@@ -34,9 +34,9 @@ int Main(int argc, char** argv) {
 
   cli::OptionTable t({"sq-filter", "[options] [INPUT|-]",
                       "Cleans a single-view scene cloud and extracts one object, in this fixed order: drop non-finite "
-                      "points, crop box, voxel downsampling (one measured point per voxel), density filter (keep a point "
-                      "with at least N neighbours within R), statistical outlier removal, RANSAC support plane (its "
-                      "inliers and the points below it removed; normal towards the objects), Euclidean clustering, choice "
+                      "points, crop box, voxel downsampling (one measured point per voxel), RANSAC support plane (its "
+                      "inliers and the points below it removed; normal towards the objects), density filter (keep a point "
+                      "with at least N neighbours within R), statistical outlier removal, Euclidean clustering, choice "
                       "of the object cluster (largest, --near, --in-box). Colour and extra fields are kept.",
                       "  sq-filter scene.pcd --crop -1,-1,0,1,1,1.5 --table table.json | sq-fit -o mug.json\n"
                       "  sq-filter scene.pcd --all -o objects.pcd      # objects_0.pcd, objects_1.pcd, ...\n"

@@ -6,18 +6,21 @@
 //   1. finite       drop non-finite points (organized clouds hold NaN pixels)
 //   2. crop         keep the points inside an axis-aligned box (pcl::CropBox)
 //   3. downsample   one measured point per cubic voxel (pcl::UniformSampling)
-//   4. density      the paper's density filter: keep a point when a radius search finds at least
-//                   k other points (pcl::RadiusOutlierRemoval)
-//   5. outliers     statistical outlier removal (pcl::StatisticalOutlierRemoval)
-//   6. plane        RANSAC support plane (pcl::SACSegmentation), its inliers and everything
+//   4. plane        RANSAC support plane (pcl::SACSegmentation), its inliers and everything
 //                   below it removed; the normal is oriented to the side where objects stand
+//   5. density      the paper's density filter: keep a point when a radius search finds at least
+//                   k other points (pcl::RadiusOutlierRemoval)
+//   6. outliers     statistical outlier removal (pcl::StatisticalOutlierRemoval)
 //   7. cluster      Euclidean cluster extraction (pcl::EuclideanClusterExtraction)
 //   8. choose       the object cluster: largest, nearest to a point, or inside a box
-// Cropping and downsampling come first so that the cost of the neighbour searches is bounded and
-// the density and outlier parameters mean the same thing whatever the sensor's resolution (they
-// count voxels, not pixels). Every step selects points by index (PointCloud::Select), so colour
-// and extra fields survive and no point is invented (a voxel centroid would average the object
-// with the background across a depth edge).
+// Why this order: cropping and downsampling come first so that the cost of every neighbour search
+// is bounded and the density and outlier parameters mean the same thing whatever the sensor's
+// resolution (they count voxels, not pixels). The plane comes before the density and outlier
+// filters because RANSAC does not need clean input and the table is most of a table-top scene
+// (70% of the mug scene's points): the neighbour searches, the costly part, then run on what
+// stands on the table only. Every step selects points by index (PointCloud::Select), so colour and
+// extra fields survive and no point is invented (a voxel centroid would average the object with
+// the background across a depth edge).
 #pragma once
 
 #include <cstdint>
@@ -67,27 +70,10 @@ struct FilterOptions {
   // --- 3. downsampling. Side of the cubic voxels [m]; each occupied voxel keeps its measured point
   // nearest to the voxel centre. 0 switches the step off. Range 0 or [1e-4, 1]. Default 5 mm: a mug
   // at 1 m keeps ~1,000 points (plenty for a fit), and a 300,000-point scene shrinks to ~30,000,
-  // which keeps the neighbour searches of the next steps within the speed budget.
+  // which keeps the neighbour searches of the later steps within the speed budget.
   double voxel_size_m = 0.005;
 
-  // --- 4. density filter (method.md section 3). A point is kept when at least
-  // density_min_neighbours other points lie within density_radius_m of it. 0 neighbours switches
-  // the step off. Radius range (0, 1] m, default 0.015 m; neighbours range [0, 10000], default 8.
-  // On a surface downsampled at 5 mm a 1.5 cm disc holds ~28 points (~14 at an edge), so 8 keeps
-  // every real surface and removes isolated flying pixels and thin stereo streaks. (The research
-  // code uses radius 0.005 m and 100 neighbours on raw, not downsampled, iCub object clouds; scale
-  // the radius with the voxel size.)
-  double density_radius_m = 0.015;
-  int density_min_neighbours = 8;
-
-  // --- 5. statistical outlier removal. A point is removed when its mean distance to its
-  // outlier_mean_k nearest neighbours exceeds the mean over the cloud by more than
-  // outlier_stddev_mul standard deviations. outlier_mean_k 0 switches the step off.
-  // Range: mean_k [0, 1000], default 10; stddev_mul (0, 100], default 2.
-  int outlier_mean_k = 10;
-  double outlier_stddev_mul = 2.0;
-
-  // --- 6. support plane.
+  // --- 4. support plane.
   PlaneMode plane_mode = PlaneMode::kRequired;
   // RANSAC inlier threshold and removal band [m]: points with |h(p)| <= this are the table.
   // Range (0, 1], default 0.01 m (stereo noise at 1 m is a few mm).
@@ -114,6 +100,23 @@ struct FilterOptions {
   // For TableSide::kClusters: the band above/below the plane in which points vote [m], (0, 10],
   // default 0.3 m.
   double cluster_side_band_m = 0.3;
+
+  // --- 5. density filter (method.md section 3). A point is kept when at least
+  // density_min_neighbours other points lie within density_radius_m of it. 0 neighbours switches
+  // the step off. Radius range (0, 1] m, default 0.015 m; neighbours range [0, 10000], default 8.
+  // On a surface downsampled at 5 mm a 1.5 cm disc holds ~28 points (~14 at an edge), so 8 keeps
+  // every real surface and removes isolated flying pixels and thin stereo streaks. (The research
+  // code uses radius 0.005 m and 100 neighbours on raw, not downsampled, iCub object clouds; scale
+  // the radius with the voxel size.)
+  double density_radius_m = 0.015;
+  int density_min_neighbours = 8;
+
+  // --- 6. statistical outlier removal. A point is removed when its mean distance to its
+  // outlier_mean_k nearest neighbours exceeds the mean over the cloud by more than
+  // outlier_stddev_mul standard deviations. outlier_mean_k 0 switches the step off.
+  // Range: mean_k [0, 1000], default 10; stddev_mul (0, 100], default 2.
+  int outlier_mean_k = 10;
+  double outlier_stddev_mul = 2.0;
 
   // --- 7. Euclidean clustering. Points closer than cluster_tolerance_m are in one cluster.
   // Switch off with cluster = false (then the object is every point left). Tolerance range
