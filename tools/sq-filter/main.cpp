@@ -27,7 +27,7 @@ int Main(int argc, char** argv) {
   FilterOptions o;
   std::string output = "-", table, report, format = "auto", plane = PlaneModeName(o.plane_mode),
               side = TableSideName(o.table_side);
-  std::vector<double> crop, up, viewpoint, near, box;
+  std::vector<double> crop, up, viewpoint = {o.viewpoint.x(), o.viewpoint.y(), o.viewpoint.z()}, near, box;
   double up_max_angle_deg = o.up_max_angle_rad * 180.0 / M_PI;
   bool all = false, keep_below = false, no_cluster = false;
   std::size_t cluster_max = 0;
@@ -47,7 +47,7 @@ int Main(int argc, char** argv) {
   t.String("table", 0, "FILE", "write the support plane {\"plane\": [a,b,c,d]} here (needs a plane)", &table);
   t.String("report", 0, "FILE", "write per-step counts and timings, the plane and the clusters as JSON", &report);
   t.Flag("all", 0, "write every cluster, largest first, to numbered files (needs -o FILE)", &all);
-  t.Doubles("crop", 0, "X0,Y0,Z0,X1,Y1,Z1", "keep only points inside this box [m] (default: no crop)", 6, &crop);
+  t.Doubles("crop", 0, "X0,Y0,Z0,X1,Y1,Z1", "keep only points inside this box [m]", 6, &crop);
   t.Double("voxel", 0, "M", "downsampling voxel side [m], 0 = off", &o.voxel_size_m, 0.0, 1.0);
   t.Double("density-radius", 0, "M", "density filter radius [m]", &o.density_radius_m, 1e-6, 1.0);
   t.Int("density-min", 0, "N", "density filter: minimum neighbours within the radius, 0 = off",
@@ -65,7 +65,7 @@ int Main(int argc, char** argv) {
   t.Double("up-max-angle-deg", 0, "DEG", "largest angle between the plane normal and --up", &up_max_angle_deg, 1e-4, 90.0);
   t.Choice("table-side", 0, "objects' side of the plane without --up: the viewpoint's or the clusters'",
            {"viewpoint", "clusters"}, &side);
-  t.Doubles("viewpoint", 0, "X,Y,Z", "sensor position [m] (default: origin, a camera-frame cloud)", 3, &viewpoint);
+  t.Doubles("viewpoint", 0, "X,Y,Z", "sensor position [m] (the origin for a cloud in the camera frame)", 3, &viewpoint);
   t.Double("cluster-tolerance", 0, "M", "Euclidean clustering distance [m]", &o.cluster_tolerance_m, 1e-6, 1.0);
   t.Size("cluster-min", 0, "N", "smallest cluster kept [points]", &o.cluster_min_points, 1);
   t.Size("cluster-max", 0, "N", "largest cluster kept [points], 0 = unbounded", &cluster_max);
@@ -81,7 +81,7 @@ int Main(int argc, char** argv) {
   if (!up.empty()) o.up = Vec(up);
   o.up_max_angle_rad = up_max_angle_deg * M_PI / 180.0;
   o.table_side = side == "clusters" ? TableSide::kClusters : TableSide::kViewpoint;
-  if (!viewpoint.empty()) o.viewpoint = Vec(viewpoint);
+  o.viewpoint = Vec(viewpoint);
   o.cluster = !no_cluster;
   if (cluster_max > 0) o.cluster_max_points = cluster_max;
   if (!near.empty() && !box.empty()) return cli::Fail(InvalidArgument("--near and --in-box exclude each other"));

@@ -90,8 +90,8 @@ struct FilterOptions {
   // unit). Zero (the default) = any orientation. When set, RANSAC only accepts planes whose normal
   // is within up_max_angle_rad of it, and the normal is oriented along it (so table_side is unused).
   Eigen::Vector3d up = Eigen::Vector3d::Zero();
-  // Range (0, pi/2], default 0.26 rad (15 degrees).
-  double up_max_angle_rad = 0.26;
+  // Range (0, pi/2], default pi/12 rad (15 degrees).
+  double up_max_angle_rad = 0.2617993877991494;
   // Side of the plane where objects stand, when `up` is zero.
   TableSide table_side = TableSide::kViewpoint;
   // The sensor's position in the input frame [m], for TableSide::kViewpoint. Default: origin (a
