@@ -105,8 +105,7 @@ void Report(benchmark::State& state, const sq::FilterResult& r, std::size_t poin
   state.counters["peak_rss_MB"] = PeakRssMb();
 }
 
-void RunDefaultChain(benchmark::State& state, const sq::PointCloud& scene) {
-  const sq::FilterOptions options;  // the default chain
+void RunChain(benchmark::State& state, const sq::PointCloud& scene, const sq::FilterOptions& options) {
   sq::FilterResult last;
   for (auto _ : state) {
     auto r = sq::FilterScene(scene, options);
@@ -118,6 +117,8 @@ void RunDefaultChain(benchmark::State& state, const sq::PointCloud& scene) {
   }
   Report(state, last, scene.size());
 }
+
+void RunDefaultChain(benchmark::State& state, const sq::PointCloud& scene) { RunChain(state, scene, {}); }
 
 // A robot looking down at a table 70 degrees below its optical axis: the table fills most of the
 // image, the wall shows along the top (the usual grasping view).
@@ -133,6 +134,15 @@ void BM_DefaultChainOrganized300kWall(benchmark::State& state) {
   RunDefaultChain(state, MakeOrganizedScene(600, 500, Vector3d(0.0, -0.84, -0.55), 0.25));
 }
 BENCHMARK(BM_DefaultChainOrganized300kWall)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The same with the wall cropped away (--crop -10,-10,0,10,10,1.5, as the PCL tutorial does).
+void BM_CroppedChainOrganized300kWall(benchmark::State& state) {
+  sq::FilterOptions options;
+  options.crop_min = Vector3d(-10, -10, 0);
+  options.crop_max = Vector3d(10, 10, 1.5);
+  RunChain(state, MakeOrganizedScene(600, 500, Vector3d(0.0, -0.84, -0.55), 0.25), options);
+}
+BENCHMARK(BM_CroppedChainOrganized300kWall)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 void BM_DefaultChainMugScene(benchmark::State& state) {
   const std::string path = std::string(SQ_SHARED_DATA_DIR) + "/pcl/table_scene_mug_stereo_textured.pcd";
