@@ -79,6 +79,24 @@ TEST(FilterSceneTest, ViewpointAtTheOriginOrientsACameraFrameCloud) {
   EXPECT_GT(r->object.size(), 100u);
 }
 
+TEST(FilterSceneTest, ClustersDecideTheSideWhenTheViewpointIsWrong) {
+  SceneSpec spec;
+  spec.up = Eigen::Vector3d(0.0, 0.5, 1.0);
+  spec.camera = CameraAbove(spec.up, spec.table_center, 45);
+  const auto scene = MakeTableScene(spec);
+  FilterOptions o;
+  // The camera mirrored through the table: a viewpoint on the wrong side.
+  o.viewpoint = spec.camera - 2.0 * scene.truth.SignedDistance(spec.camera) * scene.truth.normal;
+  auto wrong = DetectSupportPlane(scene.cloud, o);
+  ASSERT_TRUE(wrong.ok()) << wrong.status().message();
+  EXPECT_GT(AngleDeg(wrong->plane.normal, scene.truth.normal), 179.0);  // the viewpoint rule is fooled
+  o.table_side = TableSide::kClusters;
+  auto r = FilterScene(scene.cloud, o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_LT(AngleDeg(r->plane->normal, scene.truth.normal), 0.5);
+  EXPECT_EQ(CountTag(r->object, ObjectTag(0)), r->object.size());
+}
+
 TEST(FilterSceneTest, UpDirectionConstrainsAndOrientsThePlane) {
   SceneSpec spec;
   spec.up = Eigen::Vector3d(0.2, 0.0, 1.0);

@@ -110,13 +110,15 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
   FilterResult result;
   PointCloud cloud;
 
-  // Runs one step that keeps `indices` of the current cloud; an empty result is bad input, named.
+  // Runs one step that keeps the indices `step()` returns (an Expected<std::vector<std::size_t>>)
+  // of the current cloud; an empty result is bad input, and the message names the step.
   auto keep = [&](const char* name, bool enabled, const std::string& what, auto&& step) -> Status {
     FilterStepReport report{name, enabled, cloud.size(), cloud.size(), 0.0};
     if (enabled) {
       const auto t0 = Clock::now();
-      std::vector<std::size_t> kept = step();
-      if (kept.size() != cloud.size()) cloud = cloud.Select(kept);
+      Expected<std::vector<std::size_t>> kept = step();
+      if (!kept.ok()) return kept.status().WithContext(name);
+      if (kept->size() != cloud.size()) cloud = cloud.Select(*kept);
       report.time_ms = MsSince(t0);
       report.points_out = cloud.size();
     }
@@ -124,6 +126,7 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
     if (cloud.empty()) return InvalidInput(std::string(name) + " step removed every point (" + what + ")");
     return Status::Ok();
   };
+  using Kept = Expected<std::vector<std::size_t>>;
 
   // 1. finite. The first step copies the input (an organized cloud becomes unorganized).
   {
@@ -138,18 +141,10 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
                           "box [" + Num(o.crop_min.x()) + ", " + Num(o.crop_min.y()) + ", " + Num(o.crop_min.z()) +
                               "] - [" + Num(o.crop_max.x()) + ", " + Num(o.crop_max.y()) + ", " +
                               Num(o.crop_max.z()) + "]",
-                          [&] { return CropBoxIndices(cloud, o.crop_min, o.crop_max); }));
+                          [&] { return Kept(CropBoxIndices(cloud, o.crop_min, o.crop_max)); }));
   // 3. downsample
-  Status downsample_status;
-  SQ_RETURN_IF_ERROR(keep("downsample", o.voxel_size_m > 0.0, "voxel " + Num(o.voxel_size_m) + " m", [&] {
-    auto kept = DownsampleIndices(cloud, o.voxel_size_m);
-    if (!kept.ok()) {
-      downsample_status = kept.status();
-      return FiniteIndices(cloud);
-    }
-    return *kept;
-  }));
-  SQ_RETURN_IF_ERROR(downsample_status);
+  SQ_RETURN_IF_ERROR(keep("downsample", o.voxel_size_m > 0.0, "voxel " + Num(o.voxel_size_m) + " m",
+                          [&] { return DownsampleIndices(cloud, o.voxel_size_m); }));
   // 4. plane
   {
     FilterStepReport report{"plane", o.plane_mode != PlaneMode::kOff, cloud.size(), cloud.size(), 0.0};
@@ -175,12 +170,12 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
   SQ_RETURN_IF_ERROR(keep("density", o.density_min_neighbours > 0,
                           "fewer than " + std::to_string(o.density_min_neighbours) + " neighbours within " +
                               Num(o.density_radius_m) + " m",
-                          [&] { return DensityFilterIndices(cloud, o.density_radius_m, o.density_min_neighbours); }));
+                          [&] { return Kept(DensityFilterIndices(cloud, o.density_radius_m, o.density_min_neighbours)); }));
   // 6. outliers
   SQ_RETURN_IF_ERROR(keep("outliers", o.outlier_mean_k > 0,
                           "mean distance to " + std::to_string(o.outlier_mean_k) + " neighbours above mean + " +
                               Num(o.outlier_stddev_mul) + " sigma",
-                          [&] { return StatisticalOutlierIndices(cloud, o.outlier_mean_k, o.outlier_stddev_mul); }));
+                          [&] { return Kept(StatisticalOutlierIndices(cloud, o.outlier_mean_k, o.outlier_stddev_mul)); }));
   // 7. cluster
   {
     FilterStepReport report{"cluster", o.cluster, cloud.size(), cloud.size(), 0.0};

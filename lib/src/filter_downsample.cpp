@@ -57,7 +57,7 @@ Expected<std::vector<std::size_t>> DownsampleIndices(const PointCloud& cloud, do
   const double layer_cells = cells.prod() / cells[axis];
   const double max_cells = 0.5 * static_cast<double>(std::numeric_limits<int>::max());
   if (layer_cells > max_cells)
-    return InvalidArgument("downsampling: a " + std::to_string(voxel_size_m) + " m grid over the cloud's extent (" +
+    return InvalidInput("downsampling: a " + std::to_string(voxel_size_m) + " m grid over the cloud's extent (" +
                            std::to_string((hi - lo).maxCoeff()) + " m) has too many voxels; crop first or use a "
                            "larger voxel");
   const auto layers_per_slab = static_cast<long long>(std::max(1.0, std::floor(max_cells / layer_cells)));
