@@ -64,7 +64,6 @@ Status ValidateFilterOptions(const FilterOptions& o) {
   SQ_RETURN_IF_ERROR(CheckBox("crop box", o.crop_min, o.crop_max));
   if (o.voxel_size_m != 0.0) SQ_RETURN_IF_ERROR(CheckRange("voxel_size_m", o.voxel_size_m, 1e-4, 1.0));
   SQ_RETURN_IF_ERROR(CheckRange("density_radius_m", o.density_radius_m, 1e-6, 1.0));
-  if (o.density_radius_m <= 0.0) return InvalidArgument("density_radius_m must be > 0");
   SQ_RETURN_IF_ERROR(CheckRange("density_min_neighbours", o.density_min_neighbours, 0, 10000));
   SQ_RETURN_IF_ERROR(CheckRange("outlier_mean_k", o.outlier_mean_k, 0, 1000));
   SQ_RETURN_IF_ERROR(CheckRange("outlier_stddev_mul", o.outlier_stddev_mul, 1e-6, 100.0));
@@ -192,10 +191,10 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
     }
     result.steps.push_back(report);
     if (o.cluster && result.clusters.empty())
-      return Infeasible("cluster step found no cluster of " + std::to_string(o.cluster_min_points) + " to " +
+      return Infeasible("cluster step found no cluster of at least " + std::to_string(o.cluster_min_points) +
                         (o.cluster_max_points == std::numeric_limits<std::size_t>::max()
-                             ? std::string("any number of")
-                             : std::to_string(o.cluster_max_points)) +
+                             ? std::string()
+                             : " and at most " + std::to_string(o.cluster_max_points)) +
                         " points (tolerance " + Num(o.cluster_tolerance_m) + " m) among " +
                         std::to_string(cloud.size()) + " points");
   }
