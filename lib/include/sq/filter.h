@@ -68,9 +68,9 @@ struct FilterOptions {
   Eigen::Vector3d crop_max = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
 
   // --- 3. downsampling. Side of the cubic voxels [m]; each occupied voxel keeps its measured point
-  // nearest to the voxel centre. 0 switches the step off. Range 0 or [1e-4, 1]. Default 5 mm: a mug
-  // at 1 m keeps ~1,000 points (plenty for a fit), and a 300,000-point scene shrinks to ~30,000,
-  // which keeps the neighbour searches of the later steps within the speed budget.
+  // nearest to the voxel centre. 0 switches the step off. Range 0 or [1e-4, 1]. Default 5 mm: the
+  // PCL mug at 0.8 m keeps ~900 points (plenty for a fit) and that scene's 209,000 points shrink
+  // to 33,000, which keeps the neighbour searches of the later steps within the speed budget.
   double voxel_size_m = 0.005;
 
   // --- 4. support plane.
