@@ -1,0 +1,232 @@
+// Scores against the truth, on hand-made cases whose answers are known: a wrong formula fails them.
+#include <gtest/gtest.h>
+
+#include "sq/score.h"
+
+namespace sq {
+namespace {
+
+Superquadric Make(const Vector3d& size, double e1, double e2, const Vector3d& center = Vector3d::Zero(),
+                  const Matrix3d& rotation = Matrix3d::Identity()) {
+  Superquadric s;
+  s.size = size;
+  s.epsilon = Eigen::Vector2d(e1, e2);
+  s.center = center;
+  s.rotation = rotation;
+  return s;
+}
+
+TEST(FitScore, IdenticalShapesScorePerfectly) {
+  const Superquadric box = Make({0.03, 0.05, 0.08}, 0.2, 0.3, {-0.3, 0.0, -0.11});
+  const FitScore s = ScoreFit(TrueShape::FromSuperquadric(box, "box"), box, {});
+  EXPECT_GT(s.iou, 0.999);
+  EXPECT_LT(s.chamfer_m, 0.0009);  // the sampling floor of 5k vs 20k points
+  EXPECT_NEAR(s.size_error_max_m, 0.0, 1e-12);
+  EXPECT_NEAR(s.center_error_m, 0.0, 1e-12);
+  EXPECT_NEAR(s.axis_error_rad, 0.0, 1e-9);
+}
+
+TEST(FitScore, DisjointShapesHaveZeroIouAndTheirDistance) {
+  const Superquadric a = Make({0.02, 0.02, 0.02}, 1, 1);
+  const Superquadric b = Make({0.02, 0.02, 0.02}, 1, 1, {0.1, 0, 0});
+  const FitScore s = ScoreFit(TrueShape::FromSuperquadric(a, "a"), b, {});
+  EXPECT_EQ(s.iou, 0.0);
+  EXPECT_NEAR(s.center_error_m, 0.1, 1e-12);
+  EXPECT_GT(s.chamfer_m, 0.06);  // every point is at least 6 cm from the other sphere
+  EXPECT_LT(s.chamfer_m, 0.1);
+}
+
+TEST(FitScore, HalfOverlappingBoxesHaveIouOneThird) {
+  // Boxes 2L long shifted by L along x: intersection L, union 3L.
+  const Superquadric a = Make({0.04, 0.02, 0.02}, 0.02, 0.02);
+  const Superquadric b = Make({0.04, 0.02, 0.02}, 0.02, 0.02, {0.04, 0, 0});
+  FitScoreOptions o;
+  o.iou_samples = 100000;
+  EXPECT_NEAR(ScoreFit(TrueShape::FromSuperquadric(a, "a"), b, o).iou, 1.0 / 3.0, 0.01);
+  // A sphere inside a cube of the same radius: (4/3 pi) / 8.
+  const Superquadric cube = Make({0.05, 0.05, 0.05}, 0.02, 0.02), ball = Make({0.05, 0.05, 0.05}, 1, 1);
+  EXPECT_NEAR(ScoreFit(TrueShape::FromSuperquadric(cube, "cube"), ball, o).iou, M_PI / 6.0, 0.01);
+}
+
+TEST(FitScore, CanonicalFormUndoesAxisPermutationsAndFlips) {
+  const Superquadric truth = Make({0.02, 0.04, 0.07}, 0.5, 0.5, {0.1, 0.2, 0.3});
+  // The same solid, written with the axes permuted (x <- z, y <- x, z <- y) and one axis flipped.
+  Matrix3d r;
+  r.col(0) = Vector3d::UnitZ();
+  r.col(1) = Vector3d::UnitX();
+  r.col(2) = -Vector3d::UnitY();
+  if (r.determinant() < 0) r.col(2) *= -1.0;
+  const Superquadric fit = Make({0.07, 0.02, 0.04}, 0.5, 0.5, {0.1, 0.2, 0.3}, r);
+  const FitScore s = ScoreFit(TrueShape::FromSuperquadric(truth, "t"), fit, {});
+  EXPECT_NEAR(s.size_error_max_m, 0.0, 1e-12);
+  EXPECT_NEAR(s.axis_error_rad, 0.0, 1e-9);
+  EXPECT_NEAR((s.size_fit_m - truth.size).norm(), 0.0, 1e-12);
+  // A real size error and a tilt show up.
+  Superquadric worse = truth;
+  worse.size.z() += 0.01;
+  worse.rotation = Eigen::AngleAxisd(0.2, Vector3d::UnitX()).toRotationMatrix();
+  const FitScore w = ScoreFit(TrueShape::FromSuperquadric(truth, "t"), worse, {});
+  EXPECT_NEAR(w.size_error_max_m, 0.01, 1e-12);
+  EXPECT_NEAR(w.axis_error_rad, 0.2, 1e-9);
+}
+
+TEST(FitScore, MeshTruthAgreesWithTheSuperquadricTruth) {
+  // A nearly sharp box as truth, once as a superquadric and once as its mesh: the same scores.
+  const Superquadric box = Make({0.03, 0.04, 0.05}, 0.05, 0.05, {-0.3, 0, -0.14});
+  Superquadric object_frame = box;
+  object_frame.center.setZero();
+  Isometry3d pose = Isometry3d::Identity();
+  pose.translation() = box.center;
+  const TrueShape mesh_truth = TrueShape::FromMesh(MeshSuperquadric(object_frame, 32), pose, "box.ply", "box");
+  const Superquadric fit = Make({0.032, 0.04, 0.05}, 0.3, 0.3, {-0.3, 0.005, -0.14});
+  const FitScore a = ScoreFit(TrueShape::FromSuperquadric(box, "box"), fit, {});
+  const FitScore b = ScoreFit(mesh_truth, fit, {});
+  EXPECT_NEAR(a.iou, b.iou, 0.02);
+  EXPECT_NEAR(a.chamfer_m, b.chamfer_m, 0.0005);
+  EXPECT_NEAR(b.size_error_max_m, 0.002, 5e-4);
+  EXPECT_NEAR(b.center_error_m, 0.005, 5e-4);
+  EXPECT_NEAR((mesh_truth.Centroid() - box.center).norm(), 0.0, 1e-4);
+}
+
+// A right hand grasping a box from its side: palm at `palm`, palm normal along -y (towards the
+// object), the hand ellipsoid (semi-axes 3 x 6 x 3 cm, long axis vertical) centred a1 = 3 cm in
+// front of the palm.
+HandPose SideGrasp(const Vector3d& palm) {
+  HandPose h;
+  h.hand = "right";
+  h.position = palm;
+  // Hand axes: x forward (fingers, -x root), y up (across the palm), z = x cross y (palm normal).
+  h.rotation.col(0) = -Vector3d::UnitX();
+  h.rotation.col(1) = Vector3d::UnitZ();
+  h.rotation.col(2) = h.rotation.col(0).cross(h.rotation.col(1));  // = +y... oriented below
+  const Vector3d normal = -Vector3d::UnitY();
+  if (h.rotation.col(2).dot(normal) < 0) {
+    h.rotation.col(0) *= -1;
+    h.rotation.col(2) *= -1;
+  }
+  h.ellipsoid = Make({0.03, 0.06, 0.03}, 1, 1, palm + 0.03 * normal, h.rotation);
+  h.reachable = true;
+  return h;
+}
+
+class GraspScoreTest : public ::testing::Test {
+ protected:
+  // A 6 x 6 x 12 cm box 5 mm above the table z = -0.19, centre at (-0.3, 0, -0.125).
+  const Superquadric box_ = Make({0.03, 0.03, 0.06}, 0.05, 0.05, {-0.3, 0.0, -0.125});
+  const TrueShape truth_ = TrueShape::FromSuperquadric(box_, "box");
+  const Plane table_{Vector3d::UnitZ(), 0.19};
+
+  std::vector<std::string> Failed(const GraspCandidateScore& s) {
+    std::vector<std::string> f;
+    for (const auto& c : s.checks)
+      if (!c.passed) f.push_back(c.name);
+    return f;
+  }
+};
+
+TEST_F(GraspScoreTest, ACentredHandBesideTheBoxPasses) {
+  // Palm 1 cm off the box's +y face, ellipsoid centre level with the box centre.
+  const GraspCandidateScore s = ScoreHand(truth_, table_, SideGrasp({-0.3, 0.04, -0.125}), {});
+  EXPECT_TRUE(s.passed) << ::testing::PrintToString(Failed(s));
+  EXPECT_NEAR(s.offset_m, 0.0, 1e-9);
+  EXPECT_NEAR(s.offset_along_normal_m, -0.01, 1e-9);  // on the palm's side of the centroid
+  EXPECT_NEAR(s.palm_surface_distance_m, 0.01, 0.002);
+  EXPECT_NEAR(s.width_m, 0.06, 0.002);
+  EXPECT_NEAR(s.table_clearance_m, -0.125 - 0.06 + 0.19, 0.002);  // the ellipsoid's bottom
+}
+
+TEST_F(GraspScoreTest, APalmInsideTheBoxFails) {
+  const GraspCandidateScore s = ScoreHand(truth_, table_, SideGrasp({-0.3, 0.01, -0.125}), {});
+  EXPECT_FALSE(s.passed);
+  EXPECT_TRUE(s.palm_inside);
+  EXPECT_EQ(Failed(s), std::vector<std::string>{"palm_outside"});
+  EXPECT_NEAR(s.palm_surface_distance_m, -0.02, 0.002);
+}
+
+TEST_F(GraspScoreTest, OffsetAcrossThePalmFailsButAlongTheNormalDoesNot) {
+  // 3 cm higher: across the palm (the palm normal is horizontal).
+  const GraspCandidateScore high = ScoreHand(truth_, table_, SideGrasp({-0.3, 0.04, -0.095}), {});
+  EXPECT_EQ(Failed(high), std::vector<std::string>{"centred"});
+  EXPECT_NEAR(high.offset_m, 0.03, 1e-9);
+  // 3 cm farther out along the normal: still centred across the palm.
+  const GraspCandidateScore far = ScoreHand(truth_, table_, SideGrasp({-0.3, 0.07, -0.125}), {});
+  EXPECT_TRUE(far.passed) << ::testing::PrintToString(Failed(far));
+  EXPECT_NEAR(far.offset_m, 0.0, 1e-9);
+}
+
+TEST_F(GraspScoreTest, TableWidthReachabilityAndFeasibility) {
+  // A hand low enough that its ellipsoid dips 1 cm under the table.
+  const GraspCandidateScore low = ScoreHand(truth_, table_, SideGrasp({-0.3, 0.04, -0.14}), {});
+  EXPECT_NEAR(low.table_clearance_m, -0.01, 0.002);
+  EXPECT_NE(std::find(Failed(low).begin(), Failed(low).end(), "table_clearance"), Failed(low).end());
+  // A table tilted by 45 degrees about the line x through (-0.3, 0, -0.19), rising towards the palm:
+  // the hand that clears the level table by 5 mm now cuts it by about 9 mm (the check uses the
+  // plane's normal, not the lowest z).
+  const Plane tilted{Vector3d(0, -1, 1).normalized(), 0.19 / std::sqrt(2.0)};
+  const GraspCandidateScore on_tilt = ScoreHand(truth_, tilted, SideGrasp({-0.3, 0.04, -0.125}), {});
+  EXPECT_NEAR(on_tilt.table_clearance_m, -0.0086, 0.002);
+  // Aperture narrower than the 6 cm box.
+  GraspScoreOptions narrow;
+  narrow.aperture_m = 0.05;
+  EXPECT_EQ(Failed(ScoreHand(truth_, table_, SideGrasp({-0.3, 0.04, -0.125}), narrow)), std::vector<std::string>{"width"});
+  // Reachability: not reported, reported false, or with a large IK error.
+  HandPose h = SideGrasp({-0.3, 0.04, -0.125});
+  h.reachable.reset();
+  EXPECT_EQ(Failed(ScoreHand(truth_, table_, h, {})), std::vector<std::string>{"reachable"});
+  GraspScoreOptions lenient;
+  lenient.require_reachability = false;
+  EXPECT_TRUE(ScoreHand(truth_, table_, h, lenient).passed);
+  h.reachable = false;
+  EXPECT_EQ(Failed(ScoreHand(truth_, table_, h, {})), std::vector<std::string>{"reachable"});
+  h.reachable = true;
+  h.position_error_m = 0.02;
+  EXPECT_EQ(Failed(ScoreHand(truth_, table_, h, {})), std::vector<std::string>{"reachable"});
+  h.position_error_m = 0.002;
+  h.feasible = false;
+  EXPECT_EQ(Failed(ScoreHand(truth_, table_, h, {})), std::vector<std::string>{"feasible"});
+}
+
+TEST_F(GraspScoreTest, DocumentsAreReadAsDesignMdSaysAndBadOnesAreErrors) {
+  const HandPose h = SideGrasp({-0.3, 0.04, -0.125});
+  auto array = [](const auto& m) {
+    nlohmann::json a = nlohmann::json::array();
+    for (int r = 0; r < m.rows(); ++r) {
+      if (m.cols() == 1) {
+        a.push_back(m(r));
+        continue;
+      }
+      nlohmann::json row = nlohmann::json::array();
+      for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+      a.push_back(row);
+    }
+    return a;
+  };
+  nlohmann::json candidate = {
+      {"hand", "right"},
+      {"position", array(h.position)},
+      {"rotation", array(h.rotation)},
+      {"hand_ellipsoid", {{"size", array(h.ellipsoid.size)}, {"center", array(h.ellipsoid.center)},
+                          {"rotation", array(h.ellipsoid.rotation)}}},
+      {"cost", 0.1}, {"status", "ok"}, {"time_ms", 3.5}, {"feasible", true},
+      {"reachability", {{"reachable", true}, {"position_error_m", 0.001}, {"orientation_error_rad", 0.01}}}};
+  nlohmann::json doc = {{"best", 1}, {"grasps", {candidate, candidate}}};
+  doc["grasps"][0]["hand"] = "left";
+  doc["grasps"][0]["position"][2] = -0.095;  // the left one is 3 cm too high
+  doc["grasps"][0]["hand_ellipsoid"]["center"][2] = -0.095;
+  auto s = ScoreGraspDocument(truth_, table_, doc, {}, "grasp.json");
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  EXPECT_EQ(s->best, 1);
+  EXPECT_TRUE(s->passed);
+  EXPECT_FALSE(s->candidates[0].passed);
+  EXPECT_NEAR(s->candidates[1].time_ms, 3.5, 1e-12);
+  doc["best"] = 0;
+  EXPECT_FALSE(ScoreGraspDocument(truth_, table_, doc, {}, "grasp.json")->passed);
+  doc["grasps"][1].erase("hand_ellipsoid");
+  auto bad = ScoreGraspDocument(truth_, table_, doc, {}, "grasp.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("grasp.json.grasps[1].hand_ellipsoid"), std::string::npos)
+      << bad.status().message();
+}
+
+}  // namespace
+}  // namespace sq
