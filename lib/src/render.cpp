@@ -26,7 +26,8 @@ struct Canvas {
     if (!ToPixel(a, &pa, &za) || !ToPixel(b, &pb, &zb) || !ToPixel(c, &pc, &zc)) return;
     const Vector3d n = (b - a).cross(c - a);
     if (n.norm() == 0.0) return;
-    const Vector3d light = (camera.position() - (a + b + c) / 3.0).normalized();
+    // Headlight: one direction for the whole picture, so that flat faces shade evenly.
+    const Vector3d light = camera.world_from_camera.linear().col(2);
     const double shade = 0.35 + 0.65 * std::abs(n.normalized().dot(light));
     const double area = (pb.x - pa.x) * (pc.y - pa.y) - (pb.y - pa.y) * (pc.x - pa.x);
     if (std::abs(area) < 1e-12) return;
@@ -124,14 +125,8 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
     }
     cv::circle(canvas.image, {x, y}, o.point_radius_px, colour, cv::FILLED, cv::LINE_AA);
   }
-  if (in.truth) {
-    // Wireframe of the truth: every third triangle's edges, faint, so dense meshes stay readable.
-    for (std::size_t i = 0; i < in.truth->triangles.size(); i += 3) {
-      const auto& t = in.truth->triangles[i];
-      for (int k = 0; k < 3; ++k)
-        canvas.Line(in.truth->vertices[t[k]], in.truth->vertices[t[(k + 1) % 3]], cv::Scalar(170, 170, 170), 1);
-    }
-  }
+  // The true shape as a faint veil over everything else (no depth write).
+  if (in.truth) canvas.Mesh(*in.truth, cv::Vec3b(120, 120, 120), 0.25);
   for (const auto& h : in.hands) {
     const cv::Scalar axis_colour[3] = {{0, 0, 230}, {0, 170, 0}, {230, 0, 0}};
     for (int k = 0; k < 3; ++k) canvas.Line(h.position, h.position + o.axis_length_m * h.rotation.col(k), axis_colour[k], 3);

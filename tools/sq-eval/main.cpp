@@ -141,12 +141,16 @@ int RunScore(int argc, char** argv) {
   auto fit_doc = ReadJsonFile(fit_path);
   if (!fit_doc.ok()) return Fail(fit_doc.status());
   const std::string fit_name = DisplayName(fit_path);
-  if (!fit_doc->is_object() || !fit_doc->contains("superquadric"))
+  if (!fit_doc->is_object() || (!fit_doc->contains("superquadric") && !fit_doc->contains("fit")))
     return Fail(InvalidInput(fit_name + ": superquadric: missing (not an sq-fit result?)"));
-  auto fit = SuperquadricFromJson((*fit_doc)["superquadric"], fit_name + ": superquadric");
-  if (!fit.ok()) return Fail(fit.status());
   const nlohmann::json fit_info = fit_doc->value("fit", nlohmann::json::object());
-  nlohmann::json fit_score = ScoreFit(truth->truth, *fit, fo).ToJson();
+  // A document with a "fit" block but no model records a failed fit (the batch keeps going).
+  nlohmann::json fit_score = {{"status", "failed"}, {"chamfer_m", nullptr}, {"iou", 0.0}};
+  if (fit_doc->contains("superquadric")) {
+    auto fit = SuperquadricFromJson((*fit_doc)["superquadric"], fit_name + ": superquadric");
+    if (!fit.ok()) return Fail(fit.status());
+    fit_score = ScoreFit(truth->truth, *fit, fo).ToJson();
+  }
   for (const char* key : {"solver", "status", "cost", "iterations", "time_ms", "points_in", "points_used"})
     if (fit_info.contains(key)) fit_score[key] = fit_info[key];
   nlohmann::json score = {{"scene", scene_name.empty() ? truth_path : scene_name},
@@ -160,7 +164,6 @@ int RunScore(int argc, char** argv) {
     if (!grasp.ok()) return Fail(grasp.status());
     score["grasp"] = grasp->ToJson();
   }
-  Detail("chamfer " + std::to_string(score["fit"]["chamfer_m"].get<double>() * 1e3) + " mm");
   if (Status s = WriteJsonFile(score, output); !s.ok()) return Fail(s);
   return kExitOk;
 }
@@ -249,18 +252,20 @@ int RunAggregate(int argc, char** argv) {
 int RunRender(int argc, char** argv) {
   OptionTable t({"sq-eval render", "--cloud CLOUD [--fit FIT.json] [--grasp GRASP.json] [--truth T.json] -o PNG",
                  "Draws the cloud, the fitted superquadric (orange), each hand candidate's ellipsoid (green: the "
-                 "chosen one) with the hand frame's axes (x red, y green, z blue), the table and the true shape "
-                 "(grey wireframe) from a chosen viewpoint, with a z-buffer, into a PNG (the paper's Figs. 9-10).",
+                 "chosen one) with the hand frame's axes (x red, y green, z blue), the table (from --truth) and, "
+                 "with --show-truth, the true shape (a grey veil) from a chosen viewpoint, with a z-buffer, into a PNG (the paper's Figs. 9-10).",
                  "sq-eval render --cloud c.pcd --fit fit.json --grasp grasp.json --truth t.json -o view.png"});
   std::string cloud_path, fit_path, grasp_path, truth_path, output;
   std::vector<double> eye, target;
   RenderOptions o;
+  bool show_truth = false;
   t.String("cloud", 0, "FILE", "the point cloud", &cloud_path);
   t.String("fit", 0, "FILE", "sq-fit result", &fit_path);
   t.String("grasp", 0, "FILE", "sq-grasp result", &grasp_path);
   t.String("truth", 0, "FILE", "truth file (adds the true shape and the table)", &truth_path);
   t.Doubles("eye", 0, "X,Y,Z", "viewpoint [m]; default 0.45 m from the target, in front, above, to the left", 3, &eye);
   t.Doubles("target", 0, "X,Y,Z", "point looked at [m]; default the middle of the cloud", 3, &target);
+  t.Flag("show-truth", 0, "draw the true shape from --truth", &show_truth);
   t.Int("width", 0, "PX", "image width", &o.width_px, 64, 4096);
   t.Int("height", 0, "PX", "image height", &o.height_px, 64, 4096);
   t.Double("focal", 0, "PX", "focal length", &o.focal_px, 1.0, 1e5);
@@ -304,7 +309,7 @@ int RunRender(int argc, char** argv) {
   if (!truth_path.empty()) {
     auto truth = ReadSceneTruth(truth_path);
     if (!truth.ok()) return Fail(truth.status());
-    in.truth = truth->truth.surface();
+    if (show_truth) in.truth = truth->truth.surface();
     in.table = truth->table;
   }
   auto png = RenderPng(in, o);

@@ -36,7 +36,7 @@ struct RenderInput {
   std::optional<Superquadric> fit;     // the fitted model (orange)
   std::vector<HandPose> hands;         // each hand ellipsoid (green; the best first, others greyer)
   std::optional<Plane> table;          // light grey square
-  std::optional<TriangleMesh> truth;   // the true shape, drawn as a faint wireframe
+  std::optional<TriangleMesh> truth;   // the true shape, drawn as a faint grey veil
 };
 
 // PNG bytes.

@@ -1,0 +1,122 @@
+# Batch evaluation of the toolkit against known truth (issue 6): scenes -> sq-fit (both solvers)
+# -> sq-grasp (both hands) -> sq-eval score -> CSV, Markdown report, plots and pictures.
+#
+#   make -C scripts eval -j2                  # the paper's experiment: 6 objects x 10 trials (+ YCB meshes)
+#   make -C scripts eval TRIALS=3 OUT=/tmp/e  # smaller, elsewhere
+#   make -C scripts scores SHARD=1 NSHARDS=4  # one quarter of the scenes (for GNU parallel / Slurm)
+#   make -C scripts report                    # aggregate whatever scores exist
+#   make -C scripts golden                    # regenerate tests/golden/expected (review the diff!)
+#
+# Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
+# (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
+SHELL := /bin/bash
+.DELETE_ON_ERROR:
+ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
+BUILD ?= $(ROOT)/build
+OUT ?= $(BUILD)/eval
+SHARED ?= $(abspath $(ROOT)/../shared/data)
+ROBOT ?= $(ROOT)/robot/icub.yaml
+TRIALS ?= 10
+SOLVERS ?= ipopt ceres
+NOISE ?= 0.002
+OUTLIERS ?= 0
+SCENE_ARGS ?=
+FIT_ARGS ?=
+GRASP_ARGS ?= --hand both
+SCORE_ARGS ?=
+SHARD ?= 0
+NSHARDS ?= 1
+EVAL := $(BUILD)/tools/sq-eval
+FIT := $(BUILD)/tools/sq-fit
+GRASP := $(BUILD)/tools/sq-grasp
+
+# The paper's six objects (Table I). Its exact dimensions are not in our notes, so these are six
+# plausible household objects of the kind the paper grasps, as superquadrics (semi-axes [m],
+# e1, e2): say so wherever the numbers are quoted.
+PAPER_OBJECTS := bottle cereal_box ball mug sponge toy_car
+SQ_bottle := 0.033,0.033,0.095,0.1,1.0
+SQ_cereal_box := 0.095,0.03,0.12,0.1,0.1
+SQ_ball := 0.035,0.035,0.035,1.0,1.0
+SQ_mug := 0.04,0.04,0.05,0.1,1.0
+SQ_sponge := 0.045,0.03,0.02,0.3,0.3
+SQ_toy_car := 0.06,0.03,0.025,0.4,0.4
+# The YCB meshes when ../shared/data is present (true shapes with real self-occlusion).
+YCB_OBJECTS := $(if $(wildcard $(SHARED)/ycb),YcbCrackerBox YcbGelatinBox YcbMasterChefCan YcbMustardBottle YcbPottedMeatCan YcbFoamBrick YcbPowerDrill YcbBanana)
+OBJECTS ?= $(PAPER_OBJECTS) $(YCB_OBJECTS)
+
+trials := $(shell seq -w 0 $$(($(TRIALS) - 1)))
+all_scenes := $(foreach o,$(OBJECTS),$(foreach t,$(trials),$(o)/$(t)))
+# This shard's scenes: every NSHARDS-th, starting at SHARD.
+scenes := $(foreach i,$(shell seq $$(($(SHARD) + 1)) $(NSHARDS) $(words $(all_scenes))),$(word $(i),$(all_scenes)))
+scores := $(foreach s,$(scenes),$(foreach v,$(SOLVERS),$(OUT)/scenes/$(s)/score-$(v).json))
+all_scores = $(wildcard $(OUT)/scenes/*/*/score-*.json)
+
+obj = $(word 1,$(subst /, ,$*))
+trial = $(word 2,$(subst /, ,$*))
+shape_args = $(if $(SQ_$(obj)),--superquadric $(SQ_$(obj)),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
+progress = printf '[eval %s] %s\n' "$$(date +%T)"
+
+.PHONY: eval scores report golden clean help
+eval: $(OUT)/report.md
+scores: $(scores)
+help:
+	@sed -n '2,12p' $(lastword $(MAKEFILE_LIST))
+
+# Scene: cloud, truth and table plane; the seed is the trial number, so each trial has fresh
+# noise, pose and camera jitter.
+$(OUT)/scenes/%/cloud.pcd $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/table.json: $(EVAL)
+	@mkdir -p $(@D) && $(progress) "scene $*"
+	@$(EVAL) scene -q $(shape_args) --name $(obj) --seed $$((10#$(trial) + 1)) --noise $(NOISE) \
+	  --outliers $(OUTLIERS) $(SCENE_ARGS) -o $(@D)/cloud.pcd --truth $(@D)/truth.json --table $(@D)/table.json
+
+# Fit and grasp, one rule pair per solver. A solver that finds no valid model (exit 4) still leaves
+# a document saying so, which the score records as a failure instead of stopping the batch.
+define solver_rules
+$(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/cloud.pcd $(FIT)
+	@$$(progress) "fit $$* $(1)"
+	@$(FIT) -q --solver $(1) $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; [ $$$$rc -eq 4 ] || exit $$$$rc; \
+	  echo '{"fit": {"solver": "$(1)", "status": "failed (sq-fit exit 4)"}}' > $$@; }
+$(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/table.json $(GRASP) $(ROBOT)
+	@$$(progress) "grasp $$* $(1)"
+	@if grep -q '"superquadric"' $$<; then \
+	  $(GRASP) -q --robot $(ROBOT) --table $(OUT)/scenes/$$*/table.json $(GRASP_ARGS) $$< -o $$@ || { rc=$$$$?; \
+	  [ $$$$rc -eq 4 ] || exit $$$$rc; [ -s $$@ ] || echo '{"best": -1, "grasps": [], "status": "no feasible grasp"}' > $$@; }; \
+	else echo '{"best": -1, "grasps": [], "status": "no model"}' > $$@; fi
+$(OUT)/scenes/%/score-$(1).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/grasp-$(1).json $(EVAL)
+	@$(EVAL) score -q --truth $$< --fit $(OUT)/scenes/$$*/fit-$(1).json --grasp $(OUT)/scenes/$$*/grasp-$(1).json \
+	  --scene $$* $(SCORE_ARGS) -o $$@
+	@$$(progress) "score $$* $(1) ($$$$(find $(OUT)/scenes -name 'score-*.json' | wc -l)/$(words $(scores)) scored)"
+endef
+$(foreach v,$(SOLVERS),$(eval $(call solver_rules,$(v))))
+
+# Pictures: the first trial of every object with the first solver.
+render_solver := $(firstword $(SOLVERS))
+renders := $(foreach o,$(OBJECTS),$(OUT)/pictures/$(o).png)
+$(OUT)/pictures/%.png: $(OUT)/scenes/%/$(word 1,$(trials))/score-$(render_solver).json
+	@mkdir -p $(@D) && $(progress) "render $*"
+	@d=$(OUT)/scenes/$*/$(word 1,$(trials)); $(EVAL) render -q --cloud $$d/cloud.pcd --truth $$d/truth.json \
+	  --fit $$d/fit-$(render_solver).json $$(grep -q '"hand"' $$d/grasp-$(render_solver).json && \
+	  echo --grasp $$d/grasp-$(render_solver).json) -o $@
+
+$(OUT)/report.md: $(scores) $(renders) $(EVAL)
+	@$(MAKE) --no-print-directory report
+
+report:
+	@mkdir -p $(OUT)/plots
+	@ls $(all_scores) > $(OUT)/scores.txt
+	@{ echo "Produced by \`make -C scripts eval TRIALS=$(TRIALS) NOISE=$(NOISE) OUTLIERS=$(OUTLIERS)\` on $$(date -u +%F) ($$(nproc) cores)."; \
+	   echo "Objects: $(OBJECTS)."; echo; \
+	   for o in $(OBJECTS); do [ -f $(OUT)/pictures/$$o.png ] && echo "![$$o](pictures/$$o.png)"; done; true; } > $(OUT)/preamble.md
+	@$(EVAL) aggregate -q --list $(OUT)/scores.txt --csv $(OUT)/results.csv --plots $(OUT)/plots \
+	  --title "sq-eval: fit and grasp against known truth" --preamble $(OUT)/preamble.md -o $(OUT)/report.md.tmp
+	@sed 's#](\([a-z_]*\.png\))#](plots/\1)#' $(OUT)/report.md.tmp > $(OUT)/report.md && rm -f $(OUT)/report.md.tmp
+	@$(progress) "report $(OUT)/report.md ($$(wc -l < $(OUT)/scores.txt) score files)"
+
+golden: $(EVAL)
+	rm -rf $(ROOT)/tests/golden/expected.new
+	$(ROOT)/scripts/golden.sh $(BUILD) $(ROOT)/tests/golden/expected.new
+	rm -rf $(ROOT)/tests/golden/expected && mv $(ROOT)/tests/golden/expected.new $(ROOT)/tests/golden/expected
+	@echo "golden: regenerated tests/golden/expected; review with: git diff --stat tests/golden"
+
+clean:
+	rm -rf $(OUT)

@@ -1,0 +1,82 @@
+// sq-eval end to end: exit codes, files written, scores of a perfect fit, bad input.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.h"
+
+namespace sq {
+namespace {
+
+auto Sh(const std::string& command) { return test::Run(command); }
+
+const std::string kEval = test::ToolPath("sq-eval");
+
+TEST(SqEvalTool, UsageAndExitCodes) {
+  EXPECT_EQ(Sh(kEval + " --help").exit_code, 0);
+  EXPECT_EQ(Sh(kEval).exit_code, 2);
+  const auto unknown = Sh(kEval + " frobnicate");
+  EXPECT_EQ(unknown.exit_code, 2);
+  EXPECT_NE(unknown.err.find("unknown subcommand"), std::string::npos);
+  for (const char* sub : {"scene", "score", "aggregate", "render"}) {
+    const auto help = Sh(kEval + " " + sub + " --help");
+    EXPECT_EQ(help.exit_code, 0) << sub;
+    EXPECT_NE(help.out.find("--"), std::string::npos) << sub;
+    EXPECT_EQ(Sh(kEval + " " + sub + " --no-such-flag").exit_code, 2) << sub;
+  }
+  EXPECT_EQ(Sh(kEval + " scene --truth t.json").exit_code, 2);  // no shape
+  EXPECT_EQ(Sh(kEval + " scene --superquadric 0.1,0.1,0.1,1 --truth t.json").exit_code, 2);  // 4 numbers
+}
+
+TEST(SqEvalTool, SceneScoreAggregateRender) {
+  const std::string d = test::ScratchDir();
+  const auto scene = Sh(kEval + " scene --superquadric 0.03,0.04,0.06,0.2,0.6 --name box --seed 5 -o " + d +
+                         "/c.pcd --truth " + d + "/t.json --table " + d + "/table.json");
+  ASSERT_EQ(scene.exit_code, 0) << scene.err;
+  const auto truth = nlohmann::json::parse(test::ReadText(d + "/t.json"));
+  EXPECT_EQ(truth["truth"]["kind"], "superquadric");
+  EXPECT_EQ(nlohmann::json::parse(test::ReadText(d + "/table.json"))["plane"][3], 0.19);
+  // A "fit" that is the truth itself scores perfectly.
+  nlohmann::json fit = {{"superquadric", truth["truth"]["superquadric"]},
+                        {"fit", {{"solver", "ceres"}, {"status", "CONVERGENCE"}, {"time_ms", 2.5}}}};
+  test::WriteText(d + "/fit.json", fit.dump());
+  const auto score = Sh(kEval + " score --truth " + d + "/t.json --fit " + d + "/fit.json --scene s1 -o " + d + "/s.json");
+  ASSERT_EQ(score.exit_code, 0) << score.err;
+  const auto s = nlohmann::json::parse(test::ReadText(d + "/s.json"));
+  EXPECT_EQ(s["solver"], "ceres");
+  EXPECT_EQ(s["object"], "box");
+  EXPECT_LT(s["fit"]["chamfer_m"].get<double>(), 0.001);
+  EXPECT_GT(s["fit"]["iou"].get<double>(), 0.99);
+  EXPECT_EQ(s["fit"]["time_ms"], 2.5);
+  const auto agg = Sh(kEval + " aggregate --csv " + d + "/r.csv --plots " + d + " -o " + d + "/r.md " + d + "/s.json");
+  ASSERT_EQ(agg.exit_code, 0) << agg.err;
+  EXPECT_NE(test::ReadText(d + "/r.csv").find("s1,box,ceres,CONVERGENCE"), std::string::npos);
+  EXPECT_NE(test::ReadText(d + "/r.md").find("| box | ceres | 1 | 1 |"), std::string::npos);
+  EXPECT_TRUE(test::FileExists(d + "/chamfer.png"));
+  const auto render = Sh(kEval + " render --cloud " + d + "/c.pcd --fit " + d + "/fit.json --truth " + d +
+                          "/t.json -o " + d + "/v.png");
+  ASSERT_EQ(render.exit_code, 0) << render.err;
+  EXPECT_EQ(test::ReadText(d + "/v.png").substr(1, 3), "PNG");
+}
+
+TEST(SqEvalTool, BadInputIsExit3WithoutOutput) {
+  const std::string d = test::ScratchDir();
+  test::WriteText(d + "/junk.json", "{\"truth\": 3");
+  test::WriteText(d + "/notfit.json", "{\"hello\": 1}");
+  ASSERT_EQ(Sh(kEval + " scene --superquadric 0.03,0.03,0.03,1,1 -o " + d + "/c.pcd --truth " + d + "/t.json").exit_code, 0);
+  auto r = Sh(kEval + " score --truth " + d + "/junk.json --fit " + d + "/notfit.json -o " + d + "/s.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("junk.json"), std::string::npos) << r.err;
+  r = Sh(kEval + " score --truth " + d + "/t.json --fit " + d + "/notfit.json -o " + d + "/s.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("notfit.json: superquadric"), std::string::npos) << r.err;
+  EXPECT_FALSE(test::FileExists(d + "/s.json"));
+  r = Sh(kEval + " scene --mesh " + d + "/junk.json -o " + d + "/m.pcd --truth " + d + "/mt.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_FALSE(test::FileExists(d + "/mt.json"));
+  EXPECT_EQ(Sh(kEval + " aggregate " + d + "/notfit.json -o " + d + "/r.md").exit_code, 3);
+  EXPECT_FALSE(test::FileExists(d + "/r.md"));
+}
+
+}  // namespace
+}  // namespace sq
