@@ -30,19 +30,21 @@ EVAL := $(BUILD)/tools/sq-eval
 FIT := $(BUILD)/tools/sq-fit
 GRASP := $(BUILD)/tools/sq-grasp
 
-# The paper's six objects (Table I). Its exact dimensions are not in our notes, so these are six
-# plausible household objects of the kind the paper grasps, as superquadrics (semi-axes [m],
-# e1, e2): say so wherever the numbers are quoted.
+# The paper's six objects (Table I), from sq-eval's catalogue (`sq-eval scene --object NAME`). The
+# paper's exact dimensions are not in our notes: these are six plausible household objects of the
+# kind it grasps (README, "sq-eval and batch evaluation"); say so wherever the numbers are quoted.
 PAPER_OBJECTS := bottle cereal_box ball mug sponge toy_car
-SQ_bottle := 0.033,0.033,0.095,0.1,1.0
-SQ_cereal_box := 0.095,0.03,0.12,0.1,0.1
-SQ_ball := 0.035,0.035,0.035,1.0,1.0
-SQ_mug := 0.04,0.04,0.05,0.1,1.0
-SQ_sponge := 0.045,0.03,0.02,0.3,0.3
-SQ_toy_car := 0.06,0.03,0.025,0.4,0.4
 # The YCB meshes when ../shared/data is present (true shapes with real self-occlusion).
 YCB_OBJECTS := $(if $(wildcard $(SHARED)/ycb),YcbCrackerBox YcbGelatinBox YcbMasterChefCan YcbMustardBottle YcbPottedMeatCan YcbFoamBrick YcbPowerDrill YcbBanana)
 OBJECTS ?= $(PAPER_OBJECTS) $(YCB_OBJECTS)
+
+# Grasps are evaluated when sq-grasp is built (WITH_GRASP=1), else the batch scores fits only.
+WITH_GRASP ?= $(if $(wildcard $(GRASP)),1,)
+ifneq ($(filter eval scores,$(or $(MAKECMDGOALS),eval)),)
+  missing := $(filter-out $(wildcard $(EVAL) $(FIT)),$(EVAL) $(FIT))
+  $(if $(missing),$(error missing $(missing): build the tools first (cmake --build $(BUILD))))
+  $(if $(WITH_GRASP),,$(warning $(GRASP) is not built: scoring fits only))
+endif
 
 trials := $(shell seq -w 0 $$(($(TRIALS) - 1)))
 all_scenes := $(foreach o,$(OBJECTS),$(foreach t,$(trials),$(o)/$(t)))
@@ -53,7 +55,7 @@ all_scores = $(wildcard $(OUT)/scenes/*/*/score-*.json)
 
 obj = $(word 1,$(subst /, ,$*))
 trial = $(word 2,$(subst /, ,$*))
-shape_args = $(if $(SQ_$(obj)),--superquadric $(SQ_$(obj)),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
+shape_args = $(if $(filter $(PAPER_OBJECTS),$(obj)),--object $(obj),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
 progress = printf '[eval %s] %s\n' "$$(date +%T)"
 
 .PHONY: eval scores report golden clean help
@@ -82,9 +84,9 @@ $(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/t
 	  $(GRASP) -q --robot $(ROBOT) --table $(OUT)/scenes/$$*/table.json $(GRASP_ARGS) $$< -o $$@ || { rc=$$$$?; \
 	  [ $$$$rc -eq 4 ] || exit $$$$rc; [ -s $$@ ] || echo '{"best": -1, "grasps": [], "status": "no feasible grasp"}' > $$@; }; \
 	else echo '{"best": -1, "grasps": [], "status": "no model"}' > $$@; fi
-$(OUT)/scenes/%/score-$(1).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/grasp-$(1).json $(EVAL)
-	@$(EVAL) score -q --truth $$< --fit $(OUT)/scenes/$$*/fit-$(1).json --grasp $(OUT)/scenes/$$*/grasp-$(1).json \
-	  --scene $$* $(SCORE_ARGS) -o $$@
+$(OUT)/scenes/%/score-$(1).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/fit-$(1).json $(if $(WITH_GRASP),$(OUT)/scenes/%/grasp-$(1).json) $(EVAL)
+	@$(EVAL) score -q --truth $$< --fit $(OUT)/scenes/$$*/fit-$(1).json \
+	  $(if $(WITH_GRASP),--grasp $(OUT)/scenes/$$*/grasp-$(1).json) --scene $$* $(SCORE_ARGS) -o $$@
 	@$$(progress) "score $$* $(1) ($$$$(find $(OUT)/scenes -name 'score-*.json' | wc -l)/$(words $(scores)) scored)"
 endef
 $(foreach v,$(SOLVERS),$(eval $(call solver_rules,$(v))))
@@ -95,8 +97,8 @@ renders := $(foreach o,$(OBJECTS),$(OUT)/pictures/$(o).png)
 $(OUT)/pictures/%.png: $(OUT)/scenes/%/$(word 1,$(trials))/score-$(render_solver).json
 	@mkdir -p $(@D) && $(progress) "render $*"
 	@d=$(OUT)/scenes/$*/$(word 1,$(trials)); $(EVAL) render -q --cloud $$d/cloud.pcd --truth $$d/truth.json \
-	  --fit $$d/fit-$(render_solver).json $$(grep -q '"hand"' $$d/grasp-$(render_solver).json && \
-	  echo --grasp $$d/grasp-$(render_solver).json) -o $@
+	  $$(grep -q '"superquadric"' $$d/fit-$(render_solver).json && echo --fit $$d/fit-$(render_solver).json) \
+	  $$(grep -qs '"hand"' $$d/grasp-$(render_solver).json && echo --grasp $$d/grasp-$(render_solver).json) -o $@
 
 $(OUT)/report.md: $(scores) $(renders) $(EVAL)
 	@$(MAKE) --no-print-directory report

@@ -168,6 +168,37 @@ nlohmann::json Scene::TruthJson() const {
   return {{"frame", "root"}, {"truth", truth.ToJson()}, {"table", PlaneToJson(table)}, {"camera", camera.ToJson()}, {"scene", s}};
 }
 
+std::vector<ShapeSpec> PaperObjects() {
+  struct Row {
+    const char* name;
+    double a1, a2, a3, e1, e2;
+  };
+  // Semi-axes [m] and exponents.
+  const Row rows[] = {{"bottle", 0.033, 0.033, 0.095, 0.1, 1.0}, {"cereal_box", 0.095, 0.03, 0.12, 0.1, 0.1},
+                      {"ball", 0.035, 0.035, 0.035, 1.0, 1.0},   {"mug", 0.04, 0.04, 0.05, 0.1, 1.0},
+                      {"sponge", 0.045, 0.03, 0.02, 0.3, 0.3},   {"toy_car", 0.06, 0.03, 0.025, 0.4, 0.4}};
+  std::vector<ShapeSpec> out;
+  for (const Row& r : rows) {
+    ShapeSpec s;
+    s.name = r.name;
+    Superquadric sq;
+    sq.size = Vector3d(r.a1, r.a2, r.a3);
+    sq.epsilon = Eigen::Vector2d(r.e1, r.e2);
+    s.superquadric = sq;
+    out.push_back(s);
+  }
+  return out;
+}
+
+Expected<ShapeSpec> PaperObject(const std::string& name) {
+  std::string names;
+  for (const ShapeSpec& s : PaperObjects()) {
+    if (s.name == name) return s;
+    names += (names.empty() ? "" : ", ") + s.name;
+  }
+  return InvalidArgument("unknown object '" + name + "' (one of: " + names + ")");
+}
+
 Superquadric RandomSuperquadric(std::uint64_t seed) {
   std::mt19937_64 rng(seed * 0x2545F4914F6CDD1DULL + 99);
   Superquadric sq;

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "batch.h"
 #include "cli.h"
 #include "tool_io.h"
 #include "sq/aggregate.h"
@@ -31,6 +32,7 @@ const char* kSubcommands =
     "  score      score a fit (and a grasp) against a scene's truth\n"
     "  aggregate  many score files -> CSV, Markdown report, PNG plots\n"
     "  render     PNG picture of a cloud, its fitted superquadric and the hand poses\n"
+    "  batch      many scenes end to end in one process (scene, fit, score) -> JSON lines\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
 
 Status ParseVector3(const std::vector<double>& v, std::optional<Vector3d>* out) {
@@ -53,6 +55,9 @@ int RunScene(int argc, char** argv) {
   std::uint64_t seed = 1;
   t.Doubles("superquadric", 0, "A1,A2,A3,E1,E2", "true shape: a superquadric (semi-axes [m], exponents)", 5, &superquadric);
   t.String("mesh", 0, "FILE", "true shape: a mesh (OBJ, STL or PLY, metres, z up)", &mesh_path);
+  std::string object;
+  t.String("object", 0, "NAME", "true shape: one of the six paper objects (bottle, cereal_box, ball, mug, sponge, toy_car)",
+           &object);
   t.Flag("random-superquadric", 0, "true shape: a random superquadric drawn from --seed (sizes 2-8 cm, e 0.1-1.5)",
          &random_shape);
   t.String("name", 0, "NAME", "object name recorded in the truth file", &name);
@@ -70,15 +75,21 @@ int RunScene(int argc, char** argv) {
   t.Seed(&seed);
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
-  const int shapes = !superquadric.empty() + !mesh_path.empty() + random_shape;
-  if (shapes != 1) return Fail(InvalidArgument("give exactly one of --superquadric, --mesh, --random-superquadric"));
+  const int shapes = !superquadric.empty() + !mesh_path.empty() + random_shape + !object.empty();
+  if (shapes != 1)
+    return Fail(InvalidArgument("give exactly one of --superquadric, --mesh, --object, --random-superquadric"));
   if (truth_path.empty()) return Fail(InvalidArgument("--truth FILE is required"));
   o.seed = seed;
   if (!position.empty()) o.object_position = Vector3d(position[0], position[1], position[2]);
   if (!camera.empty()) o.camera_position = Vector3d(camera[0], camera[1], camera[2]);
   ShapeSpec shape;
   shape.name = name;
-  if (!mesh_path.empty()) {
+  if (!object.empty()) {
+    auto paper = PaperObject(object);
+    if (!paper.ok()) return Fail(paper.status());
+    shape = *paper;
+    if (name != "object") shape.name = name;
+  } else if (!mesh_path.empty()) {
     auto mesh = ReadMesh(mesh_path);
     if (!mesh.ok()) return Fail(mesh.status());
     shape.mesh = std::move(*mesh);
@@ -94,7 +105,7 @@ int RunScene(int argc, char** argv) {
   }
   auto scene = MakeScene(shape, o);
   if (!scene.ok()) return Fail(scene.status());
-  Info(name + ": " + std::to_string(scene->object_points) + " object points (" + std::to_string(scene->visible_pixels) +
+  Info(shape.name + ": " + std::to_string(scene->object_points) + " object points (" + std::to_string(scene->visible_pixels) +
        " pixels), " + std::to_string(scene->table_points) + " table, " + std::to_string(scene->outliers) + " outliers");
   if (Status s = WriteJsonFile(scene->TruthJson(), truth_path); !s.ok()) return Fail(s);
   if (!table_path.empty())
@@ -194,11 +205,29 @@ int RunAggregate(int argc, char** argv) {
   if (paths.empty()) return Fail(InvalidArgument("no score files given"));
   std::vector<EvalRow> rows;
   for (const auto& p : paths) {
-    auto j = ReadJsonFile(p);
-    if (!j.ok()) return Fail(j.status());
-    auto row = EvalRowFromJson(*j, DisplayName(p));
-    if (!row.ok()) return Fail(row.status());
-    rows.push_back(std::move(*row));
+    // A score file holds one document, a batch file one document per line.
+    auto bytes = ReadFileBytes(p);
+    if (!bytes.ok()) return Fail(bytes.status());
+    std::vector<nlohmann::json> docs;
+    auto whole = ParseJson(*bytes, DisplayName(p));
+    if (whole.ok()) {
+      docs.push_back(std::move(*whole));
+    } else {
+      std::istringstream in(*bytes);
+      std::size_t line_no = 0;
+      for (std::string line; std::getline(in, line);) {
+        ++line_no;
+        if (line.empty()) continue;
+        auto doc = ParseJson(line, DisplayName(p) + ":" + std::to_string(line_no));
+        if (!doc.ok()) return Fail(doc.status());
+        docs.push_back(std::move(*doc));
+      }
+    }
+    for (const auto& doc : docs) {
+      auto row = EvalRowFromJson(doc, DisplayName(p));
+      if (!row.ok()) return Fail(row.status());
+      rows.push_back(std::move(*row));
+    }
   }
   const auto groups = Summarise(rows);
   ReportOptions ro;
@@ -323,7 +352,7 @@ int RunRender(int argc, char** argv) {
 int main(int argc, char** argv) {
   return RunTool("sq-eval", [&]() -> int {
     const std::map<std::string, int (*)(int, char**)> commands = {
-        {"scene", RunScene}, {"score", RunScore}, {"aggregate", RunAggregate}, {"render", RunRender}};
+        {"scene", RunScene}, {"score", RunScore}, {"aggregate", RunAggregate}, {"render", RunRender}, {"batch", RunBatch}};
     if (argc < 2 || std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) {
       std::cout << "Usage: sq-eval SUBCOMMAND [options]\n\nBenchmark scenes, scores against ground truth, batch "
                    "evaluation and pictures for the superquadric grasping toolkit.\n\n"

@@ -76,6 +76,14 @@ struct ShapeSpec {
 // Fails (kInvalidArgument) on bad options, kInvalidInput when the camera sees nothing of the object.
 Expected<Scene> MakeScene(const ShapeSpec& shape, const SceneOptions& options);
 
+// The six objects of the batch evaluation's replication of the paper's experiment (Table I). The
+// paper's exact dimensions are not in our notes: these are six plausible household objects of the
+// kind it grasps, as superquadrics in their own frame (z up): bottle, cereal_box, ball, mug,
+// sponge, toy_car.
+std::vector<ShapeSpec> PaperObjects();
+// One of them by name; kInvalidArgument listing the names otherwise.
+Expected<ShapeSpec> PaperObject(const std::string& name);
+
 // A superquadric drawn from the spread the fitting benchmarks use: semi-axes 2-8 cm, exponents
 // 0.1-1.5, deterministic in seed. For large batches of generated scenes.
 Superquadric RandomSuperquadric(std::uint64_t seed);
