@@ -11,6 +11,8 @@
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
 SHELL := /bin/bash
 .DELETE_ON_ERROR:
+# Keep every intermediate file (truth, fits, grasps): they are results to inspect, and reruns need them.
+.SECONDARY:
 ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST)))..)
 BUILD ?= $(ROOT)/build
 OUT ?= $(BUILD)/eval

@@ -221,6 +221,12 @@ TEST_F(GraspScoreTest, DocumentsAreReadAsDesignMdSaysAndBadOnesAreErrors) {
   EXPECT_NEAR(s->candidates[1].time_ms, 3.5, 1e-12);
   doc["best"] = 0;
   EXPECT_FALSE(ScoreGraspDocument(truth_, table_, doc, {}, "grasp.json")->passed);
+  // An infeasible candidate without a pose is a failed candidate, not bad input.
+  nlohmann::json infeasible = {{"best", -1}, {"grasps", {{{"hand", "left"}, {"feasible", false}, {"time_ms", 7.0}}}}};
+  auto none = ScoreGraspDocument(truth_, table_, infeasible, {}, "grasp.json");
+  ASSERT_TRUE(none.ok()) << none.status().message();
+  EXPECT_FALSE(none->passed);
+  EXPECT_FALSE(none->candidates[0].passed);
   doc["grasps"][1].erase("hand_ellipsoid");
   auto bad = ScoreGraspDocument(truth_, table_, doc, {}, "grasp.json");
   ASSERT_FALSE(bad.ok());

@@ -1,6 +1,9 @@
 // sq-eval end to end: exit codes, files written, scores of a perfect fit, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <sstream>
+
 #include <nlohmann/json.hpp>
 
 #include "test_support.h"
@@ -76,6 +79,40 @@ TEST(SqEvalTool, BadInputIsExit3WithoutOutput) {
   EXPECT_FALSE(test::FileExists(d + "/mt.json"));
   EXPECT_EQ(Sh(kEval + " aggregate " + d + "/notfit.json -o " + d + "/r.md").exit_code, 3);
   EXPECT_FALSE(test::FileExists(d + "/r.md"));
+}
+
+}  // namespace
+}  // namespace sq
+
+namespace sq {
+namespace {
+
+// The batch split into shards (as GNU parallel or a Slurm array would run it, one process each)
+// gives the same scores as one run, and aggregate reads the JSON lines.
+TEST(SqEvalTool, BatchShardsEqualTheWholeRun) {
+  const std::string d = test::ScratchDir();
+  const std::string common = " batch -q --objects paper --solvers ceres --chamfer-samples 500 --reference-samples 2000 "
+                             "--iou-samples 1000";
+  ASSERT_EQ(Sh(kEval + common + " --count 3 -o " + d + "/all.jsonl").exit_code, 0);
+  ASSERT_EQ(Sh("seq 0 2 | xargs -P 2 -I{} " + kEval + common + " --first {} --count 1 -o " + d + "/part{}.jsonl").exit_code, 0);
+  std::vector<nlohmann::json> whole, parts;
+  {
+    std::istringstream in(test::ReadText(d + "/all.jsonl"));
+    for (std::string line; std::getline(in, line);) whole.push_back(nlohmann::json::parse(line));
+  }
+  for (int k = 0; k < 3; ++k) parts.push_back(nlohmann::json::parse(test::ReadText(d + "/part" + std::to_string(k) + ".jsonl")));
+  ASSERT_EQ(whole.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(whole[k]["scene"], parts[k]["scene"]);
+    EXPECT_EQ(whole[k]["fit"]["chamfer_m"], parts[k]["fit"]["chamfer_m"]);  // same bytes: deterministic
+    EXPECT_EQ(whole[k]["fit"]["iou"], parts[k]["fit"]["iou"]);
+  }
+  EXPECT_EQ(whole[1]["object"], "cereal_box");
+  const auto agg = Sh(kEval + " aggregate -q --csv " + d + "/r.csv -o " + d + "/r.md " + d + "/part0.jsonl " + d +
+                      "/part1.jsonl " + d + "/part2.jsonl");
+  ASSERT_EQ(agg.exit_code, 0) << agg.err;
+  const std::string csv = test::ReadText(d + "/r.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
 }
 
 }  // namespace

@@ -181,6 +181,8 @@ std::string MarkdownReport(const std::vector<GroupSummary>& groups, const Report
        "reports it reachable.\n\n"
        "| object | solver | grasps | passed | share | grasp time per hand median / p90 [ms] | both hands median [ms] | "
        "failed checks |\n|---|---|---|---|---|---|---|---|\n";
+  if (std::none_of(groups.begin(), groups.end(), [](const GroupSummary& g) { return g.grasps > 0; }))
+    m << "| (no grasp results in these score files) | | | | | | | |\n";
   for (const auto& g : groups) {
     if (g.grasps == 0) continue;
     std::string failed;

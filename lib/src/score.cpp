@@ -185,7 +185,7 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
     }
     add("reachable", ok, hand.position_error_m.value_or(ok ? 0.0 : 1.0), o.max_position_error_m, why);
   }
-  s.passed = std::all_of(s.checks.begin(), s.checks.end(), [](const GraspCheck& c) { return c.passed; });
+  s.passed = std::all_of(s.checks.begin(), s.checks.end(), [](const ScoreCheck& c) { return c.passed; });
   return s;
 }
 
@@ -277,7 +277,18 @@ Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& tab
   GraspScore s;
   s.best = doc.contains("best") && doc["best"].is_number_integer() ? doc["best"].get<int>() : -1;
   for (std::size_t i = 0; i < doc["grasps"].size(); ++i) {
-    Expected<HandPose> hand = HandPoseFromJson(doc["grasps"][i], context + ".grasps[" + std::to_string(i) + "]");
+    const nlohmann::json& c = doc["grasps"][i];
+    Expected<HandPose> hand = HandPoseFromJson(c, context + ".grasps[" + std::to_string(i) + "]");
+    if (!hand.ok() && c.is_object() && c.value("feasible", true) == false) {
+      // An infeasible candidate may carry no pose at all: it fails, it is not bad input.
+      GraspCandidateScore failed;
+      failed.hand = c.value("hand", std::string("?"));
+      failed.feasible = false;
+      failed.time_ms = c.contains("time_ms") && c["time_ms"].is_number() ? c["time_ms"].get<double>() : 0.0;
+      failed.checks.push_back({"feasible", false, 0.0, 1.0, "sq-grasp found no feasible pose"});
+      s.candidates.push_back(failed);
+      continue;
+    }
     if (!hand.ok()) return hand.status();
     s.candidates.push_back(ScoreHand(truth, table, *hand, o));
   }

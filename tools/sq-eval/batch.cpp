@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "cli.h"
 #include "sq/file_io.h"
@@ -20,13 +21,18 @@
 #include "sq/fit.h"
 #define SQ_EVAL_HAVE_FIT 1
 #endif
+#if __has_include("sq/grasp.h")
+#include "sq/grasp.h"
+#include "sq/robot.h"
+#define SQ_EVAL_HAVE_GRASP 1
+#endif
 
 namespace sq::cli {
 
 int RunBatch(int argc, char** argv) {
   OptionTable t({"sq-eval batch", "[options] -o SCORES.jsonl",
                  "Runs scenes end to end in one process: scene i (seed first + i) -> sq's fit with each solver -> the "
-                 "fit score; one JSON line per scene and solver (the score document of 'sq-eval score', plus step "
+                 "fit score, and with --robot the grasps of both hands and their scores; one JSON line per scene and solver (the score document of 'sq-eval score', plus step "
                  "times), readable by 'sq-eval aggregate'. --objects paper cycles through the six paper objects, "
                  "random draws a random superquadric per scene.",
                  "sq-eval batch --count 1000 --objects random -o scores.jsonl\n"
@@ -50,12 +56,26 @@ int RunBatch(int argc, char** argv) {
   t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance", &fo.chamfer_reference_samples,
          1, 10'000'000);
   t.Size("iou-samples", 0, "N", "Monte Carlo points for the IoU", &fo.iou_samples, 1, 100'000'000);
+  std::string robot_path;
+  t.String("robot", 0, "FILE", "also compute grasps for both hands with this robot file (e.g. robot/icub.yaml)",
+           &robot_path);
   t.Output(&output, "JSON lines, '-' for stdout");
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
 #ifndef SQ_EVAL_HAVE_FIT
   return Fail(Internal("this build has no fitting module (sq/fit.h): batch is unavailable"));
 #else
+#ifdef SQ_EVAL_HAVE_GRASP
+  std::optional<RobotDescription> robot;
+  if (!robot_path.empty()) {
+    auto r = ReadRobotFile(robot_path);
+    if (!r.ok()) return Fail(r.status());
+    robot = std::move(*r);
+  }
+  const GraspScoreOptions grasp_score_options;
+#else
+  if (!robot_path.empty()) return Fail(Internal("this build has no grasp module (sq/grasp.h): --robot is unavailable"));
+#endif
   std::vector<FitSolver> solver_list;
   if (solvers != "ceres") solver_list.push_back(FitSolver::kIpopt);
   if (solvers != "ipopt") solver_list.push_back(FitSolver::kCeres);
@@ -97,13 +117,29 @@ int RunBatch(int argc, char** argv) {
         ++failures;
         fit_score["message"] = fit.status().message();
       }
-      const double score_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
-      const nlohmann::json line = {{"scene", shape.name + "/" + std::to_string(i)},
-                                   {"object", shape.name},
-                                   {"solver", FitSolverName(solver)},
-                                   {"fit", fit_score},
-                                   {"scene_ms", scene_ms},
-                                   {"score_ms", score_ms}};
+      double score_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
+      nlohmann::json line = {{"scene", shape.name + "/" + std::to_string(i)},
+                             {"object", shape.name},
+                             {"solver", FitSolverName(solver)},
+                             {"fit", fit_score}};
+#ifdef SQ_EVAL_HAVE_GRASP
+      if (robot) {
+        // Both hands on the fitted model, the scene's table; scored against the truth.
+        nlohmann::json grasp_doc = {{"best", -1}, {"grasps", nlohmann::json::array()}};
+        if (fit.ok()) {
+          const GraspResult grasps =
+              ComputeGrasps(fit->superquadric, scene->table, *robot, {"right", "left"}, GraspOptions{});
+          grasp_doc = GraspResultToJson(grasps, fit->superquadric, scene->table, Isometry3d::Identity());
+        }
+        const auto t2 = std::chrono::steady_clock::now();
+        auto grasp_score = ScoreGraspDocument(scene->truth, scene->table, grasp_doc, grasp_score_options, "grasp");
+        if (!grasp_score.ok()) return Fail(grasp_score.status().WithContext("scene " + std::to_string(i)));
+        line["grasp"] = grasp_score->ToJson();
+        score_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
+      }
+#endif
+      line["scene_ms"] = scene_ms;
+      line["score_ms"] = score_ms;
       out << line.dump() << '\n';
     }
     if (Verbosity() >= 1 && (i - first + 1) % 100 == 0)

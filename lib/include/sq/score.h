@@ -76,7 +76,7 @@ struct GraspScoreOptions {
 };
 
 // One check: its measured value, the limit it is held against, and whether it passed.
-struct GraspCheck {
+struct ScoreCheck {
   std::string name;
   bool passed = false;
   double value = 0.0;
@@ -101,7 +101,7 @@ struct GraspCandidateScore {
   std::string hand;
   bool feasible = true;
   double time_ms = 0.0;
-  std::vector<GraspCheck> checks;
+  std::vector<ScoreCheck> checks;
   bool passed = false;  // every check passed
   // Measured quantities (also inside `checks`), for tables.
   double table_clearance_m = 0.0;          // min height over the table of the palm-side half
