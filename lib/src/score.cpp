@@ -53,10 +53,13 @@ double MonteCarloIou(const std::function<bool(const Vector3d&)>& inside_a,
 FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& o) {
   FitScore s;
   // Chamfer of the full closed surfaces: the occluded side counts as much as the visible one.
-  const auto truth_query = truth.SampleSurface(o.chamfer_query_samples, o.seed);
-  const auto truth_ref = truth.SampleSurface(o.chamfer_reference_samples, o.seed + 1);
-  const auto fit_query = SampleSurfaceUniform(fit, o.chamfer_query_samples, o.seed + 2);
-  const auto fit_ref = SampleSurfaceUniform(fit, o.chamfer_reference_samples, o.seed + 3);
+  // Each surface is sampled once; the first query_samples of its (independent, uniform) samples
+  // are its query set, and all of them its reference set against the other surface.
+  const std::size_t n = std::max(o.chamfer_query_samples, o.chamfer_reference_samples);
+  const auto truth_ref = truth.SampleSurface(n, o.seed);
+  const auto fit_ref = SampleSurfaceUniform(fit, n, o.seed + 1);
+  const std::vector<Vector3d> truth_query(truth_ref.begin(), truth_ref.begin() + o.chamfer_query_samples);
+  const std::vector<Vector3d> fit_query(fit_ref.begin(), fit_ref.begin() + o.chamfer_query_samples);
   s.chamfer_truth_to_fit_m = Mean(NearestNeighbourDistances(fit_ref, truth_query));
   s.chamfer_fit_to_truth_m = Mean(NearestNeighbourDistances(truth_ref, fit_query));
   s.chamfer_m = 0.5 * (s.chamfer_truth_to_fit_m + s.chamfer_fit_to_truth_m);
@@ -114,7 +117,7 @@ nlohmann::json FitScore::ToJson() const {
 }
 
 GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const HandPose& hand,
-                              const GraspScoreOptions& o) {
+                              const GraspScoreOptions& o, const std::vector<Vector3d>* surface_samples) {
   GraspCandidateScore s;
   s.hand = hand.hand;
   s.feasible = hand.feasible;
@@ -142,7 +145,9 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
       "palm-side half of the hand ellipsoid reaches " + std::to_string(-half_min * 1000.0) + " mm below the table");
 
   // Palm outside the true shape, and its distance to the surface.
-  const auto surface = truth.SampleSurface(o.surface_samples, o.seed + 1);
+  std::vector<Vector3d> drawn;
+  if (surface_samples == nullptr) drawn = truth.SampleSurface(o.surface_samples, o.seed + 1);
+  const std::vector<Vector3d>& surface = surface_samples ? *surface_samples : drawn;
   s.palm_inside = truth.Contains(hand.position);
   const double d = NearestNeighbourDistances(surface, {hand.position}).front();
   s.palm_surface_distance_m = s.palm_inside ? -d : d;
@@ -276,6 +281,7 @@ Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& tab
     return InvalidInput(context + ".grasps: expected a list of candidates");
   GraspScore s;
   s.best = doc.contains("best") && doc["best"].is_number_integer() ? doc["best"].get<int>() : -1;
+  const std::vector<Vector3d> surface = truth.SampleSurface(o.surface_samples, o.seed + 1);
   for (std::size_t i = 0; i < doc["grasps"].size(); ++i) {
     const nlohmann::json& c = doc["grasps"][i];
     Expected<HandPose> hand = HandPoseFromJson(c, context + ".grasps[" + std::to_string(i) + "]");
@@ -290,7 +296,7 @@ Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& tab
       continue;
     }
     if (!hand.ok()) return hand.status();
-    s.candidates.push_back(ScoreHand(truth, table, *hand, o));
+    s.candidates.push_back(ScoreHand(truth, table, *hand, o, &surface));
   }
   if (s.best >= static_cast<int>(s.candidates.size())) return InvalidInput(context + ".best: no such candidate");
   s.passed = s.best >= 0 && s.candidates[s.best].passed;

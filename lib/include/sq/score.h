@@ -122,8 +122,10 @@ struct GraspScore {
 };
 
 // Scores one posed hand against the true shape and the table.
+// `surface`: samples of the true surface to use (options.surface_samples of them, seed + 1) when
+// the caller scores several hands on one truth; nullptr draws them.
 GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const HandPose& hand,
-                              const GraspScoreOptions& options);
+                              const GraspScoreOptions& options, const std::vector<Vector3d>* surface = nullptr);
 // Reads candidate `index` of a grasp document (design.md); `context` prefixes messages.
 Expected<HandPose> HandPoseFromJson(const nlohmann::json& candidate, const std::string& context);
 // Scores every candidate of a grasp document; `best` comes from the document.
