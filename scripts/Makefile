@@ -53,6 +53,7 @@ all_scenes := $(foreach o,$(OBJECTS),$(foreach t,$(trials),$(o)/$(t)))
 # This shard's scenes: every NSHARDS-th, starting at SHARD.
 scenes := $(foreach i,$(shell seq $$(($(SHARD) + 1)) $(NSHARDS) $(words $(all_scenes))),$(word $(i),$(all_scenes)))
 scores := $(foreach s,$(scenes),$(foreach v,$(SOLVERS),$(OUT)/scenes/$(s)/score-$(v).json))
+n_scores := $(shell echo $$(( $(words $(all_scenes)) * $(words $(SOLVERS)) )))
 all_scores = $(wildcard $(OUT)/scenes/*/*/score-*.json)
 
 obj = $(word 1,$(subst /, ,$*))
@@ -89,7 +90,7 @@ $(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/t
 $(OUT)/scenes/%/score-$(1).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/fit-$(1).json $(if $(WITH_GRASP),$(OUT)/scenes/%/grasp-$(1).json) $(EVAL)
 	@$(EVAL) score -q --truth $$< --fit $(OUT)/scenes/$$*/fit-$(1).json \
 	  $(if $(WITH_GRASP),--grasp $(OUT)/scenes/$$*/grasp-$(1).json) --scene $$* $(SCORE_ARGS) -o $$@
-	@$$(progress) "score $$* $(1) ($$$$(find $(OUT)/scenes -name 'score-*.json' | wc -l)/$(words $(scores)) scored)"
+	@$$(progress) "score $$* $(1) ($$$$(find $(OUT)/scenes -name 'score-*.json' | wc -l)/$(n_scores) scored)"
 endef
 $(foreach v,$(SOLVERS),$(eval $(call solver_rules,$(v))))
 

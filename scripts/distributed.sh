@@ -18,6 +18,6 @@ while [ $# -gt 0 ] && [ "$1" != "--" ]; do popts+=("$1"); shift; done
 [ "${1:-}" = "--" ] && shift
 makevars=("$@")
 command -v parallel >/dev/null || { echo "distributed.sh: GNU parallel is not installed (apt-get install parallel)" >&2; exit 2; }
-seq 0 $((nshards - 1)) | parallel --halt now,fail=1 --line-buffer --tagstring 'shard {}' "${popts[@]}" \
+seq 0 $((nshards - 1)) | parallel -q --halt now,fail=1 --line-buffer --tagstring 'shard {}' "${popts[@]}" \
   make --no-print-directory -C "$here" scores SHARD={} NSHARDS="$nshards" "${makevars[@]}"
 make --no-print-directory -C "$here" report "${makevars[@]}"
