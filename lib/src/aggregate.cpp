@@ -38,7 +38,21 @@ bool FitFailed(const std::string& status) {
 
 }  // namespace
 
+namespace {
+Expected<EvalRow> EvalRowFromJsonUnchecked(const nlohmann::json& j, const std::string& context);
+}  // namespace
+
 Expected<EvalRow> EvalRowFromJson(const nlohmann::json& j, const std::string& context) {
+  // A field of the wrong type (a hand-edited file) is bad input, not a crash.
+  try {
+    return EvalRowFromJsonUnchecked(j, context);
+  } catch (const nlohmann::json::exception& e) {
+    return InvalidInput(context + ": " + e.what());
+  }
+}
+
+namespace {
+Expected<EvalRow> EvalRowFromJsonUnchecked(const nlohmann::json& j, const std::string& context) {
   if (!j.is_object() || !j.contains("fit") || !j["fit"].is_object())
     return InvalidInput(context + ": fit: missing (not an sq-eval score file?)");
   EvalRow r;
@@ -81,6 +95,7 @@ Expected<EvalRow> EvalRowFromJson(const nlohmann::json& j, const std::string& co
   }
   return r;
 }
+}  // namespace
 
 std::string EncodeCsv(const std::vector<EvalRow>& rows) {
   std::ostringstream o;

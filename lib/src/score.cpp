@@ -275,8 +275,24 @@ Expected<HandPose> HandPoseFromJson(const nlohmann::json& c, const std::string& 
   return h;
 }
 
+namespace {
+Expected<GraspScore> ScoreGraspDocumentUnchecked(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
+                                                 const GraspScoreOptions& o, const std::string& context);
+}  // namespace
+
 Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
                                         const GraspScoreOptions& o, const std::string& context) {
+  // A field of the wrong type is bad input, not a crash.
+  try {
+    return ScoreGraspDocumentUnchecked(truth, table, doc, o, context);
+  } catch (const nlohmann::json::exception& e) {
+    return InvalidInput(context + ": " + e.what());
+  }
+}
+
+namespace {
+Expected<GraspScore> ScoreGraspDocumentUnchecked(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
+                                                 const GraspScoreOptions& o, const std::string& context) {
   if (!doc.is_object() || !doc.contains("grasps") || !doc["grasps"].is_array())
     return InvalidInput(context + ".grasps: expected a list of candidates");
   GraspScore s;
@@ -302,5 +318,7 @@ Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& tab
   s.passed = s.best >= 0 && s.candidates[s.best].passed;
   return s;
 }
+
+}  // namespace
 
 }  // namespace sq

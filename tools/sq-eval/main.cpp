@@ -166,7 +166,8 @@ int RunScore(int argc, char** argv) {
     if (fit_info.contains(key)) fit_score[key] = fit_info[key];
   nlohmann::json score = {{"scene", scene_name.empty() ? truth_path : scene_name},
                           {"object", truth->truth.name()},
-                          {"solver", fit_info.value("solver", std::string("?"))},
+                          {"solver", fit_info.contains("solver") && fit_info["solver"].is_string()
+                                         ? fit_info["solver"].get<std::string>() : std::string("?")},
                           {"fit", fit_score}};
   if (!grasp_path.empty()) {
     auto grasp_doc = ReadJsonFile(grasp_path);
@@ -325,7 +326,8 @@ int RunRender(int argc, char** argv) {
     if (!j.ok()) return Fail(j.status());
     if (!j->contains("grasps") || !(*j)["grasps"].is_array())
       return Fail(InvalidInput(DisplayName(grasp_path) + ": grasps: expected a list"));
-    const int best = j->value("best", 0);
+    // "best" is null when no candidate is feasible: then draw them all in file order.
+    const int best = j->contains("best") && (*j)["best"].is_number_integer() ? (*j)["best"].get<int>() : 0;
     const auto& grasps = (*j)["grasps"];
     for (int pass = 0; pass < 2; ++pass)  // the chosen candidate first
       for (int i = 0; i < static_cast<int>(grasps.size()); ++i) {
