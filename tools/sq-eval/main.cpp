@@ -35,11 +35,6 @@ const char* kSubcommands =
     "  batch      many scenes end to end in one process (scene, fit, score) -> JSON lines\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
 
-Status ParseVector3(const std::vector<double>& v, std::optional<Vector3d>* out) {
-  if (!v.empty()) *out = Vector3d(v[0], v[1], v[2]);
-  return Status::Ok();
-}
-
 int RunScene(int argc, char** argv) {
   OptionTable t({"sq-eval scene", "[options] -o CLOUD --truth TRUTH.json [--table TABLE.json]",
                  "Makes a benchmark scene in the iCub root frame (z up, x backwards): a true shape (a superquadric "
@@ -302,11 +297,9 @@ int RunRender(int argc, char** argv) {
   t.Output(&output, "the PNG file");
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
-  if (output.empty() || output == "-") {
-    if (output.empty()) return Fail(InvalidArgument("-o PNG is required"));
-  }
-  (void)ParseVector3(eye, &o.eye);
-  (void)ParseVector3(target, &o.target);
+  if (output.empty()) return Fail(InvalidArgument("-o PNG is required"));
+  if (!eye.empty()) o.eye = Vector3d(eye[0], eye[1], eye[2]);
+  if (!target.empty()) o.target = Vector3d(target[0], target[1], target[2]);
   RenderInput in;
   if (!cloud_path.empty()) {
     auto cloud = LoadCloud(cloud_path);
