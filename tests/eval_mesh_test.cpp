@@ -55,6 +55,19 @@ TEST(MeshIo, StlAsciiBinaryAndPlyAgree) {
     EXPECT_NEAR(m->Area(), box->Area(), 1e-5);
     EXPECT_NEAR(ComputeMassProperties(*m).volume, 48.0, 1e-4);
   }
+  // ASCII PLY with a quad, extra properties and a colour list.
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+      "property uchar red\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0 9\n1 0 0 9\n1 1 0 9\n0 1 0 9\n4 0 1 2 3\n";
+  auto quad = ParseMesh(ply, "quad.ply");
+  ASSERT_TRUE(quad.ok()) << quad.status().message();
+  EXPECT_EQ(quad->triangles.size(), 2u);
+  EXPECT_NEAR(quad->Area(), 1.0, 1e-12);
+  EXPECT_FALSE(ParseMesh(ply.substr(0, ply.size() - 4), "cut.ply").ok());
+  std::string bad_index = ply;
+  bad_index.replace(bad_index.rfind("3\n"), 2, "7\n");
+  EXPECT_FALSE(ParseMesh(bad_index, "bad.ply").ok());
   // A truncated binary STL is not mistaken for anything else.
   EXPECT_FALSE(ParseMesh(binary.substr(0, binary.size() - 10), "cut.stl").ok());
 }

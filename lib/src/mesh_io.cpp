@@ -5,11 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <sstream>
-
-#include <pcl/PolygonMesh.h>
-#include <pcl/conversions.h>
-#include <pcl/io/ply_io.h>
-#include <pcl/point_types.h>
+#include <vector>
 
 #include "sq/file_io.h"
 
@@ -94,24 +90,114 @@ Expected<TriangleMesh> ParseStlBinary(const std::string& bytes, const std::strin
   return mesh;
 }
 
+// PLY by hand too: the library does not link PCL's I/O (it would load VTK into every tool), and a
+// mesh needs only the vertex coordinates and the face lists.
+struct PlyProperty {
+  std::string name, type, count_type;  // count_type set for a list
+};
+struct PlyElement {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<PlyProperty> properties;
+};
+
+std::size_t PlyTypeSize(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+double PlyBinaryValue(const char* p, const std::string& t) {
+  auto get = [p](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<double>(v);
+  };
+  if (t == "char" || t == "int8") return get(std::int8_t{});
+  if (t == "uchar" || t == "uint8") return get(std::uint8_t{});
+  if (t == "short" || t == "int16") return get(std::int16_t{});
+  if (t == "ushort" || t == "uint16") return get(std::uint16_t{});
+  if (t == "int" || t == "int32") return get(std::int32_t{});
+  if (t == "uint" || t == "uint32") return get(std::uint32_t{});
+  if (t == "float" || t == "float32") return get(float{});
+  return get(double{});
+}
+
 Expected<TriangleMesh> ParsePly(const std::string& bytes, const std::string& name) {
-  const std::string tmp = MakeTemporaryPath(".ply");
-  SQ_RETURN_IF_ERROR(WriteFileAtomically(tmp, bytes));
-  pcl::PolygonMesh poly;
-  const int rc = pcl::io::loadPLYFile(tmp, poly);
-  std::remove(tmp.c_str());
-  if (rc < 0) return InvalidInput(name + ": PCL could not read the PLY mesh");
-  pcl::PointCloud<pcl::PointXYZ> cloud;
-  pcl::fromPCLPointCloud2(poly.cloud, cloud);
+  const std::size_t header_end = bytes.find("end_header");
+  if (header_end == std::string::npos) return InvalidInput(name + ": PLY header has no end_header");
+  std::size_t body = bytes.find('\n', header_end);
+  if (body == std::string::npos) return InvalidInput(name + ": PLY file ends after its header");
+  ++body;
+  std::istringstream header(bytes.substr(0, header_end));
+  std::string line, format;
+  std::vector<PlyElement> elements;
+  while (std::getline(header, line)) {
+    std::istringstream w(line);
+    std::string key;
+    w >> key;
+    if (key == "format") {
+      w >> format;
+    } else if (key == "element") {
+      PlyElement e;
+      w >> e.name >> e.count;
+      if (!w) return InvalidInput(name + ": bad PLY element line '" + line + "'");
+      elements.push_back(e);
+    } else if (key == "property") {
+      if (elements.empty()) return InvalidInput(name + ": PLY property before any element");
+      PlyProperty p;
+      w >> p.type;
+      if (p.type == "list") w >> p.count_type >> p.type;
+      w >> p.name;
+      if (!w || PlyTypeSize(p.type) == 0 || (!p.count_type.empty() && PlyTypeSize(p.count_type) == 0))
+        return InvalidInput(name + ": bad PLY property line '" + line + "'");
+      elements.back().properties.push_back(p);
+    }
+  }
+  const bool ascii = format == "ascii";
+  if (!ascii && format != "binary_little_endian")
+    return InvalidInput(name + ": PLY format '" + format + "' is not supported (ascii, binary_little_endian)");
   TriangleMesh mesh;
-  for (const auto& p : cloud) mesh.vertices.emplace_back(p.x, p.y, p.z);
-  for (const auto& poly_face : poly.polygons) {
-    const auto& v = poly_face.vertices;
-    for (std::size_t k = 1; k + 1 < v.size(); ++k) {
-      const long ids[3] = {long(v[0]), long(v[k]), long(v[k + 1])};
-      for (long id : ids)
-        if (id < 0 || id >= long(mesh.vertices.size())) return InvalidInput(name + ": face refers to a missing vertex");
-      mesh.triangles.push_back({int(ids[0]), int(ids[1]), int(ids[2])});
+  std::istringstream text(ascii ? bytes.substr(body) : std::string());
+  std::size_t pos = body;
+  auto next = [&](const std::string& type, double* v) -> bool {
+    if (ascii) return static_cast<bool>(text >> *v);
+    const std::size_t size = PlyTypeSize(type);
+    if (pos + size > bytes.size()) return false;
+    *v = PlyBinaryValue(bytes.data() + pos, type);
+    pos += size;
+    return true;
+  };
+  const auto truncated = [&](const std::string& element) { return InvalidInput(name + ": PLY " + element + " data is truncated"); };
+  for (const PlyElement& e : elements) {
+    for (std::size_t i = 0; i < e.count; ++i) {
+      Eigen::Vector3d xyz = Eigen::Vector3d::Zero();
+      for (const PlyProperty& p : e.properties) {
+        if (p.count_type.empty()) {
+          double v;
+          if (!next(p.type, &v)) return truncated(e.name);
+          if (e.name == "vertex" && (p.name == "x" || p.name == "y" || p.name == "z")) xyz[p.name[0] - 'x'] = v;
+          continue;
+        }
+        double n;
+        if (!next(p.count_type, &n) || n < 0 || n > 1e6) return truncated(e.name);
+        std::vector<int> ids;
+        for (int k = 0; k < static_cast<int>(n); ++k) {
+          double v;
+          if (!next(p.type, &v)) return truncated(e.name);
+          ids.push_back(static_cast<int>(v));
+        }
+        if (e.name != "face" || (p.name != "vertex_indices" && p.name != "vertex_index")) continue;
+        for (int id : ids)
+          if (id < 0 || id >= static_cast<int>(mesh.vertices.size()))
+            return InvalidInput(name + ": PLY face " + std::to_string(i) + " refers to a missing vertex");
+        for (std::size_t k = 1; k + 1 < ids.size(); ++k) mesh.triangles.push_back({ids[0], ids[k], ids[k + 1]});
+      }
+      if (e.name == "vertex") {
+        if (!xyz.allFinite()) return InvalidInput(name + ": PLY vertex " + std::to_string(i) + " is not finite");
+        mesh.vertices.push_back(xyz);
+      }
     }
   }
   return mesh;
