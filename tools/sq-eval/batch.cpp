@@ -17,15 +17,9 @@
 #include "sq/scene.h"
 #include "sq/score.h"
 
-#if __has_include("sq/fit.h")
 #include "sq/fit.h"
-#define SQ_EVAL_HAVE_FIT 1
-#endif
-#if __has_include("sq/grasp.h")
 #include "sq/grasp.h"
 #include "sq/robot.h"
-#define SQ_EVAL_HAVE_GRASP 1
-#endif
 
 namespace sq::cli {
 
@@ -62,10 +56,6 @@ int RunBatch(int argc, char** argv) {
   t.Output(&output, "JSON lines, '-' for stdout");
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
-#ifndef SQ_EVAL_HAVE_FIT
-  return Fail(Internal("this build has no fitting module (sq/fit.h): batch is unavailable"));
-#else
-#ifdef SQ_EVAL_HAVE_GRASP
   std::optional<RobotDescription> robot;
   if (!robot_path.empty()) {
     auto r = ReadRobotFile(robot_path);
@@ -73,9 +63,6 @@ int RunBatch(int argc, char** argv) {
     robot = std::move(*r);
   }
   const GraspScoreOptions grasp_score_options;
-#else
-  if (!robot_path.empty()) return Fail(Internal("this build has no grasp module (sq/grasp.h): --robot is unavailable"));
-#endif
   std::vector<FitSolver> solver_list;
   if (solvers != "ceres") solver_list.push_back(FitSolver::kIpopt);
   if (solvers != "ipopt") solver_list.push_back(FitSolver::kCeres);
@@ -122,7 +109,6 @@ int RunBatch(int argc, char** argv) {
                              {"object", shape.name},
                              {"solver", FitSolverName(solver)},
                              {"fit", fit_score}};
-#ifdef SQ_EVAL_HAVE_GRASP
       if (robot) {
         // Both hands on the fitted model, the scene's table; scored against the truth.
         nlohmann::json grasp_doc = {{"best", -1}, {"grasps", nlohmann::json::array()}};
@@ -137,7 +123,6 @@ int RunBatch(int argc, char** argv) {
         line["grasp"] = grasp_score->ToJson();
         score_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
       }
-#endif
       line["scene_ms"] = scene_ms;
       line["score_ms"] = score_ms;
       out << line.dump() << '\n';
@@ -155,7 +140,6 @@ int RunBatch(int argc, char** argv) {
   Info(std::to_string(count) + " scenes x " + std::to_string(solver_list.size()) + " solvers in " +
        std::to_string(total_s) + " s (" + std::to_string(failures) + " failed fits)");
   return kExitOk;
-#endif
 }
 
 }  // namespace sq::cli
