@@ -7,8 +7,8 @@
 // reproduced here; the six sizes span 3-12 cm semi-axes. Conditions: clean, 2 mm Gaussian noise,
 // 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise.
 //
-// Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ipopt|ceres]
-//        [cost=radial|eq2|fe1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+// Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
+//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.3] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both]
 //        [verbose=0|1]
 // Prints one row per (points, condition): median / 90th percentile / max Chamfer [mm], median
@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "sq/fit.h"
+#include "sq/fit_cost.h"
 #include "sq/metrics.h"
 #include "sq/synthetic_view.h"
 
@@ -80,7 +81,7 @@ std::vector<std::string> Split(const std::string& s) {
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {{"seeds", "tune"},  {"points", "200,1000,5000"},
-                                             {"solver", "ipopt"}, {"cost", "radial"},
+                                             {"solver", "ceres"}, {"cost", "fe1"},
                                              {"loss", "cauchy"},  {"restarts", "1"},
                                              {"conditions", "clean,noise,outliers"}, {"verbose", "0"}};
   sq::FitOptions options;
@@ -110,6 +111,8 @@ int main(int argc, char** argv) {
     options.candidate_points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
   if (args.count("candidate_iterations"))
     options.candidate_iterations = std::atoi(args["candidate_iterations"].c_str());
+  if (args.count("size_penalty")) options.size_penalty = std::atof(args["size_penalty"].c_str());
+  if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
   if (args.count("hessian")) options.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
   if (args.count("tolerance")) options.tolerance = std::atof(args["tolerance"].c_str());
   const bool verbose = args["verbose"] == "1";
@@ -117,9 +120,9 @@ int main(int argc, char** argv) {
   const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;
 
   const std::vector<Scene> scenes = MakeScenes(base_seed);
-  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g restarts=%d max_points=%zu hessian=%s\n",
+  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s\n",
               scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
-              sq::FitLossName(options.loss), options.loss_scale, options.restarts ? 1 : 0, options.max_points,
+              sq::FitLossName(options.loss), options.loss_scale, options.size_penalty, options.restarts ? 1 : 0, options.max_points,
               sq::FitHessianName(options.ipopt_hessian));
   std::printf("%-7s %-9s %8s %8s %8s %9s %9s %6s %5s\n", "points", "condition", "med_mm", "p90_mm", "max_mm",
               "med_ms", "p90_ms", "iters", "fail");
@@ -147,6 +150,17 @@ int main(int argc, char** argv) {
         chamfer_mm.push_back(c);
         time_ms.push_back(fit->time_ms);
         iterations.push_back(fit->iterations);
+        // Mean robust loss of the radial distance, for the fit and for the truth: a truth
+        // cheaper than the fit means the solver stopped in a local minimum.
+        auto robust_cost = [&](const sq::Superquadric& m) {
+          double sum = 0.0;
+          const double c = options.loss_scale * fit->scale_m;
+          for (const auto& p : pv.cloud.points)
+            sum += sq::RobustLoss(options.loss, c, sq::RadialDistance(m.size, m.epsilon, m.ObjectFromWorld(p)));
+          return sum / pv.cloud.size() / (fit->scale_m * fit->scale_m);
+        };
+        if (verbose)
+          std::printf("  cost fit %.3g truth %.3g\n", robust_cost(fit->superquadric), robust_cost(sc.truth));
         if (verbose)
           std::printf("  %-12s chamfer %.2f mm  e=(%.2f %.2f) size=(%.1f %.1f %.1f) mm  %s cand %d/%d  %.1f ms\n",
                       sc.name.c_str(), c, fit->superquadric.epsilon[0], fit->superquadric.epsilon[1],

@@ -31,6 +31,7 @@ Expected<Enum> ParseName(const std::string& name, const char* what, const char* 
 
 const char* FitCostName(FitCost c) {
   switch (c) {
+    case FitCost::kEuclidean: return "euclidean";
     case FitCost::kRadial: return "radial";
     case FitCost::kEq2: return "eq2";
     case FitCost::kFe1: return "fe1";
@@ -58,7 +59,7 @@ const char* FitPriorName(FitPrior p) {
 const char* FitHessianName(FitHessian h) { return h == FitHessian::kLbfgs ? "lbfgs" : "gauss-newton"; }
 
 Expected<FitCost> ParseFitCost(const std::string& n) {
-  static const FitCost v[] = {FitCost::kRadial, FitCost::kEq2, FitCost::kFe1};
+  static const FitCost v[] = {FitCost::kEuclidean, FitCost::kRadial, FitCost::kEq2, FitCost::kFe1};
   return ParseName(n, "cost", FitCostName, v);
 }
 Expected<FitSolver> ParseFitSolver(const std::string& n) {
@@ -84,6 +85,8 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("min_epsilon, max_epsilon: expected 0 < min < max < 2");
   if (o.max_points != 0 && o.max_points < 11) return InvalidArgument("max_points: expected 0 (all) or >= 11");
   if (o.candidate_points < 11) return InvalidArgument("candidate_points: expected >= 11");
+  if (!(o.size_penalty >= 0.0)) return InvalidArgument("size_penalty: expected >= 0");
+  if (o.euclidean_rounds < 1) return InvalidArgument("euclidean_rounds: expected >= 1");
   if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
   if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
@@ -112,14 +115,15 @@ PrincipalAxes ComputePrincipalAxes(const std::vector<Vector3d>& points) {
   Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov);  // ascending eigenvalues
   for (int k = 0; k < 3; ++k) {
     Vector3d v = eig.eigenvectors().col(2 - k);
-    // A deterministic sign: the largest component positive (the shape is symmetric anyway).
-    Eigen::Index i;
-    v.cwiseAbs().maxCoeff(&i);
-    if (v[i] < 0.0) v = -v;
+    // A sign that turns with the cloud (so the start, and the result, do not depend on the
+    // frame): the third moment along the axis positive.
+    double skew = 0.0;
+    for (const Vector3d& p : points) skew += std::pow(v.dot(p - pa.centroid), 3);
+    if (skew < 0.0) v = -v;
     pa.axes.col(k) = v;
     pa.std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
   }
-  if (pa.axes.determinant() < 0.0) pa.axes.col(2) = -pa.axes.col(2);
+  pa.axes.col(2) = pa.axes.col(0).cross(pa.axes.col(1));
   return pa;
 }
 
@@ -235,9 +239,19 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   // Partial views see only a shell: a zero extent along the view direction is no size guess.
   const Vector3d size_start = half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
 
-  auto solve = [&](const FitVector& start) {
+  auto solve = [&](const FitVector& start, int rounds) {
     problem.start = start.cwiseMax(problem.lower).cwiseMin(problem.upper);
-    return o.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
+    internal::SolveOutcome s;
+    int iterations = 0;
+    for (int round = 0; round < (o.cost == FitCost::kEuclidean ? rounds : 1); ++round) {
+      if (o.cost == FitCost::kEuclidean) problem.weights = internal::EuclideanWeights(*problem.points, problem.start);
+      s = o.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
+      iterations += s.iterations;
+      if (!s.usable) break;
+      problem.start = s.x;
+    }
+    s.iterations = iterations;
+    return s;
   };
   auto start_for_axis = [&](int k) {
     FitVector x;
@@ -260,7 +274,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     problem.tolerance = 100.0 * o.tolerance;
     double best_cost = std::numeric_limits<double>::infinity();
     auto consider = [&](const FitVector& start) {
-      const internal::SolveOutcome s = solve(start);
+      const internal::SolveOutcome s = solve(start, 1);
       ++result.restarts;
       if (s.usable && s.cost < best_cost) {
         best_cost = s.cost;
@@ -289,9 +303,17 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
 
   // 4. The final solve on all the used points.
   problem.points = &q;
+  if (o.size_penalty > 0.0) {
+    std::vector<double> distance(q.size());
+    const FitFrame frame(best);
+    for (std::size_t i = 0; i < q.size(); ++i)
+      distance[i] = std::abs(FitResidual(FitCost::kRadial, frame, q[i], nullptr));
+    const double sigma = 1.4826 * Quantile(distance, 0.5);
+    problem.size_penalty = o.size_penalty * sigma * sigma;
+  }
   problem.max_iterations = o.max_iterations;
   problem.tolerance = o.tolerance;
-  const internal::SolveOutcome final_solve = solve(best);
+  const internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
   result.status = final_solve.status;
   result.converged = final_solve.converged;
   result.iterations = final_solve.iterations;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include "fit_problem.h"
@@ -9,20 +10,50 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   const std::vector<Vector3d>& q = *problem.points;
   const Eigen::Index n = static_cast<Eigen::Index>(q.size());
   const double weight = 1.0 / std::sqrt(static_cast<double>(n));
-  if (residuals != nullptr) residuals->resize(n);
-  if (jacobian != nullptr) jacobian->resize(n, kFitParameterCount);
+  if (residuals != nullptr) residuals->resize(n + 1);
+  if (jacobian != nullptr) jacobian->resize(n + 1, kFitParameterCount);
   double sum = 0.0;
   FitJacobianRow row;
   const FitFrame frame(x);
   for (Eigen::Index i = 0; i < n; ++i) {
-    double r = FitResidual(problem.cost, frame, q[i], jacobian != nullptr ? &row : nullptr);
+    // kEuclidean is the radial residual with a frozen per-point factor.
+    const FitCost form = problem.cost == FitCost::kEuclidean ? FitCost::kRadial : problem.cost;
+    double r = FitResidual(form, frame, q[i], jacobian != nullptr ? &row : nullptr);
+    if (!problem.weights.empty()) {
+      r *= problem.weights[i];
+      if (jacobian != nullptr) row *= problem.weights[i];
+    }
     RobustifyResidual(problem.loss, problem.loss_scale, &r, jacobian != nullptr ? &row : nullptr);
     r *= weight;
     sum += r * r;
     if (residuals != nullptr) (*residuals)[i] = r;
     if (jacobian != nullptr) jacobian->row(i) = weight * row;
   }
+  // The size prior: sqrt(lambda) (a1 + a2 + a3) / 3.
+  const double root = std::sqrt(problem.size_penalty);
+  const double r = root * x.segment<3>(kFitSize).sum() / 3.0;
+  sum += r * r;
+  if (residuals != nullptr) (*residuals)[n] = r;
+  if (jacobian != nullptr) {
+    jacobian->row(n).setZero();
+    jacobian->row(n).segment<3>(kFitSize).setConstant(root / 3.0);
+  }
   return sum;
+}
+
+std::vector<double> EuclideanWeights(const std::vector<Vector3d>& points, const FitVector& x) {
+  const FitFrame frame(x);
+  std::vector<double> w(points.size(), 1.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vector3d p = frame.rotation.transpose() * (points[i] - frame.center);
+    const double norm = p.norm();
+    if (!(norm > 0.0)) continue;
+    const Vector3d on_surface = RadialSurfacePoint(frame.size, frame.epsilon, p);
+    const Vector3d n = SurfaceNormal(frame.size, frame.epsilon, on_surface);
+    const double c = std::abs(n.dot(p) / norm);
+    w[i] = std::isfinite(c) ? std::clamp(c, 0.1, 1.0) : 1.0;
+  }
+  return w;
 }
 
 }  // namespace sq::internal

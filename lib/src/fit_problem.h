@@ -23,7 +23,13 @@ struct FitProblem {
   int max_iterations = 200;
   double tolerance = 1e-7;
   FitHessian hessian = FitHessian::kGaussNewton;  // Ipopt only
+  double size_penalty = 0.0;  // lambda: one extra residual sqrt(lambda) (a1 + a2 + a3) / 3
+  // Per-point factors on the raw residuals (the cosines of FitCost::kEuclidean); empty = 1.
+  std::vector<double> weights;
 };
+
+// The cosines |n . p / |p|| at x for FitCost::kEuclidean, clamped to [0.1, 1].
+std::vector<double> EuclideanWeights(const std::vector<Vector3d>& points, const FitVector& x);
 
 struct SolveOutcome {
   FitVector x;
@@ -35,7 +41,7 @@ struct SolveOutcome {
 };
 
 // The objective at x; fills the robustified residuals r~_i / sqrt(N) (so that their squared sum
-// is the objective) and their Jacobian when asked.
+// is the objective), plus the size-prior residual as the last row, and their Jacobian when asked.
 double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorXd* residuals,
                    FitJacobian* jacobian);
 

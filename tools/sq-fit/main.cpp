@@ -23,11 +23,15 @@ int main(int argc, char** argv) {
                         "  sq-filter scene.pcd | sq-fit --prior box | sq-grasp -"});
     t.Choice("solver", 0, "optimiser: ceres (Levenberg-Marquardt) or ipopt (interior point)", {"ceres", "ipopt"},
              &solver);
-    t.Choice("cost", 0, "residual: radial distance, eq2 = sqrt(a1a2a3)(F-1), fe1 = sqrt(a1a2a3)(F^e1-1)",
-             {"radial", "eq2", "fe1"}, &cost);
+    t.Choice("cost", 0,
+             "residual: fe1 = sqrt(a1a2a3)(F^e1-1), eq2 = sqrt(a1a2a3)(F-1), radial = |p|(1-F^(-e1/2)), "
+             "euclidean = radial x cos(ray, normal)",
+             {"fe1", "eq2", "radial", "euclidean"}, &cost);
     t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &loss);
     t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss_scale,
              1e-6, 1.0);
+    t.Double("size-prior", 0, "K", "weight of the smallest-model prior (scaled by the noise level; 0 = off)",
+             &o.size_penalty, 0.0, 1e6);
     t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &prior);
     t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.min_epsilon, 0.01, 1.99);
     t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.max_epsilon, 0.01, 1.99);

@@ -26,7 +26,13 @@ namespace sq {
 
 // The per-point residual r_i minimised as sum_i rho(r_i^2) (docs/method.md section 2).
 enum class FitCost {
-  kRadial,  // r = |p| (1 - F^(-e1/2)): the radial (Euclidean-like) distance to the surface
+  kRadial,  // r = |p| (1 - F^(-e1/2)): the radial distance to the surface along the ray from the centre
+  // r = w |p| (1 - F^(-e1/2)), w = |n . p/|p||: the radial distance times the cosine between the ray
+  // and the surface normal n, i.e. the first-order Euclidean distance to the surface. w is frozen
+  // during a solve and refreshed between solves (fixed-point iteration). The radial distance alone
+  // overestimates the distance where the ray meets the surface obliquely, and with noise that
+  // favours models whose centre lies far behind the visible surface (too large).
+  kEuclidean,
   kEq2,     // r = sqrt(a1 a2 a3) (F - 1): the paper's Eq. 2 as printed
   kFe1,     // r = sqrt(a1 a2 a3) (F^e1 - 1): the reference code's (Solina & Bajcsy's) form
 };
@@ -44,7 +50,7 @@ enum class FitPrior {
 // Ipopt's Hessian: L-BFGS (limited-memory) or the Gauss-Newton matrix 2 J^T J of the residuals.
 enum class FitHessian { kLbfgs, kGaussNewton };
 
-const char* FitCostName(FitCost cost);      // "radial", "eq2", "fe1"
+const char* FitCostName(FitCost cost);      // "euclidean", "radial", "eq2", "fe1"
 const char* FitSolverName(FitSolver solver);  // "ipopt", "ceres"
 const char* FitLossName(FitLoss loss);      // "none", "cauchy", "huber"
 const char* FitPriorName(FitPrior prior);   // "none", "box", "cylinder", "sphere"
@@ -56,14 +62,25 @@ Expected<FitPrior> ParseFitPrior(const std::string& name);
 Expected<FitHessian> ParseFitHessian(const std::string& name);
 
 struct FitOptions {
-  FitSolver solver = FitSolver::kIpopt;
-  // Residual form; the radial distance is the most accurate one measured (README, sq-fit).
-  FitCost cost = FitCost::kRadial;
+  // Ceres by default: as accurate as Ipopt on the same model and several times faster (README).
+  FitSolver solver = FitSolver::kCeres;
+  // Residual form; fe1 was the most accurate one measured (README, sq-fit).
+  FitCost cost = FitCost::kFe1;
+  // Solves of the kEuclidean fixed-point iteration: candidates get 1, the final solve this many
+  // (>= 1).
+  int euclidean_rounds = 3;
   // Robust loss against outliers, and its scale c as a share of the object scale (the largest
   // half-extent of the cloud along its principal axes), so that it does not depend on units.
   // Range (0, 1]. Default 0.02: 1 mm for a 5 cm object.
   FitLoss loss = FitLoss::kCauchy;
   double loss_scale = 0.02;
+  // Weight k of a size prior in the final solve: lambda ((a1 + a2 + a3) / 3)^2 with sizes in units
+  // of the object scale and lambda = k sigma^2, sigma the robust spread (1.4826 x median absolute
+  // radial distance) of the points around the best candidate, in the same units. A partial view
+  // constrains the hidden depth only through the curvature of the visible side; with noise the
+  // data term is nearly flat along it and the fit drifts to large models. The prior picks the
+  // smallest model the data allows, and vanishes on clean data. >= 0; 0 disables it.
+  double size_penalty = 0.3;
   FitPrior prior = FitPrior::kNone;
   // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
   double min_epsilon = 0.1;
@@ -75,10 +92,10 @@ struct FitOptions {
   // on `candidate_points` points and polish only the best (true), or solve the principal-axis
   // guess alone (false).
   bool restarts = true;
-  std::size_t candidate_points = 100;  // >= 11
+  std::size_t candidate_points = 200;  // >= 11
   // Iteration limit of each candidate solve (>= 1); candidates only rank the basins, the final
   // solve converges. Their tolerance is 100 x `tolerance`.
-  int candidate_iterations = 25;
+  int candidate_iterations = 50;
   // Iteration limit of each solve (>= 1), and the solver's convergence tolerance (> 0; Ipopt
   // "tol", Ceres function/gradient tolerance).
   int max_iterations = 200;
@@ -92,8 +109,8 @@ Status ValidateFitOptions(const FitOptions& options);
 
 struct FitResult {
   Superquadric superquadric;  // in the cloud's frame and units
-  FitSolver solver = FitSolver::kIpopt;
-  FitCost cost_form = FitCost::kRadial;
+  FitSolver solver = FitSolver::kCeres;
+  FitCost cost_form = FitCost::kFe1;
   std::string status;        // the solver's termination ("Solve_Succeeded", "CONVERGENCE", ...)
   bool converged = false;    // the solver reported convergence (not an iteration limit)
   double cost = 0.0;         // final mean robustified squared residual, normalised units

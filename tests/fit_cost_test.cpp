@@ -1,0 +1,114 @@
+// The fitting residuals: values against the superquadric module, analytic Jacobians against
+// central finite differences, for every cost form and robust loss.
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "sq/fit_cost.h"
+
+namespace sq {
+namespace {
+
+FitVector RandomParameters(std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  FitVector x;
+  x << 0.4 + u(rng), 0.4 + u(rng), 0.4 + u(rng), 0.2 + 1.6 * u(rng), 0.2 + 1.6 * u(rng), u(rng) - 0.5,
+      u(rng) - 0.5, u(rng) - 0.5, 2.0 * u(rng) - 1.0, 2.0 * u(rng) - 1.0, 2.0 * u(rng) - 1.0;
+  return x;
+}
+
+Vector3d RandomPoint(std::mt19937_64& rng) {
+  std::normal_distribution<double> g(0.0, 0.8);
+  return Vector3d(g(rng), g(rng), g(rng));
+}
+
+TEST(FitCost, ResidualValuesMatchTheSuperquadricModule) {
+  std::mt19937_64 rng(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    const FitVector x = RandomParameters(rng);
+    const Vector3d q = RandomPoint(rng);
+    const Superquadric s = SuperquadricFromFitVector(x);
+    const Vector3d p = s.ObjectFromWorld(q);
+    const double f = InsideOutside(s.size, s.epsilon, p);
+    const double sv = std::sqrt(s.size.prod());
+    EXPECT_NEAR(FitResidual(FitCost::kEq2, x, q, nullptr), sv * (f - 1.0), 1e-9 * (1.0 + sv * f));
+    EXPECT_NEAR(FitResidual(FitCost::kFe1, x, q, nullptr), sv * (std::pow(f, s.epsilon[0]) - 1.0),
+                1e-9 * (1.0 + sv * std::pow(f, s.epsilon[0])));
+    EXPECT_NEAR(std::abs(FitResidual(FitCost::kRadial, x, q, nullptr)), RadialDistance(s.size, s.epsilon, p), 1e-9);
+    // Sign convention: outside positive.
+    EXPECT_EQ(FitResidual(FitCost::kRadial, x, q, nullptr) > 0.0, f > 1.0);
+  }
+}
+
+// Central differences on every parameter; relative tolerance on the Jacobian row.
+void ExpectJacobianMatchesFiniteDifferences(FitCost cost, FitLoss loss, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const FitVector x = RandomParameters(rng);
+    const Vector3d q = RandomPoint(rng);
+    FitJacobianRow analytic;
+    double r = FitResidual(cost, x, q, &analytic);
+    RobustifyResidual(loss, 0.1, &r, &analytic);
+    const double h = 1e-6;
+    FitJacobianRow numeric;
+    for (int k = 0; k < kFitParameterCount; ++k) {
+      FitVector xp = x, xm = x;
+      xp[k] += h;
+      xm[k] -= h;
+      double rp = FitResidual(cost, xp, q, nullptr), rm = FitResidual(cost, xm, q, nullptr);
+      RobustifyResidual(loss, 0.1, &rp, nullptr);
+      RobustifyResidual(loss, 0.1, &rm, nullptr);
+      numeric[k] = (rp - rm) / (2.0 * h);
+    }
+    // Skip points where F is enormous (finite differences lose all digits there).
+    if (!(numeric.allFinite()) || numeric.norm() > 1e6) continue;
+    ++checked;
+    EXPECT_LT((analytic - numeric).norm(), 1e-5 * (1.0 + numeric.norm()))
+        << FitCostName(cost) << " " << FitLossName(loss) << " trial " << trial << "\nanalytic " << analytic
+        << "\nnumeric  " << numeric;
+  }
+  EXPECT_GT(checked, 250);
+}
+
+TEST(FitCost, RadialJacobianMatchesFiniteDifferences) {
+  ExpectJacobianMatchesFiniteDifferences(FitCost::kRadial, FitLoss::kNone, 1);
+}
+TEST(FitCost, Eq2JacobianMatchesFiniteDifferences) {
+  ExpectJacobianMatchesFiniteDifferences(FitCost::kEq2, FitLoss::kNone, 2);
+}
+TEST(FitCost, Fe1JacobianMatchesFiniteDifferences) {
+  ExpectJacobianMatchesFiniteDifferences(FitCost::kFe1, FitLoss::kNone, 3);
+}
+TEST(FitCost, RobustifiedJacobiansMatchFiniteDifferences) {
+  ExpectJacobianMatchesFiniteDifferences(FitCost::kRadial, FitLoss::kCauchy, 4);
+  ExpectJacobianMatchesFiniteDifferences(FitCost::kRadial, FitLoss::kHuber, 5);
+  ExpectJacobianMatchesFiniteDifferences(FitCost::kEq2, FitLoss::kCauchy, 6);
+}
+
+TEST(FitCost, RobustifiedResidualSquaresToTheLoss) {
+  for (double r : {-3.0, -0.05, 0.0, 0.02, 0.7, 12.0}) {
+    for (FitLoss loss : {FitLoss::kNone, FitLoss::kCauchy, FitLoss::kHuber}) {
+      double rr = r;
+      RobustifyResidual(loss, 0.1, &rr, nullptr);
+      EXPECT_NEAR(rr * rr, RobustLoss(loss, 0.1, r), 1e-12);
+      EXPECT_EQ(rr > 0.0, r > 0.0);
+    }
+  }
+  EXPECT_NEAR(RobustLoss(FitLoss::kCauchy, 0.1, 1.0), 0.01 * std::log(101.0), 1e-12);
+  EXPECT_NEAR(RobustLoss(FitLoss::kHuber, 0.1, 1.0), 2.0 * 0.1 * 1.0 - 0.01, 1e-12);
+}
+
+TEST(FitCost, RightJacobianIsTheDerivativeOfTheExponentialMap) {
+  // exp(w + dw) ~= exp(w) exp(J_r(w) dw).
+  for (const Vector3d& w : {Vector3d(0.3, -0.2, 0.9), Vector3d(1e-6, 0.0, 0.0), Vector3d(-2.0, 1.0, 0.5)}) {
+    const Vector3d dw(1e-6, -2e-6, 1.5e-6);
+    const Matrix3d lhs = RotationFromRotationVector(w + dw);
+    const Matrix3d rhs = RotationFromRotationVector(w) * RotationFromRotationVector(SO3RightJacobian(w) * dw);
+    EXPECT_LT((lhs - rhs).norm(), 1e-10);
+  }
+}
+
+}  // namespace
+}  // namespace sq

@@ -1,0 +1,236 @@
+// FitSuperquadric on synthetic partial views with known truth: sizes, Chamfer distance of the full
+// surfaces, invariance to units and frame, both solvers, degenerate inputs, the JSON document.
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "sq/fit.h"
+#include "sq/metrics.h"
+#include "sq/synthetic_view.h"
+
+namespace sq {
+namespace {
+
+struct Case {
+  const char* name;
+  Vector3d size;
+  Eigen::Vector2d epsilon;
+  Vector3d rpy;
+  Vector3d camera;
+};
+
+// A small deterministic set: one of each exponent family, posed, seen 0.3-0.5 m away.
+const Case kCases[] = {
+    {"box", Vector3d(0.05, 0.04, 0.03), Eigen::Vector2d(0.1, 0.1), Vector3d(0.4, -0.3, 0.8), Vector3d(0.2, 0.15, -0.3)},
+    {"cylinder", Vector3d(0.035, 0.035, 0.07), Eigen::Vector2d(0.1, 1.0), Vector3d(1.2, 0.2, -0.4),
+     Vector3d(-0.1, 0.25, -0.3)},
+    {"ellipsoid", Vector3d(0.06, 0.04, 0.03), Eigen::Vector2d(1.0, 1.0), Vector3d(-0.5, 0.7, 0.1),
+     Vector3d(0.3, -0.1, -0.3)},
+    {"rounded", Vector3d(0.045, 0.03, 0.06), Eigen::Vector2d(0.5, 0.5), Vector3d(0.2, 0.9, 2.0),
+     Vector3d(0.0, -0.3, -0.35)},
+};
+
+Superquadric Truth(const Case& c) {
+  Superquadric s;
+  s.size = c.size;
+  s.epsilon = c.epsilon;
+  s.rotation = RotationFromRpy(c.rpy);
+  s.center = Vector3d(0.01, -0.02, 0.03);
+  return s;
+}
+
+PointCloud View(const Case& c, std::size_t points, double noise_m, double outliers, std::uint64_t seed = 5) {
+  PartialViewOptions v;
+  v.camera_position = Truth(c).center + c.camera;
+  v.num_points = points;
+  v.noise_sigma_m = noise_m;
+  v.outlier_fraction = outliers;
+  v.seed = seed;
+  return MakePartialView(Truth(c), v).cloud;
+}
+
+double ChamferMm(const Superquadric& a, const Superquadric& b) {
+  return 1e3 * SuperquadricChamfer(a, b, 4000, 20000).symmetric;
+}
+
+// The fitted semi-axis along each true axis: the fitted axis most parallel to it.
+Vector3d SizesAlongTruthAxes(const Superquadric& fit, const Superquadric& truth) {
+  Vector3d out;
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Index best;
+    (fit.rotation.transpose() * truth.rotation.col(k)).cwiseAbs().maxCoeff(&best);
+    out[k] = fit.size[best];
+  }
+  return out;
+}
+
+TEST(Fit, DefaultOptionsValidate) { EXPECT_TRUE(ValidateFitOptions(FitOptions{}).ok()); }
+
+TEST(Fit, RejectsBadOptions) {
+  FitOptions o;
+  o.loss_scale = 0.0;
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  o = FitOptions{};
+  o.max_points = 5;
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  o = FitOptions{};
+  o.min_epsilon = 1.5;
+  o.max_epsilon = 1.0;
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  EXPECT_FALSE(ParseFitCost("volume").ok());
+  EXPECT_EQ(*ParseFitSolver("ipopt"), FitSolver::kIpopt);
+}
+
+TEST(Fit, CleanViewsRecoverSizesAndSurface) {
+  for (const Case& c : kCases) {
+    const Superquadric truth = Truth(c);
+    auto fit = FitSuperquadric(View(c, 1000, 0.0, 0.0));
+    ASSERT_TRUE(fit.ok()) << c.name << ": " << fit.status().message();
+    const Vector3d sizes = SizesAlongTruthAxes(fit->superquadric, truth);
+    EXPECT_LT((sizes - truth.size).cwiseAbs().maxCoeff(), 0.002) << c.name << " sizes " << sizes.transpose();
+    EXPECT_LT(ChamferMm(fit->superquadric, truth), 1.0) << c.name;
+    EXPECT_EQ(fit->points_in, 1000u);
+    EXPECT_EQ(fit->points_used, 1000u);
+    EXPECT_GE(fit->restarts, 3);
+  }
+}
+
+TEST(Fit, NoisyAndOutlierViewsStayClose) {
+  // 2 mm noise, and 10 % uniform outliers, on the four shapes: the median over them must stay a
+  // few mm (a fit that ignores the problem is tens of mm off); see README for the full table.
+  std::vector<double> noisy_mm, outlier_mm;
+  for (const Case& c : kCases) {
+    const Superquadric truth = Truth(c);
+    auto noisy = FitSuperquadric(View(c, 1000, 0.002, 0.0));
+    auto outliers = FitSuperquadric(View(c, 1000, 0.0, 0.1));
+    ASSERT_TRUE(noisy.ok() && outliers.ok());
+    noisy_mm.push_back(ChamferMm(noisy->superquadric, truth));
+    outlier_mm.push_back(ChamferMm(outliers->superquadric, truth));
+  }
+  std::sort(noisy_mm.begin(), noisy_mm.end());
+  std::sort(outlier_mm.begin(), outlier_mm.end());
+  EXPECT_LT(0.5 * (noisy_mm[1] + noisy_mm[2]), 5.0) << noisy_mm[0] << " " << noisy_mm[1] << " " << noisy_mm[2]
+                                                      << " " << noisy_mm[3];
+  EXPECT_LT(0.5 * (outlier_mm[1] + outlier_mm[2]), 3.0) << outlier_mm[0] << " " << outlier_mm[1] << " "
+                                                          << outlier_mm[2] << " " << outlier_mm[3];
+  EXPECT_LT(noisy_mm[3], 15.0);
+  EXPECT_LT(outlier_mm[3], 15.0);
+}
+
+TEST(Fit, MillimetreCloudGivesTheSameShapeScaled) {
+  const Case& c = kCases[3];
+  PointCloud metres = View(c, 800, 0.001, 0.0);
+  PointCloud millimetres = metres;
+  for (Vector3d& p : millimetres.points) p *= 1000.0;
+  auto a = FitSuperquadric(metres);
+  auto b = FitSuperquadric(millimetres);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_LT((b->superquadric.size / 1000.0 - a->superquadric.size).norm(), 1e-6);
+  EXPECT_LT((b->superquadric.center / 1000.0 - a->superquadric.center).norm(), 1e-6);
+  EXPECT_LT((b->superquadric.epsilon - a->superquadric.epsilon).norm(), 1e-5);
+  EXPECT_LT(RotationAngleBetween(a->superquadric.rotation, b->superquadric.rotation), 1e-4);
+  EXPECT_NEAR(b->scale_m, 1000.0 * a->scale_m, 1e-6 * b->scale_m);
+}
+
+TEST(Fit, RotatedAndShiftedCloudGivesTheSameSurface) {
+  const Case& c = kCases[0];
+  const PointCloud cloud = View(c, 800, 0.0, 0.0);
+  const Matrix3d turn = RotationFromRpy(Vector3d(0.7, -1.1, 2.3));
+  const Vector3d shift(1.5, -3.0, 0.25);
+  PointCloud moved = cloud;
+  for (Vector3d& p : moved.points) p = turn * p + shift;
+  auto a = FitSuperquadric(cloud);
+  auto b = FitSuperquadric(moved);
+  ASSERT_TRUE(a.ok() && b.ok());
+  Superquadric back = b->superquadric;
+  back.center = turn.transpose() * (back.center - shift);
+  back.rotation = turn.transpose() * back.rotation;
+  // The same solid: same centre, exponents and sizes along the same axes (1e-5 m: rounding only).
+  EXPECT_LT((back.center - a->superquadric.center).norm(), 1e-5);
+  EXPECT_LT((back.epsilon - a->superquadric.epsilon).norm(), 1e-4);
+  EXPECT_LT((SizesAlongTruthAxes(back, a->superquadric) - a->superquadric.size).norm(), 1e-5);
+}
+
+TEST(Fit, BothSolversAndAllCostFormsFitACleanView) {
+  const Case& c = kCases[2];
+  const Superquadric truth = Truth(c);
+  const PointCloud cloud = View(c, 600, 0.0, 0.0);
+  for (FitSolver solver : {FitSolver::kIpopt, FitSolver::kCeres}) {
+    for (FitCost cost : {FitCost::kFe1, FitCost::kEq2, FitCost::kRadial, FitCost::kEuclidean}) {
+      FitOptions o;
+      o.solver = solver;
+      o.cost = cost;
+      auto fit = FitSuperquadric(cloud, o);
+      ASSERT_TRUE(fit.ok()) << FitSolverName(solver) << " " << FitCostName(cost);
+      EXPECT_LT(ChamferMm(fit->superquadric, truth), 1.0) << FitSolverName(solver) << " " << FitCostName(cost);
+      EXPECT_EQ(fit->solver, solver);
+      EXPECT_TRUE(fit->converged) << fit->status;
+    }
+  }
+}
+
+TEST(Fit, PriorsBoundTheExponents) {
+  const PointCloud cloud = View(kCases[3], 500, 0.0, 0.0);
+  for (FitPrior prior : {FitPrior::kBox, FitPrior::kCylinder, FitPrior::kSphere}) {
+    FitOptions o;
+    o.prior = prior;
+    auto fit = FitSuperquadric(cloud, o);
+    ASSERT_TRUE(fit.ok()) << FitPriorName(prior);
+    const Eigen::Vector2d e = fit->superquadric.epsilon;
+    if (prior == FitPrior::kBox) EXPECT_TRUE(e.maxCoeff() <= 0.6 + 1e-9 && e.minCoeff() >= 0.05 - 1e-9) << e;
+    if (prior == FitPrior::kCylinder) EXPECT_TRUE(e[0] <= 0.3 + 1e-9 && e[1] >= 0.8 - 1e-9 && e[1] <= 1.2 + 1e-9) << e;
+    if (prior == FitPrior::kSphere) EXPECT_LT((e - Eigen::Vector2d(1.0, 1.0)).norm(), 1e-5) << e;
+  }
+}
+
+TEST(Fit, DownsamplesDeterministically) {
+  const PointCloud cloud = View(kCases[1], 3000, 0.001, 0.0);
+  FitOptions o;
+  o.max_points = 500;
+  auto a = FitSuperquadric(cloud, o);
+  auto b = FitSuperquadric(cloud, o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->points_in, 3000u);
+  EXPECT_EQ(a->points_used, 500u);
+  EXPECT_EQ(a->superquadric.size, b->superquadric.size);
+  EXPECT_EQ(a->superquadric.center, b->superquadric.center);
+  EXPECT_EQ(a->iterations, b->iterations);
+}
+
+TEST(Fit, RejectsDegenerateClouds) {
+  auto code = [](const std::vector<Vector3d>& pts) {
+    PointCloud c;
+    c.points = pts;
+    auto fit = FitSuperquadric(c);
+    return fit.ok() ? StatusCode::kOk : fit.status().code();
+  };
+  std::vector<Vector3d> few(10, Vector3d(0.1, 0.2, 0.3));
+  for (int i = 0; i < 10; ++i) few[i].x() += 0.01 * i;
+  EXPECT_EQ(code(few), StatusCode::kInvalidInput);
+  EXPECT_EQ(code(std::vector<Vector3d>(50, Vector3d(0.1, 0.2, 0.3))), StatusCode::kInvalidInput);
+  std::vector<Vector3d> line, plane;
+  for (int i = 0; i < 50; ++i) {
+    line.push_back(Vector3d(0.1, 0.2, 0.3) + 0.001 * i * Vector3d(1, 2, 3));
+    plane.push_back(Vector3d(0.001 * (i % 7), 0.002 * (i / 7), 0.5));
+  }
+  EXPECT_EQ(code(line), StatusCode::kInvalidInput);
+  EXPECT_EQ(code(plane), StatusCode::kInvalidInput);
+  EXPECT_NE(ValidateFitCloud(plane).message().find("planar"), std::string::npos);
+  EXPECT_NE(ValidateFitCloud(line).message().find("collinear"), std::string::npos);
+}
+
+TEST(Fit, JsonCarriesTheContractFields) {
+  auto fit = FitSuperquadric(View(kCases[0], 300, 0.0, 0.0));
+  ASSERT_TRUE(fit.ok());
+  const nlohmann::json j = fit->ToJson();
+  for (const char* k : {"size", "epsilon", "center", "rotation", "quaternion_xyzw", "rpy"})
+    EXPECT_TRUE(j["superquadric"].contains(k)) << k;
+  for (const char* k : {"solver", "status", "cost", "iterations", "time_ms", "points_in", "points_used", "restarts"})
+    EXPECT_TRUE(j["fit"].contains(k)) << k;
+  EXPECT_EQ(j["fit"]["solver"], "ceres");
+  EXPECT_EQ(j["fit"]["points_used"], 300);
+}
+
+}  // namespace
+}  // namespace sq
