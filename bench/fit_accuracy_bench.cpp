@@ -8,7 +8,7 @@
 // 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise.
 //
 // Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
-//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.3] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both]
 //        [verbose=0|1]
 // Prints one row per (points, condition): median / 90th percentile / max Chamfer [mm], median

@@ -79,8 +79,11 @@ struct FitOptions {
   // radial distance) of the points around the best candidate, in the same units. A partial view
   // constrains the hidden depth only through the curvature of the visible side; with noise the
   // data term is nearly flat along it and the fit drifts to large models. The prior picks the
-  // smallest model the data allows, and vanishes on clean data. >= 0; 0 disables it.
-  double size_penalty = 0.3;
+  // smallest model the data allows, and vanishes on clean data. >= 0; 0 disables it. Default 0.1,
+  // a compromise measured (README): without it noisy synthetic views have catastrophic fits
+  // (90th percentile 44 mm) and the real milk carton grows to 23 cm semi-axes; at 0.3 the real
+  // superquadric-lib bottle shrinks from 176 to 133 mm height.
+  double size_penalty = 0.1;
   FitPrior prior = FitPrior::kNone;
   // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
   double min_epsilon = 0.1;
