@@ -112,6 +112,8 @@ int main(int argc, char** argv) {
   if (args.count("candidate_iterations"))
     options.candidate_iterations = std::atoi(args["candidate_iterations"].c_str());
   if (args.count("size_penalty")) options.size_penalty = std::atof(args["size_penalty"].c_str());
+  if (args.count("sparse_k")) options.sparse_neighbours = std::atoi(args["sparse_k"].c_str());
+  if (args.count("sparse_factor")) options.sparse_factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
   if (args.count("hessian")) options.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
   if (args.count("tolerance")) options.tolerance = std::atof(args["tolerance"].c_str());

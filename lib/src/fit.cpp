@@ -85,6 +85,8 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("min_epsilon, max_epsilon: expected 0 < min < max < 2");
   if (o.max_points != 0 && o.max_points < 11) return InvalidArgument("max_points: expected 0 (all) or >= 11");
   if (o.candidate_points < 11) return InvalidArgument("candidate_points: expected >= 11");
+  if (o.sparse_neighbours < 0) return InvalidArgument("sparse_neighbours: expected >= 0");
+  if (!(o.sparse_factor > 1.0)) return InvalidArgument("sparse_factor: expected > 1");
   if (!(o.size_penalty >= 0.0)) return InvalidArgument("size_penalty: expected >= 0");
   if (o.euclidean_rounds < 1) return InvalidArgument("euclidean_rounds: expected >= 1");
   if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
@@ -198,6 +200,18 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   std::vector<Vector3d> used;
   used.reserve(n_use);
   for (std::size_t i : RandomSubset(cloud.size(), n_use, o.seed)) used.push_back(cloud.points[i]);
+  if (o.sparse_neighbours > 0) {
+    const std::vector<bool> sparse = internal::SparsePoints(used, o.sparse_neighbours, o.sparse_factor);
+    std::vector<Vector3d> dense;
+    dense.reserve(used.size());
+    for (std::size_t i = 0; i < used.size(); ++i)
+      if (!sparse[i]) dense.push_back(used[i]);
+    // Keep everything when rejection would leave too little to fit (or a degenerate remainder).
+    if (dense.size() >= 11 && ValidateFitCloud(dense).ok()) {
+      result.sparse_dropped = used.size() - dense.size();
+      used = std::move(dense);
+    }
+  }
   result.points_used = used.size();
 
   // 2. Normalisation: principal frame, and the scale s = largest robust half-extent.
@@ -356,6 +370,7 @@ nlohmann::json FitResult::ToJson() const {
       {"time_ms", time_ms},
       {"points_in", points_in},
       {"points_used", points_used},
+      {"sparse_dropped", sparse_dropped},
       {"restarts", restarts},
       {"best_candidate", best_candidate},
       {"scale_m", scale_m},

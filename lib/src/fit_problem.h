@@ -45,6 +45,10 @@ struct SolveOutcome {
 double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorXd* residuals,
                    FitJacobian* jacobian);
 
+// Points whose distance to their k-th nearest neighbour exceeds `factor` x the median of that
+// distance (k >= 1; none marked when there are too few points).
+std::vector<bool> SparsePoints(const std::vector<Vector3d>& points, int k, double factor);
+
 SolveOutcome SolveWithIpopt(const FitProblem& problem);
 SolveOutcome SolveWithCeres(const FitProblem& problem);
 

@@ -84,6 +84,11 @@ struct FitOptions {
   // (90th percentile 44 mm) and the real milk carton grows to 23 cm semi-axes; at 0.3 the real
   // superquadric-lib bottle shrinks from 176 to 133 mm height.
   double size_penalty = 0.1;
+  // Sparse-point rejection before the fit: drop points whose distance to their k-th nearest
+  // neighbour exceeds `sparse_factor` x the median of that distance (uniform outliers are far
+  // sparser than a sampled surface). k >= 0, 0 disables it; factor > 1.
+  int sparse_neighbours = 8;
+  double sparse_factor = 3.0;
   FitPrior prior = FitPrior::kNone;
   // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
   double min_epsilon = 0.1;
@@ -121,6 +126,7 @@ struct FitResult {
   double time_ms = 0.0;      // wall time of the whole fit, validation to result
   std::size_t points_in = 0;    // cloud size
   std::size_t points_used = 0;  // points in the final solve
+  std::size_t sparse_dropped = 0;  // of the subset, rejected as sparse before the fit
   int restarts = 0;             // candidate initial guesses tried (1 without restarts)
   int best_candidate = 0;       // index of the candidate that won
   double scale_m = 1.0;         // the normalisation scale, in the cloud's units
