@@ -5,11 +5,13 @@
 //   build/bench/grasp_bench                 # the sweep tables, then the timing benchmark
 //   build/bench/grasp_bench --no-tables     # the timing benchmark only
 //   build/bench/grasp_bench --fit-rows-only # only the rows fitting partial views with sq-fit
+//   build/bench/grasp_bench --defaults-only # only the noise 0/1/2 rows with the defaults
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <string>
+#include <ctime>
 #include <vector>
 
 #include "sq/fit.h"
@@ -43,6 +45,13 @@ Superquadric Model(const Superquadric& truth, int level, std::uint64_t seed) {
   return level == 0 ? truth : PerturbSuperquadric(truth, 0.05 * level, 0.003 * level, 0.05 * level, seed);
 }
 
+// Process CPU time [ms]: the machine is shared, so wall times are inflated by the load.
+double CpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * ts.tv_sec + 1e-6 * ts.tv_nsec;
+}
+
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -64,11 +73,13 @@ Superquadric FittedModel(const Superquadric& truth, double sigma_m, std::uint64_
 void Sweep(const char* label, const GraspOptions& o, int poses, int noise, double view_sigma_m = -1.0) {
   const Plane table = IcubTable();
   int n = 0, ok = 0, palm = 0, above = 0, centred = 0, reach = 0, feasible = 0;
-  std::vector<double> times, iters;
+  std::vector<double> times, cpu_per_hand;
   for (const TableScene& s : MakeTableScenes(poses)) {
     const Superquadric model =
         view_sigma_m >= 0.0 ? FittedModel(s.truth, view_sigma_m, 2000 + n) : Model(s.truth, noise, 1000 + n);
+    const double c0 = CpuMs();
     const GraspResult r = ComputeGrasps(model, table, Icub(), {"right", "left"}, o);
+    cpu_per_hand.push_back((CpuMs() - c0) / 2.0);
     ++n;
     for (const auto& g : r.grasps) times.push_back(g.time_ms);
     if (r.best < 0) continue;
@@ -83,9 +94,11 @@ void Sweep(const char* label, const GraspOptions& o, int poses, int noise, doubl
   }
   auto pct = [&](int k) { return 100.0 * k / std::max(n, 1); };
   std::printf("%-34s noise %d  scenes %3d  ok %5.1f %%  palm out %5.1f  above table %5.1f  centred %5.1f  "
-              "reachable %5.1f  feasible %5.1f  | time per hand median %6.1f ms, max %6.1f ms\n",
+              "reachable %5.1f  feasible %5.1f  | time per hand median %6.1f ms, max %6.1f ms (wall); CPU per hand "
+              "median %6.1f ms, max %6.1f ms\n",
               label, noise, n, pct(ok), pct(palm), pct(above), pct(centred), pct(reach), pct(feasible), Median(times),
-              times.empty() ? 0.0 : *std::max_element(times.begin(), times.end()));
+              times.empty() ? 0.0 : *std::max_element(times.begin(), times.end()), Median(cpu_per_hand),
+              cpu_per_hand.empty() ? 0.0 : *std::max_element(cpu_per_hand.begin(), cpu_per_hand.end()));
   std::fflush(stdout);
 }
 
@@ -108,15 +121,20 @@ BENCHMARK(BM_GraspPerHand)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Itera
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool tables = true, fit_only = false;
+  bool tables = true, fit_only = false, defaults_only = false;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--no-tables") tables = false;
     if (std::string(argv[i]) == "--fit-rows-only") fit_only = true;
+    if (std::string(argv[i]) == "--defaults-only") defaults_only = true;
   }
   benchmark::Initialize(&argc, argv);
   if (fit_only) {
     Sweep("sq-fit on a view, sigma 1 mm", GraspOptions{}, 4, 0, 0.001);
     Sweep("sq-fit on a view, sigma 3 mm", GraspOptions{}, 4, 0, 0.003);
+    return 0;
+  }
+  if (defaults_only) {
+    for (int noise : {0, 1, 2}) Sweep("defaults", GraspOptions{}, 4, noise);
     return 0;
   }
   if (tables) {

@@ -205,16 +205,21 @@ class HandNlp : public Ipopt::TNLP {
     for (int i = 0; i < 3; ++i) x[i] = t_start_[i], x[3 + i] = 0.0;
     return true;
   }
+  // Ipopt asks for f, grad f, g and its Jacobian at the same x in separate calls: one pass over
+  // the points computes them all and serves the rest from the cache (keyed by the bytes of x).
   bool eval_f(Ipopt::Index, const double* x, bool, double& f) override {
-    p_.Evaluate(r_start_, x, &f, nullptr, nullptr, nullptr);
+    Update(x);
+    f = f_;
     return std::isfinite(f);
   }
   bool eval_grad_f(Ipopt::Index, const double* x, bool, double* grad) override {
-    p_.Evaluate(r_start_, x, nullptr, grad, nullptr, nullptr);
+    Update(x);
+    std::copy(grad_, grad_ + 6, grad);
     return true;
   }
   bool eval_g(Ipopt::Index, const double* x, bool, Ipopt::Index, double* g) override {
-    p_.Evaluate(r_start_, x, nullptr, nullptr, g, nullptr);
+    Update(x);
+    std::copy(g_.begin(), g_.end(), g);
     return true;
   }
   bool eval_jac_g(Ipopt::Index, const double* x, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* rows,
@@ -224,7 +229,8 @@ class HandNlp : public Ipopt::TNLP {
         for (int i = 0; i < 6; ++i) rows[6 * k + i] = k, cols[6 * k + i] = i;
       return true;
     }
-    p_.Evaluate(r_start_, x, nullptr, nullptr, nullptr, values);
+    Update(x);
+    std::copy(jac_x_.begin(), jac_x_.end(), values);
     return true;
   }
   // Hessian of the Lagrangian sigma f + sum lambda_k g_k by forward differences of its ANALYTIC
@@ -249,7 +255,11 @@ class HandNlp : public Ipopt::TNLP {
       }
     };
     double g0[6], g1[6], hess[6][6], xx[6];
-    lagrangian_gradient(x, g0);
+    Update(x);
+    for (int i = 0; i < 6; ++i) {
+      g0[i] = sigma * grad_[i];
+      for (int k = 0; k < m; ++k) g0[i] += lambda[k] * jac_x_[6 * k + i];
+    }
     for (int j = 0; j < 6; ++j) {
       const double h = 1e-6;
       for (int i = 0; i < 6; ++i) xx[i] = x[i];
@@ -274,8 +284,23 @@ class HandNlp : public Ipopt::TNLP {
   double x_[6] = {0, 0, 0, 0, 0, 0};
 
  private:
+  void Update(const double* x) {
+    if (valid_ && std::equal(x, x + 6, x_cached_)) return;
+    const int m = p_.NumConstraints();
+    g_.resize(m);
+    jac_x_.resize(6 * m);
+    p_.Evaluate(r_start_, x, &f_, grad_, g_.data(), jac_x_.data());
+    std::copy(x, x + 6, x_cached_);
+    valid_ = true;
+  }
+
   const HandProblem& p_;
   std::vector<double> jac_;
+  // The cache of Update: f, grad f, g and the Jacobian at x_cached_.
+  bool valid_ = false;
+  double x_cached_[6] = {0, 0, 0, 0, 0, 0};
+  double f_ = 0.0, grad_[6] = {0, 0, 0, 0, 0, 0};
+  std::vector<double> g_, jac_x_;
   Matrix3d r_start_;
   Vector3d t_start_;
 };
