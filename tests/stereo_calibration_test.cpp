@@ -214,3 +214,20 @@ TEST(StereoCalibration, SharedDataFiles) {
 
 }  // namespace
 }  // namespace sq
+
+namespace sq {
+namespace {
+
+// Found by fuzzing: NUL bytes inside an XML tag crashed cv::FileStorage; they are refused first.
+TEST(StereoCalibrationHostile, ControlBytesAreRefusedBeforeOpenCvParses) {
+  std::string xml = "<?xml version=\"1.0\"?>\n<opencv_storage>\n<M1 type_id=";
+  xml += std::string(7, '\0');
+  xml += "\x04matrix\"><rows>3</rows></M1>\n</opencv_storage>\n";
+  auto c = ParseStereoCalibration(xml, "hostile.xml");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kInvalidInput);
+  EXPECT_NE(c.status().message().find("hostile.xml"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sq

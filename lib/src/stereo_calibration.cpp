@@ -145,6 +145,15 @@ Expected<std::vector<double>> DistortionField(const cv::FileStorage& fs, const c
 }
 
 Expected<StereoCalibration> ParseOpenCv(const std::string& text, const std::string& name) {
+  // cv::FileStorage's parsers were not written for hostile input: fuzzing found a SEGV in
+  // libopencv_core on an XML file with NUL bytes inside a tag within about 1,000 inputs. A
+  // calibration file is text, so anything with a control character other than tab, CR and LF is
+  // refused here, before OpenCV sees it.
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c < 0x20 && c != '\t' && c != '\n' && c != '\r')
+      return InvalidInput(name + ": byte " + std::to_string(i) + " is a control character: not a text calibration file");
+  }
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
