@@ -5,6 +5,6 @@ file(GLOB SQ_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.c
 foreach(src ${SQ_FUZZ_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sq::sq)
+  target_link_libraries(${name} PRIVATE sq::sq sq::sq_vision)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -1,0 +1,79 @@
+# The iCub humanoid's two hands for sq-grasp (schema: README.md, "sq-grasp").
+# Root frame: x backward, y to the robot's right, z up; origin at the waist. Units: metres, degrees.
+# Sources (facts, not code): iKin iCubArm "v2" standard DH tables and the superquadric-grasp /
+# superquadric-lib configurations, as summarised in docs/method.md sections 4 and 5.
+name: icub
+
+# Clouds and fitted models are taken to be in the root frame unless this 4x4 root_from_camera is
+# given (or sq-grasp --root-from-input overrides it).
+# root_from_camera: [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]
+
+table:
+  plane: [0, 0, 1, 0.19]   # a x + b y + c z + d = 0, unit normal up: the table top at z = -0.19 m
+  margin_m: 0.01           # every sampled point of the hand ellipsoid stays this far above it
+  required: true           # a grasp always needs a support plane (this one, --table or --plane)
+
+hands:
+  right:
+    # Hand frame = end frame of the arm chain: x towards the fingers, y across the palm, z out of
+    # the palm.
+    palm_normal: [0, 0, 1]
+    ellipsoid:               # the graspable volume H (paper Sec. III-C)
+      size: [0.03, 0.06, 0.03]   # semi-axes along H's own axes (here the hand axes) [m]
+      epsilon: [1, 1]
+      center: [0, 0, 0.03]       # H touches the palm: centre one semi-axis out along the normal
+      rpy_deg: [0, 0, 0]         # hand_from_ellipsoid
+      stretch_axis: y            # stretched to the object's largest semi-axis for lifting
+    points: 32                   # L, points on the palm-side half of H
+    workspace:                   # bounds on the palm position, root frame [m]
+      min: [-0.5, -0.2, -0.3]
+      max: [0.0, 0.25, 0.2]
+    approach_cones:              # hand axis within half_angle of a root-frame direction
+      - {axis: x, direction: [-0.8, -0.7, -0.5], half_angle_deg: 60}
+      - {axis: z, direction: [0, -1, 0], half_angle_deg: 85}
+    pregrasp_offset: [-0.075, 0, -0.015]   # hand frame: back along x, away from the palm
+    arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
+      # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).
+      base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
+      joints:
+        - {name: torso_pitch,           a: 0.032,      d: 0,        alpha_deg: 90,  offset_deg: 0,    min_deg: 0,     max_deg: 30}
+        - {name: torso_roll,            a: 0,          d: -0.0055,  alpha_deg: 90,  offset_deg: -90,  min_deg: -20,   max_deg: 20}
+        - {name: torso_yaw,             a: -0.0233647, d: -0.1433,  alpha_deg: 90,  offset_deg: -105, min_deg: -59,   max_deg: 59}
+        - {name: shoulder_pitch,        a: 0,          d: -0.10774, alpha_deg: 90,  offset_deg: -90,  min_deg: -95.5, max_deg: 5}
+        - {name: shoulder_roll,         a: 0,          d: 0,        alpha_deg: -90, offset_deg: -90,  min_deg: 0,     max_deg: 160.8}
+        - {name: shoulder_yaw,          a: -0.015,     d: -0.15228, alpha_deg: -90, offset_deg: -105, min_deg: -37,   max_deg: 100}
+        - {name: elbow,                 a: 0.015,      d: 0,        alpha_deg: 90,  offset_deg: 0,    min_deg: 5.5,   max_deg: 106}
+        - {name: wrist_prosup,          a: 0,          d: -0.1413,  alpha_deg: 90,  offset_deg: -90,  min_deg: -50,   max_deg: 50}
+        - {name: wrist_pitch,           a: 0,          d: 0,        alpha_deg: 90,  offset_deg: 90,   min_deg: -65,   max_deg: 10}
+        - {name: wrist_yaw,             a: 0.0625,     d: 0.02598,  alpha_deg: 0,   offset_deg: 180,  min_deg: -25,   max_deg: 25}
+  left:
+    # Same axes; z points out of the back of the left hand, so the palm normal is -z.
+    palm_normal: [0, 0, -1]
+    ellipsoid:
+      size: [0.03, 0.06, 0.03]
+      epsilon: [1, 1]
+      center: [0, 0, -0.03]
+      rpy_deg: [0, 0, 0]
+      stretch_axis: y
+    points: 32
+    workspace:
+      min: [-0.5, -0.25, -0.3]
+      max: [0.0, 0.2, 0.2]
+    approach_cones:
+      - {axis: x, direction: [-0.8, 0.7, -0.5], half_angle_deg: 60}
+      - {axis: -z, direction: [0, 1, 0], half_angle_deg: 85}
+    pregrasp_offset: [-0.075, 0, 0.015]
+    arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
+      # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).
+      base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
+      joints:
+        - {name: torso_pitch,           a: 0.032,      d: 0,        alpha_deg: 90,  offset_deg: 0,    min_deg: 0,     max_deg: 30}
+        - {name: torso_roll,            a: 0,          d: -0.0055,  alpha_deg: 90,  offset_deg: -90,  min_deg: -20,   max_deg: 20}
+        - {name: torso_yaw,             a: 0.0233647,  d: -0.1433,  alpha_deg: -90, offset_deg: 105,  min_deg: -59,   max_deg: 59}
+        - {name: shoulder_pitch,        a: 0,          d: 0.10774,  alpha_deg: -90, offset_deg: 90,   min_deg: -95.5, max_deg: 5}
+        - {name: shoulder_roll,         a: 0,          d: 0,        alpha_deg: 90,  offset_deg: -90,  min_deg: 0,     max_deg: 160.8}
+        - {name: shoulder_yaw,          a: 0.015,      d: 0.15228,  alpha_deg: -90, offset_deg: 75,   min_deg: -37,   max_deg: 100}
+        - {name: elbow,                 a: -0.015,     d: 0,        alpha_deg: 90,  offset_deg: 0,    min_deg: 5.5,   max_deg: 106}
+        - {name: wrist_prosup,          a: 0,          d: 0.1413,   alpha_deg: 90,  offset_deg: -90,  min_deg: -50,   max_deg: 50}
+        - {name: wrist_pitch,           a: 0,          d: 0,        alpha_deg: 90,  offset_deg: 90,   min_deg: -65,   max_deg: 10}
+        - {name: wrist_yaw,             a: 0.0625,     d: -0.02598, alpha_deg: 0,   offset_deg: 0,    min_deg: -25,   max_deg: 25}
