@@ -10,7 +10,10 @@
 // Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
 //        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both]
-//        [verbose=0|1]
+//        [verbose=0|1] [scenes=random|table] [plane=0|1]
+// scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
+// and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
+// then gives the fit that table (FitOptions::support_plane).
 // Prints one row per (points, condition): median / 90th percentile / max Chamfer [mm], median
 // and 90th percentile fit time [ms], median iterations.
 #include <algorithm>
@@ -24,7 +27,9 @@
 
 #include "sq/fit.h"
 #include "sq/fit_cost.h"
+#include "sq/fit_support.h"
 #include "sq/metrics.h"
+#include "sq/plane.h"
 #include "sq/synthetic_view.h"
 
 namespace {
@@ -61,6 +66,23 @@ std::vector<Scene> MakeScenes(std::uint64_t seed) {
   return scenes;
 }
 
+// The same shapes upright on the table z = 0: random yaw, seen from 60 degrees above.
+std::vector<Scene> MakeTableScenes(std::uint64_t seed) {
+  std::vector<Scene> scenes = MakeScenes(seed);
+  std::mt19937_64 rng(seed + 7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double down = 60.0 * M_PI / 180.0;
+  for (Scene& sc : scenes) {
+    const double yaw = 2.0 * M_PI * unit(rng), azimuth = 2.0 * M_PI * unit(rng);
+    sc.truth.rotation = Eigen::AngleAxisd(yaw, sq::Vector3d::UnitZ()).toRotationMatrix();
+    sc.truth.center = sq::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, 0.0) * 0.2;
+    sc.truth.center.z() = sc.truth.size.z();
+    const sq::Vector3d dir(std::cos(down) * std::cos(azimuth), std::cos(down) * std::sin(azimuth), std::sin(down));
+    sc.camera = sc.truth.center + dir * (0.3 + 0.2 * unit(rng));
+  }
+  return scenes;
+}
+
 double Percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const double pos = q * (v.size() - 1);
@@ -83,7 +105,8 @@ int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {{"seeds", "tune"},  {"points", "200,1000,5000"},
                                              {"solver", "ceres"}, {"cost", "fe1"},
                                              {"loss", "cauchy"},  {"restarts", "1"},
-                                             {"conditions", "clean,noise,outliers"}, {"verbose", "0"}};
+                                             {"conditions", "clean,noise,outliers"}, {"verbose", "0"},
+                                             {"scenes", "random"}, {"plane", "0"}};
   sq::FitOptions options;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -121,7 +144,10 @@ int main(int argc, char** argv) {
   // Tuning and reporting use disjoint seeds (scenes and views).
   const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;
 
-  const std::vector<Scene> scenes = MakeScenes(base_seed);
+  const bool table = args["scenes"] == "table";
+  const std::vector<Scene> scenes = table ? MakeTableScenes(base_seed) : MakeScenes(base_seed);
+  if (args["plane"] == "1") options.support_plane = sq::Plane{};  // z = 0, normal +z
+  std::printf("# scenes=%s plane=%s\n", table ? "table" : "random", args["plane"].c_str());
   std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s\n",
               scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
               sq::FitLossName(options.loss), options.loss_scale, options.size_penalty, options.restarts ? 1 : 0, options.max_points,
@@ -130,7 +156,7 @@ int main(int argc, char** argv) {
               "med_ms", "p90_ms", "iters", "fail");
   for (const std::string& pts : Split(args["points"])) {
     for (const std::string& cond : Split(args["conditions"])) {
-      std::vector<double> chamfer_mm, time_ms, iterations;
+      std::vector<double> chamfer_mm, time_ms, iterations, low_mm;
       int failures = 0;
       for (std::size_t k = 0; k < scenes.size(); ++k) {
         const Scene& sc = scenes[k];
@@ -150,6 +176,7 @@ int main(int argc, char** argv) {
         }
         const double c = 1e3 * sq::SuperquadricChamfer(fit->superquadric, sc.truth).symmetric;
         chamfer_mm.push_back(c);
+        if (table) low_mm.push_back(1e3 * sq::LowestPointHeight(fit->superquadric, sq::Plane{}));
         time_ms.push_back(fit->time_ms);
         iterations.push_back(fit->iterations);
         // Mean robust loss of the radial distance, for the fit and for the truth: a truth
@@ -175,6 +202,9 @@ int main(int argc, char** argv) {
                   *std::max_element(chamfer_mm.begin(), chamfer_mm.end()),
                   time_ms.empty() ? 0.0 : Percentile(time_ms, 0.5), time_ms.empty() ? 0.0 : Percentile(time_ms, 0.9),
                   iterations.empty() ? 0.0 : Percentile(iterations, 0.5), failures);
+      if (!low_mm.empty())
+        std::printf("        lowest point above the table [mm]: median %.2f, 10th percentile %.2f, min %.2f\n",
+                    Percentile(low_mm, 0.5), Percentile(low_mm, 0.1), *std::min_element(low_mm.begin(), low_mm.end()));
       std::fflush(stdout);
     }
   }

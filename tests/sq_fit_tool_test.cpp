@@ -110,6 +110,39 @@ TEST(SqFitTool, BadInputsExitThreeNamingTheFileAndWriteNothing) {
   EXPECT_EQ(missing.exit_code, 3);
 }
 
+// A flat box on the table z = 0 seen from 60 degrees above: with --plane or --table the model's
+// lowest point stays on the table; a plane with a zero normal is bad input naming its file.
+TEST(SqFitTool, SupportPlaneFromTableFileOrFlag) {
+  const std::string dir = ScratchDir();
+  Superquadric truth;
+  truth.size = Vector3d(0.045, 0.03, 0.02);
+  truth.epsilon = Eigen::Vector2d(0.1, 0.1);
+  truth.center = Vector3d(0.0, 0.0, 0.02);
+  PartialViewOptions v;
+  v.camera_position = truth.center + 0.4 * Vector3d(-0.5, 0.0, std::sqrt(0.75));
+  v.num_points = 1000;
+  v.noise_sigma_m = 0.001;
+  const std::string cloud = dir + "/table_view.pcd";
+  ASSERT_TRUE(WriteCloud(MakePartialView(truth, v).cloud, cloud).ok());
+  WriteText(dir + "/table.json", "{\"plane\": [0, 0, 2, 0]}\n");  // normalised on reading
+  for (const std::string& flag : {std::string("--plane 0,0,1,0"), "--table " + Quote(dir + "/table.json")}) {
+    const auto r = Shell(Quote(ToolPath("sq-fit")) + " -q " + flag + " " + Quote(cloud));
+    ASSERT_EQ(r.exit_code, 0) << flag << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_NEAR(j["fit"]["lowest_point_height_m"].get<double>(), 0.0, 0.002) << flag;
+  }
+  WriteText(dir + "/bad_table.json", "{\"plane\": [0, 0, 0, 0.1]}\n");
+  const std::string out = dir + "/bad_table_out.json";
+  const auto bad = Shell(Quote(ToolPath("sq-fit")) + " --table " + Quote(dir + "/bad_table.json") + " " + Quote(cloud) +
+                         " -o " + Quote(out));
+  EXPECT_EQ(bad.exit_code, 3) << bad.err;
+  EXPECT_NE(bad.err.find("bad_table.json"), std::string::npos) << bad.err;
+  EXPECT_FALSE(FileExists(out));
+  const auto bad_flag = Shell(Quote(ToolPath("sq-fit")) + " --plane 0,0,0,1 " + Quote(cloud));
+  EXPECT_EQ(bad_flag.exit_code, 3) << bad_flag.err;
+  EXPECT_NE(bad_flag.err.find("--plane"), std::string::npos) << bad_flag.err;
+}
+
 // --- Real reference clouds (../shared/data). Sizes are full extents in metres.
 
 nlohmann::json FitShared(const std::string& relative, const std::string& extra = "") {

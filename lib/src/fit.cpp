@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "fit_problem.h"
+#include "sq/fit_support.h"
 #include "sq/json_io.h"
 
 namespace sq {
@@ -92,6 +93,11 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
   if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
+  if (!(o.support_weight > 0.0)) return InvalidArgument("support_weight: expected > 0");
+  if (o.support_plane.has_value() &&
+      !(o.support_plane->normal.allFinite() && std::isfinite(o.support_plane->offset) &&
+        std::abs(o.support_plane->normal.norm() - 1.0) < 1e-6))
+    return InvalidArgument("support_plane: expected a unit normal and a finite offset");
   return Status::Ok();
 }
 
@@ -243,6 +249,12 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   problem.max_iterations = o.max_iterations;
   problem.tolerance = o.tolerance;
   problem.hessian = o.ipopt_hessian;
+  if (o.support_plane.has_value()) {
+    // n . p + d with p = c0 + s A q: n' = A^T n, d' = (n . c0 + d) / s.
+    const Plane& plane = *o.support_plane;
+    problem.plane = Plane{pa.axes.transpose() * plane.normal, (plane.SignedDistance(pa.centroid)) / scale};
+    problem.plane_weight = o.support_weight;
+  }
   Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
   EpsilonBounds(o, &eps_lo, &eps_hi);
   // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
@@ -355,6 +367,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   }
   result.rms_distance = std::sqrt(sum2 / used.size());
   result.inlier_share = static_cast<double>(inliers) / used.size();
+  if (o.support_plane.has_value()) result.lowest_point_height = LowestPointHeight(out, *o.support_plane);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }
@@ -377,6 +390,7 @@ nlohmann::json FitResult::ToJson() const {
       {"rms_distance_m", rms_distance},
       {"inlier_share", inlier_share},
   };
+  if (std::isfinite(lowest_point_height)) fit["lowest_point_height_m"] = lowest_point_height;
   return {{"superquadric", SuperquadricToJson(superquadric)}, {"fit", fit}};
 }
 

@@ -2,6 +2,7 @@
 #include <cmath>
 
 #include "fit_problem.h"
+#include "sq/fit_support.h"
 
 namespace sq::internal {
 
@@ -10,8 +11,8 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   const std::vector<Vector3d>& q = *problem.points;
   const Eigen::Index n = static_cast<Eigen::Index>(q.size());
   const double weight = 1.0 / std::sqrt(static_cast<double>(n));
-  if (residuals != nullptr) residuals->resize(n + 1);
-  if (jacobian != nullptr) jacobian->resize(n + 1, kFitParameterCount);
+  if (residuals != nullptr) residuals->resize(n + 2);
+  if (jacobian != nullptr) jacobian->resize(n + 2, kFitParameterCount);
   double sum = 0.0;
   FitJacobianRow row;
   const FitFrame frame(x);
@@ -38,6 +39,22 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
     jacobian->row(n).setZero();
     jacobian->row(n).segment<3>(kFitSize).setConstant(root / 3.0);
   }
+  // The support plane: a one-sided quadratic penalty mu min(0, g)^2 on the lowest point's height.
+  double plane_r = 0.0;
+  FitJacobianRow plane_row = FitJacobianRow::Zero();
+  if (problem.plane.has_value()) {
+    const double g = LowestPointHeight(x, *problem.plane, jacobian != nullptr ? &plane_row : nullptr);
+    const double root_mu = std::sqrt(problem.plane_weight);
+    if (g < 0.0) {
+      plane_r = root_mu * g;
+      plane_row *= root_mu;
+    } else {
+      plane_row.setZero();
+    }
+  }
+  sum += plane_r * plane_r;
+  if (residuals != nullptr) (*residuals)[n + 1] = plane_r;
+  if (jacobian != nullptr) jacobian->row(n + 1) = plane_row;
   return sum;
 }
 

@@ -1,6 +1,7 @@
 // Private to the fit module: the normalised problem the solvers see, and the two solvers.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,7 @@
 
 #include "sq/fit.h"
 #include "sq/fit_cost.h"
+#include "sq/plane.h"
 
 namespace sq::internal {
 
@@ -26,6 +28,11 @@ struct FitProblem {
   double size_penalty = 0.0;  // lambda: one extra residual sqrt(lambda) (a1 + a2 + a3) / 3
   // Per-point factors on the raw residuals (the cosines of FitCost::kEuclidean); empty = 1.
   std::vector<double> weights;
+  // The support plane in the normalised frame, and the weight mu of its one-sided penalty: one
+  // extra residual sqrt(mu) min(0, g(x)), g the height of the lowest point above the plane
+  // (sq/fit_support.h); zero when there is no plane.
+  std::optional<Plane> plane;
+  double plane_weight = 0.0;
 };
 
 // The cosines |n . p / |p|| at x for FitCost::kEuclidean, clamped to [0.1, 1].
@@ -41,7 +48,7 @@ struct SolveOutcome {
 };
 
 // The objective at x; fills the robustified residuals r~_i / sqrt(N) (so that their squared sum
-// is the objective), plus the size-prior residual as the last row, and their Jacobian when asked.
+// is the objective), plus the size-prior residual and the support-plane residual as the last rows, and their Jacobian when asked.
 double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorXd* residuals,
                    FitJacobian* jacobian);
 

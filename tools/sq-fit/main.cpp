@@ -1,12 +1,14 @@
 // sq-fit: fit one superquadric to a single-view point cloud (paper Eq. 2) and write the
 // fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface.
 #include <string>
+#include <vector>
 
 #include "cli.h"
 #include "sq/file_io.h"
 #include "sq/fit.h"
 #include "sq/json_io.h"
 #include "sq/mesh.h"
+#include "sq/plane.h"
 #include "tool_io.h"
 
 int main(int argc, char** argv) {
@@ -16,6 +18,8 @@ int main(int argc, char** argv) {
     std::string output = "-", mesh_path, solver = FitSolverName(o.solver), cost = FitCostName(o.cost),
                 loss = FitLossName(o.loss), prior = FitPriorName(o.prior), hessian = FitHessianName(o.ipopt_hessian);
     bool no_restarts = false;
+    std::string table_path;
+    std::vector<double> plane;
     cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
                         "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
                         "or stdin) and writes the model as JSON: size, exponents, pose, and how the fit went.",
@@ -41,6 +45,11 @@ int main(int argc, char** argv) {
     t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.max_iterations, 1, 100000);
     t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.tolerance, 1e-14, 1.0);
     t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &hessian);
+    t.String("table", 0, "FILE",
+             "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",
+             &table_path);
+    t.Doubles("plane", 0, "a,b,c,d", "support plane in the cloud's frame, normal towards the object", 4, &plane);
+    t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support_weight, 1e-6, 1e12);
     t.Output(&output, "fitted-model JSON, '-' for stdout");
     t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh", &mesh_path);
     t.Seed(&o.seed);
@@ -52,6 +61,18 @@ int main(int argc, char** argv) {
     o.prior = *ParseFitPrior(prior);
     o.ipopt_hessian = *ParseFitHessian(hessian);
     o.restarts = !no_restarts;
+    if (!plane.empty() && !table_path.empty()) return cli::Fail(InvalidArgument("give --table or --plane, not both"));
+    if (!plane.empty()) {
+      auto p = PlaneFromCoefficients(Eigen::Vector4d(plane[0], plane[1], plane[2], plane[3]));
+      if (!p.ok()) return cli::Fail(p.status().WithContext("--plane"));
+      o.support_plane = *p;
+    } else if (!table_path.empty()) {
+      auto doc = ReadJsonFile(table_path);
+      if (!doc.ok()) return cli::Fail(doc.status());
+      auto p = PlaneFromJson(*doc, DisplayName(table_path));
+      if (!p.ok()) return cli::Fail(p.status());
+      o.support_plane = *p;
+    }
     if (const Status s = ValidateFitOptions(o); !s.ok()) return cli::Fail(s);
 
     const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];

@@ -14,11 +14,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <limits>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "sq/cloud.h"
+#include "sq/plane.h"
 #include "sq/status.h"
 #include "sq/superquadric.h"
 
@@ -110,6 +113,15 @@ struct FitOptions {
   double tolerance = 1e-7;
   FitHessian ipopt_hessian = FitHessian::kGaussNewton;
   std::uint64_t seed = 1;
+  // The table the object stands on (sq-filter's "plane", normal towards the object), in the
+  // cloud's frame and units. A single view from above sees no bottom, and the fit otherwise grows
+  // the hidden side through the table. With a plane, every solve adds the one-sided penalty
+  // support_weight min(0, g)^2 on g, the height of the superquadric's lowest point above the
+  // plane (exact support function, sq/fit_support.h), in units of the object scale. Unset = none.
+  std::optional<Plane> support_plane;
+  // mu of that penalty (> 0), against a data term of order sigma^2; default 1e4 leaves violations
+  // well below 1 mm on 5 cm objects (tests/fit_support_test.cpp).
+  double support_weight = 1e4;
 };
 
 // Ok when every field is in its documented range (kInvalidArgument naming the field otherwise).
@@ -132,6 +144,9 @@ struct FitResult {
   double scale_m = 1.0;         // the normalisation scale, in the cloud's units
   double rms_distance = 0.0;    // RMS radial distance of the used points to the surface, cloud units
   double inlier_share = 0.0;    // share of used points within 3 loss scales of the surface
+  // With a support plane: the signed height of the model's lowest point above it, cloud units
+  // (negative = below the table); NaN without a plane.
+  double lowest_point_height = std::numeric_limits<double>::quiet_NaN();
 
   // {"superquadric": SuperquadricToJson(...), "fit": {"solver", "status", "cost", "iterations",
   //  "time_ms", "points_in", "points_used", "restarts", ...}} (docs/design.md).
