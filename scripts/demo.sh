@@ -21,8 +21,8 @@ step "stereo-cloud: pair -> organized cloud, in the table's frame (z up)"
   stereo/left.png stereo/right.png -o scene.pcd
 step "sq-filter: table plane and the object's cluster"
 "$bin/sq-filter" -v scene.pcd --table table.json -o object.pcd
-step "sq-fit: one superquadric (paper Eq. 2)"
-"$bin/sq-fit" object.pcd -o fit.json --mesh fit.ply
+step "sq-fit: one superquadric (paper Eq. 2), kept above the table"
+"$bin/sq-fit" object.pcd --table table.json -o fit.json --mesh fit.ply
 # The scene's table frame to the iCub root frame: the object ends up 0.3 m in front of the robot
 # (x backward), the table top at z = -0.19 m.
 root_from_scene=0,-1,0,-0.3,1,0,0,0,0,0,1,-0.19,0,0,0,1
