@@ -6,10 +6,14 @@
 //   build/bench/grasp_bench --no-tables     # the timing benchmark only
 //   build/bench/grasp_bench --fit-rows-only # only the rows fitting partial views with sq-fit
 //   build/bench/grasp_bench --defaults-only # only the noise 0/1/2 rows with the defaults
+//   build/bench/grasp_bench --solver-rows   # noise 0/1/2 with the solver alternatives
+//   build/bench/grasp_bench --fitted        # grasps on sq-fit models of generated views (+ YCB)
+//   build/bench/grasp_bench --fitted-variants  # the same with other grasp options
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <ctime>
 #include <vector>
@@ -17,7 +21,9 @@
 #include "sq/fit.h"
 #include "sq/grasp.h"
 #include "sq/grasp_eval.h"
+#include "sq/mesh_io.h"
 #include "sq/robot.h"
+#include "sq/scene.h"
 #include "sq/synthetic_view.h"
 
 namespace {
@@ -102,6 +108,118 @@ void Sweep(const char* label, const GraspOptions& o, int poses, int noise, doubl
   std::fflush(stdout);
 }
 
+// The shapes of the fitted-model rows: the six objects of the paper's experiment (scene.h), other
+// superquadric shapes, and (set "ycb") the YCB meshes of ../shared/data when present.
+std::vector<ShapeSpec> FitShapes(const std::string& set) {
+  std::vector<ShapeSpec> shapes;
+  if (set == "ycb") {
+    for (const char* name : {"YcbCrackerBox", "YcbGelatinBox", "YcbMasterChefCan", "YcbMustardBottle", "YcbPottedMeatCan",
+                             "YcbFoamBrick", "YcbPowerDrill", "YcbBanana"}) {
+      const std::string path = std::string(SQ_SHARED_DATA_DIR) + "/ycb/" + name + "/textured_simple_reoriented.obj";
+      if (!std::filesystem::exists(path)) continue;
+      auto mesh = ReadMesh(path);
+      if (!mesh.ok()) continue;
+      ShapeSpec s;
+      s.name = name;
+      s.mesh = std::move(*mesh);
+      s.mesh_path = path;
+      shapes.push_back(std::move(s));
+    }
+    return shapes;
+  }
+  shapes = PaperObjects();
+  struct Other {
+    const char* name;
+    Vector3d size;
+    Eigen::Vector2d eps;
+  };
+  for (const Other& o : {Other{"juice_bottle", {0.03, 0.03, 0.09}, {0.2, 1.0}}, Other{"jello_box", {0.045, 0.04, 0.02}, {0.1, 0.1}},
+                         Other{"tall_box", {0.03, 0.03, 0.11}, {0.1, 0.1}}, Other{"octahedron", {0.04, 0.04, 0.05}, {1.6, 1.6}},
+                         Other{"wide_box", {0.08, 0.05, 0.025}, {0.2, 0.2}}}) {
+    ShapeSpec s;
+    s.name = o.name;
+    Superquadric q;
+    q.size = o.size;
+    q.epsilon = o.eps;
+    s.superquadric = q;
+    shapes.push_back(s);
+  }
+  return shapes;
+}
+
+// Grasps on models FITTED by sq-fit's library (defaults, with the scene's table as the support
+// plane, as `sq-fit --table`) to generated partial views (scene.h: the iCub's eye camera, exact ray
+// casting, Gaussian noise), judged against the TRUE shape. Failures go to stderr with the checks
+// that failed.
+void FitSweep(const char* label, const GraspOptions& o, const std::string& set, int trials, double noise_m) {
+  const std::vector<ShapeSpec> shapes = FitShapes(set);
+  if (shapes.empty()) {
+    std::printf("%-34s (no shapes: ../shared/data/ycb absent)\n", label);
+    return;
+  }
+  int n = 0, ok = 0, palm = 0, above = 0, centred = 0, reach = 0, feasible = 0, no_fit = 0;
+  std::vector<double> times, cpu_per_hand;
+  for (int trial = 0; trial < trials; ++trial) {
+    for (const ShapeSpec& shape : shapes) {
+      SceneOptions so;
+      so.noise_sigma_m = noise_m;
+      so.seed = 1 + trial;
+      auto scene = MakeScene(shape, so);
+      ++n;
+      if (!scene.ok()) {
+        ++no_fit;
+        continue;
+      }
+      FitOptions fo;
+      fo.support_plane = scene->table;
+      auto fit = FitSuperquadric(scene->cloud, fo);
+      if (!fit.ok()) {
+        ++no_fit;
+        std::fprintf(stderr, "  %s %s/%d: no fit: %s\n", label, shape.name.c_str(), trial, fit.status().message().c_str());
+        continue;
+      }
+      GraspOptions go = o;
+      const double c0 = CpuMs();
+      const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, Icub(), {"right", "left"}, go);
+      cpu_per_hand.push_back((CpuMs() - c0) / 2.0);
+      for (const auto& g : r.grasps) times.push_back(g.time_ms);
+      if (r.best < 0) {
+        std::fprintf(stderr, "  %s %s/%d: no feasible grasp: %s\n", label, shape.name.c_str(), trial, r.message.c_str());
+        continue;
+      }
+      ++feasible;
+      const GraspCandidate& g = r.grasps[r.best];
+      const GraspCheck c = CheckGrasp(g, *Icub().FindHand(g.hand), scene->truth, scene->table);
+      ok += c.ok;
+      palm += c.palm_outside;
+      above += c.above_table;
+      centred += c.centred;
+      reach += c.reachable;
+      if (!c.ok) {
+        const Vector3d dc = fit->superquadric.center - scene->truth.Centroid();
+        const Superquadric& m = fit->superquadric;
+        const Vector3d tb = scene->truth.box_size();
+        std::fprintf(stderr,
+                     "  %s %s/%d: %s%s%s%s(hand %s, palm F %.3f, table %.4f m, offset %.4f m on truth, %.4f on model; "
+                     "fit rms %.4f m, model centre - true centroid (%.3f %.3f %.3f), model size (%.3f %.3f %.3f), "
+                     "true box (%.3f %.3f %.3f))\n",
+                     label, shape.name.c_str(), trial, c.palm_outside ? "" : "palm-inside ",
+                     c.above_table ? "" : "below-table ", c.centred ? "" : "off-centre ", c.reachable ? "" : "unreachable ",
+                     g.hand.c_str(), c.palm_inside_outside, c.table_clearance_m, c.centre_offset_m, g.centre_offset_m,
+                     fit->rms_distance, dc.x(), dc.y(), dc.z(), m.size.x(), m.size.y(), m.size.z(), tb.x(), tb.y(), tb.z());
+      }
+    }
+  }
+  auto pct = [&](int k) { return 100.0 * k / std::max(n, 1); };
+  std::printf("%-34s noise %.0f mm  scenes %3d  ok %5.1f %%  palm out %5.1f  above table %5.1f  centred %5.1f  "
+              "reachable %5.1f  feasible %5.1f  no fit %d | time per hand median %6.1f ms (wall); CPU per hand median "
+              "%6.1f ms, max %6.1f ms\n",
+              label, noise_m * 1e3, n, pct(ok), pct(palm), pct(above), pct(centred), pct(reach), pct(feasible), no_fit,
+              Median(times), Median(cpu_per_hand),
+              cpu_per_hand.empty() ? 0.0 : *std::max_element(cpu_per_hand.begin(), cpu_per_hand.end()));
+  std::fflush(stdout);
+}
+
 void BM_GraspPerHand(benchmark::State& state) {
   const std::vector<TableScene> scenes = MakeTableScenes(1);
   GraspOptions o;
@@ -121,11 +239,14 @@ BENCHMARK(BM_GraspPerHand)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Itera
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool tables = true, fit_only = false, defaults_only = false;
+  bool tables = true, fit_only = false, defaults_only = false, solver_rows = false, fitted_rows = false, fitted_variants = false;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--no-tables") tables = false;
     if (std::string(argv[i]) == "--fit-rows-only") fit_only = true;
     if (std::string(argv[i]) == "--defaults-only") defaults_only = true;
+    if (std::string(argv[i]) == "--solver-rows") solver_rows = true;
+    if (std::string(argv[i]) == "--fitted") fitted_rows = true;
+    if (std::string(argv[i]) == "--fitted-variants") fitted_variants = true;
   }
   benchmark::Initialize(&argc, argv);
   if (fit_only) {
@@ -135,6 +256,37 @@ int main(int argc, char** argv) {
   }
   if (defaults_only) {
     for (int noise : {0, 1, 2}) Sweep("defaults", GraspOptions{}, 4, noise);
+    return 0;
+  }
+  if (fitted_rows) {
+    for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted: paper objects + others", GraspOptions{}, "sq", 3, noise);
+    for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted: YCB meshes", GraspOptions{}, "ycb", 3, noise);
+    return 0;
+  }
+  if (fitted_variants) {
+    GraspOptions no_c;
+    no_c.centring_tolerance_m = 0.0;
+    GraspOptions palm15;
+    palm15.palm_clearance_m = 0.015;
+    GraspOptions palm20;
+    palm20.palm_clearance_m = 0.02;
+    const std::pair<const char*, GraspOptions> variants[] = {
+        {"fitted: no centring constraint", no_c}, {"fitted: palm clearance 15 mm", palm15}, {"fitted: palm clearance 20 mm", palm20}};
+    for (const auto& [label, o] : variants)
+      for (const char* set : {"sq", "ycb"})
+        for (double noise : {0.0, 0.001, 0.002}) FitSweep((std::string(label) + " " + set).c_str(), o, set, 3, noise);
+    return 0;
+  }
+  if (solver_rows) {
+    GraspOptions gn;
+    gn.hessian = GraspHessian::kGaussNewton;
+    GraspOptions mono;
+    mono.adaptive_mu = false;
+    GraspOptions rows;
+    rows.exact_table_constraint = false;
+    for (int noise : {0, 1, 2}) Sweep("Hessian: Gauss-Newton cost", gn, 4, noise);
+    for (int noise : {0, 1, 2}) Sweep("mu monotone", mono, 4, noise);
+    for (int noise : {0, 1, 2}) Sweep("table: one row per point", rows, 4, noise);
     return 0;
   }
   if (tables) {

@@ -6,7 +6,9 @@
 
 #include "sq/grasp.h"
 #include "sq/grasp_eval.h"
+#include "sq/fit.h"
 #include "sq/robot.h"
+#include "sq/scene.h"
 #include "test_support.h"
 
 namespace sq {
@@ -48,9 +50,10 @@ TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
   obj.center = Vector3d(-0.3, 0.1, -0.11);
   Superquadric obstacle = obj;
   obstacle.center += Vector3d(0.0, -0.15, 0.0);
-  for (GraspCost cost : {GraspCost::kInsideOutside, GraspCost::kInsideOutsidePowerE1}) {
+  for (int variant = 0; variant < 3; ++variant) {
     GraspOptions o;
-    o.cost = cost;
+    o.cost = variant == 0 ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
+    o.exact_table_constraint = variant != 2;
     o.obstacles = {obstacle};
     const Plane table{Vector3d(0.1, -0.05, 1.0).normalized(), 0.19};
     const Matrix3d r0 = RotationFromRpy(Vector3d(-1.2, 0.3, 2.9));
@@ -58,7 +61,7 @@ TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
     x << -0.29, 0.16, -0.08, 0.2, -0.1, 0.3;
     auto ev = EvaluateGraspProblem(obj, table, robot, *robot.FindHand("right"), o, r0, x);
     ASSERT_TRUE(ev.ok());
-    ASSERT_EQ(ev->constraints.size(), 1 + 32 + 2 + 33);
+    ASSERT_EQ(ev->constraints.size(), 1 + (o.exact_table_constraint ? 1 : 32) + 2 + 1 + 33);
     for (int i = 0; i < 6; ++i) {
       const double h = 1e-6;
       Eigen::Matrix<double, 6, 1> xp = x, xm = x;
@@ -73,6 +76,42 @@ TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
         EXPECT_NEAR(ev->jacobian(k, i), jd[k], 1e-5 * std::max(1.0, std::abs(jd[k]))) << "constraint " << k << " var " << i;
     }
   }
+}
+
+// The table constraint is the exact lowest point of H's continuous palm-side half: never above the
+// lowest of many points sampled on that half, and within their sampling resolution of it; for poses
+// whose lowest point lies inside the half and on its rim (both branches of the closed form).
+TEST(GraspProblem, ExactTableConstraintIsTheLowestPointOfThePalmSideHalf) {
+  const RobotDescription robot = Icub();
+  const HandDescription& hand = *robot.FindHand("right");
+  Superquadric obj;
+  obj.size = Vector3d(0.03, 0.03, 0.05);
+  obj.center = Vector3d(-0.3, 0.1, -0.13);
+  const Plane table{Vector3d(0.1, -0.05, 1.0).normalized(), 0.19};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  int rim = 0, inside = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const Matrix3d r0 = RotationFromRpy(Vector3d(angle(rng), angle(rng), angle(rng)));
+    Eigen::Matrix<double, 6, 1> x;
+    x << -0.3, 0.1, -0.05, 0.0, 0.0, 0.0;
+    auto ev = EvaluateGraspProblem(obj, table, robot, hand, GraspOptions{}, r0, x);
+    ASSERT_TRUE(ev.ok());
+    const double exact = ev->constraints[1];
+    // Dense samples of the same half (what CheckGrasp tests).
+    const Vector3d size = hand.ellipsoid_size_m;  // not stretched: the object is shorter than 0.06
+    double lowest = 1e9;
+    for (const Vector3d& q : PalmSidePoints(size, -hand.ellipsoid_center_hand, 20000))
+      lowest = std::min(lowest, table.SignedDistance(x.head<3>() + r0 * (hand.ellipsoid_center_hand + q)));
+    EXPECT_LE(exact, lowest + 1e-9) << trial;
+    EXPECT_GE(exact, lowest - 1e-3) << trial;
+    // Which branch: the palm-side half's lowest point is on the rim when the full ellipsoid's
+    // lowest point lies on the other half.
+    const Vector3d towards_palm_root = r0 * (-hand.ellipsoid_center_hand);
+    (towards_palm_root.dot(table.normal) > 0.0 ? rim : inside) += 1;
+  }
+  EXPECT_GT(rim, 5);
+  EXPECT_GT(inside, 5);
 }
 
 // The end-to-end check of issue 4 on a small deterministic set: the ten shapes of
@@ -113,6 +152,38 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
   EXPECT_GE(ok, 19);
 }
 
+// Issue 4's checks on grasps computed on models FITTED (sq-fit's library, the scene's table as
+// support plane) to generated partial views, judged against the TRUE shape: a small deterministic
+// set, the six paper objects at 1 mm noise.
+TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
+  const RobotDescription robot = Icub();
+  int total = 0, ok = 0;
+  for (const ShapeSpec& shape : PaperObjects()) {
+    SceneOptions so;
+    so.noise_sigma_m = 0.001;
+    so.seed = 3;
+    auto scene = MakeScene(shape, so);
+    ASSERT_TRUE(scene.ok()) << scene.status().message();
+    FitOptions fo;
+    fo.support_plane = scene->table;
+    auto fit = FitSuperquadric(scene->cloud, fo);
+    ASSERT_TRUE(fit.ok()) << shape.name << ": " << fit.status().message();
+    const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, robot, {"right", "left"}, GraspOptions{});
+    ++total;
+    ASSERT_GE(r.best, 0) << shape.name << ": " << r.message;
+    const GraspCandidate& g = r.grasps[r.best];
+    const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), scene->truth, scene->table);
+    EXPECT_TRUE(c.above_table) << shape.name;  // the table is known exactly: this must always hold
+    if (c.ok) ++ok;
+    else
+      std::cout << "not ok: " << shape.name << ": palm outside " << c.palm_outside << ", clearance "
+                << c.table_clearance_m << ", centre offset " << c.centre_offset_m << ", reachable " << c.reachable
+                << "\n";
+  }
+  EXPECT_EQ(total, 6);
+  EXPECT_GE(ok, 5);
+}
+
 TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
   const RobotDescription robot = Icub();
   Superquadric tall;
@@ -122,7 +193,8 @@ TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
   GraspResult r = ComputeGrasps(tall, IcubTable(), robot, {"right"}, GraspOptions{});
   ASSERT_EQ(r.grasps.size(), 1u);
   EXPECT_TRUE(r.grasps[0].stretched);
-  EXPECT_NEAR(r.grasps[0].hand_ellipsoid.size.y(), 0.09, 1e-12);
+  // The bottle's largest semi-axis less the table margin (0.01 m in the robot file).
+  EXPECT_NEAR(r.grasps[0].hand_ellipsoid.size.y(), 0.08, 1e-12);
   // The stretched axis lines up with the bottle's (vertical) axis.
   EXPECT_GT(std::abs(r.grasps[0].hand_ellipsoid.rotation.col(1).z()), 0.9);
   GraspOptions no_stretch;

@@ -62,6 +62,26 @@ double RadialClearance(const Superquadric& s, const Vector3d& p_world, Vector3d*
   return r * (1.0 - fm);
 }
 
+// Height above the plane of the lowest point of the palm-side half of an ellipsoid (exponents 1, 1),
+// exactly, and its derivative. The half is {c + A u : |u| = 1, u . m >= 0} with A = R_H S (S the
+// semi-axes, R_H the ellipsoid's axes in the root frame, m the unit axis of the hemisphere in H's
+// frame), so h = n . c + d + min over the hemisphere of v . u with v = A^T n = S R_H^T n: the
+// minimum of a linear function on a hemisphere is at -v/|v| when that lies on it (v . m <= 0),
+// otherwise on the rim at -v_perp/|v_perp| (v_perp = v - (v . m) m). The two branches meet with
+// equal value and gradient at v . m = 0, so the height is C1 in the pose: one smooth constraint
+// instead of one per sampled point, and stronger than them (it holds for the whole continuous
+// half). |.| is smoothed as sqrt(|.|^2 + kTableSmoothing^2) (conservative by < 1e-6 m) because
+// |v_perp| -> 0 when the rim is level. Returns the height; *dphi_dv the gradient of the subtracted
+// term with respect to v.
+constexpr double kTableSmoothing = 1e-6;
+double HalfEllipsoidLowestTerm(const Vector3d& v, const Vector3d& m, Vector3d* dphi_dv) {
+  const double vm = v.dot(m);
+  const Vector3d vv = vm > 0.0 ? Vector3d(v - vm * m) : v;
+  const double phi = std::sqrt(vv.squaredNorm() + kTableSmoothing * kTableSmoothing);
+  if (dphi_dv) *dphi_dv = vv / phi;
+  return phi;
+}
+
 // The optimisation problem of one hand, root frame. Variables x = (t, w): palm position and the
 // rotation vector about the start orientation.
 struct HandProblem {
@@ -70,6 +90,13 @@ struct HandProblem {
   std::vector<Vector3d> points_hand;  // h_i, hand frame
   std::optional<Plane> table;
   double table_margin_m = 0.0;
+  // The table as one exact constraint on H's palm-side half (HalfEllipsoidLowestTerm) when H is an
+  // ellipsoid (exponents 1, 1); otherwise one row per sampled point. H's semi-axes (stretched),
+  // hand_from_ellipsoid and the hemisphere's axis towards the palm in H's frame.
+  bool table_exact = false;
+  Vector3d h_size = Vector3d::Ones();
+  Matrix3d hand_from_ellipsoid = Matrix3d::Identity();
+  Vector3d towards_palm_unit = -Vector3d::UnitZ();
   double palm_clearance_m = 0.0;
   std::vector<ApproachCone> cones;
   std::vector<Superquadric> obstacles;
@@ -78,28 +105,48 @@ struct HandProblem {
   // perpendicular to the palm normal n = R n_hand and c_H = t + R c_hand.
   double centring_weight = 0.0;
   double centring_scale_m = 0.03;
+  // Centring constraint (GraspOptions::centring_tolerance_m): |P (c_H - c_O)|^2 / s^2 <= bound, in
+  // units of s^2 so that Ipopt's and our feasibility tolerances mean the same as for the other
+  // rows; no row when the tolerance is 0.
+  double centring_bound = 0.0;
   Vector3d c_hand = Vector3d::Zero();
   Vector3d n_hand = Vector3d::UnitZ();
 
   int NumConstraints() const {
     const int l = static_cast<int>(points_hand.size());
-    return 1 + (table ? l : 0) + static_cast<int>(cones.size()) +
+    return 1 + (table ? (table_exact ? 1 : l) : 0) + static_cast<int>(cones.size()) + (centring_bound > 0.0 ? 1 : 0) +
            static_cast<int>(obstacles.size()) * (l + 1);
+  }
+  int TableRows() const { return table ? (table_exact ? 1 : static_cast<int>(points_hand.size())) : 0; }
+  // Height of H's palm-side half above the table at (t, R), exactly (table_exact) or the min over
+  // the sampled points; the gradients when both pointers are given (jr: J_r(w)).
+  double TableClearance(const Vector3d& t, const Matrix3d& r) const {
+    if (!table) return kInf;
+    if (table_exact) {
+      const Vector3d v = h_size.asDiagonal() * (hand_from_ellipsoid.transpose() * (r.transpose() * table->normal));
+      return table->SignedDistance(t + r * c_hand) - HalfEllipsoidLowestTerm(v, towards_palm_unit, nullptr);
+    }
+    double low = kInf;
+    for (const Vector3d& h : points_hand) low = std::min(low, table->SignedDistance(t + r * h));
+    return low;
   }
   // Lower and upper bounds of every constraint, in the order of Evaluate.
   void Bounds(double* lo, double* hi) const {
     int k = 0;
     lo[k] = palm_clearance_m, hi[k++] = kInf;
     if (table)
-      for (std::size_t i = 0; i < points_hand.size(); ++i) lo[k] = table_margin_m, hi[k++] = kInf;
+      for (int i = 0; i < TableRows(); ++i) lo[k] = table_margin_m, hi[k++] = kInf;
     for (const auto& c : cones) lo[k] = std::cos(c.half_angle_rad), hi[k++] = kInf;
+    if (centring_bound > 0.0) lo[k] = -kInf, hi[k++] = centring_bound;
     for (std::size_t o = 0; o < obstacles.size(); ++o)
       for (std::size_t i = 0; i <= points_hand.size(); ++i) lo[k] = 0.0, hi[k++] = kInf;
   }
 
-  // Cost, its gradient, constraints and their (dense, row-major m x 6) Jacobian at x. Any output
-  // pointer may be null.
-  void Evaluate(const Matrix3d& r_start, const double* x, double* cost, double* grad, double* g, double* jac) const {
+  // Cost, its gradient, constraints and their (dense, row-major m x 6) Jacobian at x, and the
+  // Gauss-Newton matrix of the cost (6 x 6; needs grad): 2/L sum J_i J_i^T over the points' residual
+  // gradients J_i plus 2 k J_e^T J_e of the centring term. Any output pointer may be null.
+  void Evaluate(const Matrix3d& r_start, const double* x, double* cost, double* grad, double* g, double* jac,
+                Eigen::Matrix<double, 6, 6>* gauss_newton = nullptr) const {
     const Vector3d t(x[0], x[1], x[2]);
     const Vector3d w(x[3], x[4], x[5]);
     const Matrix3d r = r_start * RotationFromRotationVector(w);
@@ -110,13 +157,17 @@ struct HandProblem {
     if (cost || grad) {
       double f = 0.0;
       Eigen::Matrix<double, 6, 1> df = Eigen::Matrix<double, 6, 1>::Zero();
+      if (gauss_newton) gauss_newton->setZero();
       for (const Vector3d& h : points_hand) {
         Vector3d gp;
         const double res = Field(object, t + r * h, power, grad ? &gp : nullptr) - 1.0;
         f += res * res;
         if (grad) {
-          df.head<3>() += 2.0 * res * gp;
-          df.tail<3>() += 2.0 * res * (gp.transpose() * d_rot(h)).transpose();
+          Eigen::Matrix<double, 6, 1> ji;
+          ji.head<3>() = gp;
+          ji.tail<3>() = (gp.transpose() * d_rot(h)).transpose();
+          df += 2.0 * res * ji;
+          if (gauss_newton) gauss_newton->selfadjointView<Eigen::Lower>().rankUpdate(ji, 2.0 / l);
         }
       }
       f /= l;
@@ -134,11 +185,17 @@ struct HandProblem {
           const Matrix3d de_dw = proj * d_rot(c_hand) - (n * d.transpose() + n.dot(d) * Matrix3d::Identity()) * d_rot(n_hand);
           df.head<3>() += 2.0 * k * proj * e;
           df.tail<3>() += 2.0 * k * de_dw.transpose() * e;
+          if (gauss_newton) {
+            Eigen::Matrix<double, 3, 6> je;
+            je << proj, de_dw;
+            gauss_newton->selfadjointView<Eigen::Lower>().rankUpdate(je.transpose(), 2.0 * k);
+          }
         }
       }
       if (cost) *cost = f;
       if (grad)
         for (int i = 0; i < 6; ++i) grad[i] = df[i];
+      if (gauss_newton) *gauss_newton = gauss_newton->selfadjointView<Eigen::Lower>();
     }
     if (!g && !jac) return;
     int k = 0;
@@ -154,7 +211,18 @@ struct HandProblem {
       const double v = RadialClearance(object, t, &gp);  // palm outside by a clearance [m]
       put(v, gp, Vector3d::Zero());
     }
-    if (table) {
+    if (table && table_exact) {
+      // The lowest point of the continuous palm-side half (HalfEllipsoidLowestTerm), with
+      // d(R^T n)/dw = [R^T n]x J_r.
+      const Vector3d& nrm = table->normal;
+      const Vector3d rt_n = r.transpose() * nrm;
+      const Matrix3d st = h_size.asDiagonal() * hand_from_ellipsoid.transpose();
+      Vector3d dphi_dv;
+      const double phi = HalfEllipsoidLowestTerm(st * rt_n, towards_palm_unit, &dphi_dv);
+      const Eigen::Matrix3d dv_dw = st * Skew(rt_n) * jr;
+      put(table->SignedDistance(t + r * c_hand) - phi, nrm,
+          (nrm.transpose() * d_rot(c_hand)).transpose() - dv_dw.transpose() * dphi_dv);
+    } else if (table) {
       // h(p_i) = n . p_i + d >= margin for every point: smooth, and right for a tilted plane.
       for (const Vector3d& h : points_hand) {
         const Vector3d p = t + r * h;
@@ -165,6 +233,16 @@ struct HandProblem {
       // (R a) . d >= cos(half angle).
       put((r * c.axis_hand).dot(c.direction_root), Vector3d::Zero(),
           (c.direction_root.transpose() * d_rot(c.axis_hand)).transpose());
+    }
+    if (centring_bound > 0.0) {
+      // |e|^2 / s^2 with e = P d as in the centring term: gradient 2 e^T [P, de/dw] / s^2.
+      const double k2 = 1.0 / (centring_scale_m * centring_scale_m);
+      const Vector3d n = r * n_hand;
+      const Vector3d d = t + r * c_hand - object.center;
+      const Matrix3d proj = Matrix3d::Identity() - n * n.transpose();
+      const Vector3d e = proj * d;
+      const Matrix3d de_dw = proj * d_rot(c_hand) - (n * d.transpose() + n.dot(d) * Matrix3d::Identity()) * d_rot(n_hand);
+      put(k2 * e.squaredNorm(), 2.0 * k2 * proj * e, 2.0 * k2 * de_dw.transpose() * e);
     }
     for (const auto& ob : obstacles) {
       for (int i = 0; i <= l; ++i) {
@@ -180,8 +258,8 @@ struct HandProblem {
 // Ipopt's view of one start.
 class HandNlp : public Ipopt::TNLP {
  public:
-  HandNlp(const HandProblem& p, const Matrix3d& r_start, const Vector3d& t_start)
-      : p_(p), r_start_(r_start), t_start_(t_start) {}
+  HandNlp(const HandProblem& p, const Matrix3d& r_start, const Vector3d& t_start, GraspHessian hessian)
+      : p_(p), hessian_(hessian), r_start_(r_start), t_start_(t_start) {}
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
                     IndexStyleEnum& style) override {
@@ -233,10 +311,13 @@ class HandNlp : public Ipopt::TNLP {
     std::copy(jac_x_.begin(), jac_x_.end(), values);
     return true;
   }
-  // Hessian of the Lagrangian sigma f + sum lambda_k g_k by forward differences of its ANALYTIC
-  // gradient (6 extra gradient evaluations, microseconds for n = 6): Newton steps converge in a
-  // fraction of the iterations a limited-memory quasi-Newton needs here, and each Ipopt
-  // iteration costs far more than these evaluations.
+  // Hessian of the Lagrangian sigma f + sum lambda_k g_k. kFiniteDifference: forward differences
+  // of its ANALYTIC gradient (6 extra evaluations of every term). kGaussNewton: the cost's
+  // Gauss-Newton matrix (exact first-derivative products, positive semi-definite, no extra pass
+  // over the points) plus forward differences of the constraints' analytic Jacobian only (a few
+  // cheap rows; their curvature, e.g. the palm's clearance around a curved object, matters).
+  // Newton-type steps converge in a fraction of the iterations a limited-memory quasi-Newton
+  // needs here.
   bool eval_h(Ipopt::Index, const double* x, bool, double sigma, Ipopt::Index m, const double* lambda, bool,
               Ipopt::Index, Ipopt::Index* rows, Ipopt::Index* cols, double* values) override {
     if (!values) {
@@ -245,19 +326,22 @@ class HandNlp : public Ipopt::TNLP {
         for (int j = 0; j <= i; ++j) rows[k] = i, cols[k] = j, ++k;
       return true;
     }
+    const bool gauss_newton = hessian_ == GraspHessian::kGaussNewton;
     jac_.resize(6 * m);
+    // Gradient of sum lambda_k g_k (+ sigma f unless Gauss-Newton) at xx.
     auto lagrangian_gradient = [&](const double* xx, double* out) {
-      double gf[6];
-      p_.Evaluate(r_start_, xx, nullptr, gf, nullptr, jac_.data());
+      double gf[6] = {0, 0, 0, 0, 0, 0};
+      p_.Evaluate(r_start_, xx, nullptr, gauss_newton ? nullptr : gf, nullptr, jac_.data());
       for (int i = 0; i < 6; ++i) {
         out[i] = sigma * gf[i];
         for (int k = 0; k < m; ++k) out[i] += lambda[k] * jac_[6 * k + i];
       }
     };
-    double g0[6], g1[6], hess[6][6], xx[6];
+    double g0[6], g1[6], xx[6];
+    Eigen::Matrix<double, 6, 6> hess = Eigen::Matrix<double, 6, 6>::Zero();
     Update(x);
     for (int i = 0; i < 6; ++i) {
-      g0[i] = sigma * grad_[i];
+      g0[i] = gauss_newton ? 0.0 : sigma * grad_[i];
       for (int k = 0; k < m; ++k) g0[i] += lambda[k] * jac_x_[6 * k + i];
     }
     for (int j = 0; j < 6; ++j) {
@@ -265,11 +349,13 @@ class HandNlp : public Ipopt::TNLP {
       for (int i = 0; i < 6; ++i) xx[i] = x[i];
       xx[j] += h;
       lagrangian_gradient(xx, g1);
-      for (int i = 0; i < 6; ++i) hess[i][j] = (g1[i] - g0[i]) / h;
+      for (int i = 0; i < 6; ++i) hess(i, j) = (g1[i] - g0[i]) / h;
     }
+    hess = 0.5 * (hess + hess.transpose()).eval();
+    if (gauss_newton) hess += sigma * gn_;
     int k = 0;
     for (int i = 0; i < 6; ++i)
-      for (int j = 0; j <= i; ++j) values[k++] = 0.5 * (hess[i][j] + hess[j][i]);
+      for (int j = 0; j <= i; ++j) values[k++] = hess(i, j);
     return true;
   }
 
@@ -289,13 +375,16 @@ class HandNlp : public Ipopt::TNLP {
     const int m = p_.NumConstraints();
     g_.resize(m);
     jac_x_.resize(6 * m);
-    p_.Evaluate(r_start_, x, &f_, grad_, g_.data(), jac_x_.data());
+    p_.Evaluate(r_start_, x, &f_, grad_, g_.data(), jac_x_.data(),
+                hessian_ == GraspHessian::kGaussNewton ? &gn_ : nullptr);
     std::copy(x, x + 6, x_cached_);
     valid_ = true;
   }
 
   const HandProblem& p_;
+  GraspHessian hessian_;
   std::vector<double> jac_;
+  Eigen::Matrix<double, 6, 6> gn_ = Eigen::Matrix<double, 6, 6>::Zero();  // cached with f at x_cached_
   // The cache of Update: f, grad f, g and the Jacobian at x_cached_.
   bool valid_ = false;
   double x_cached_[6] = {0, 0, 0, 0, 0, 0};
@@ -409,8 +498,13 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   // H, stretched for lifting (paper III-C-3).
   Vector3d h_size = hand.ellipsoid_size_m;
   *stretched = false;
-  if (o.stretch_for_lifting && hand.stretch_axis >= 0 && object.size.maxCoeff() > h_size[hand.stretch_axis]) {
-    h_size[hand.stretch_axis] = object.size.maxCoeff();
+  // Stretched to the object's largest semi-axis less the table margin: a hand centred on an
+  // upright object as long as H would otherwise touch the table with H's end, which the table
+  // constraint forbids, and the hand would have to move up by the margin, off-centre.
+  const double margin = o.table_margin_m >= 0.0 ? o.table_margin_m : robot.table_margin_m;
+  const double stretch_to = object.size.maxCoeff() - (table ? margin : 0.0);
+  if (o.stretch_for_lifting && hand.stretch_axis >= 0 && stretch_to > h_size[hand.stretch_axis]) {
+    h_size[hand.stretch_axis] = stretch_to;
     *stretched = true;
   }
   *size = h_size;
@@ -427,6 +521,10 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   for (const Vector3d& q : PalmSidePoints(h_size, towards_palm, l)) p.points_hand.push_back(c_hand + e * q);
   p.table = table;
   p.table_margin_m = o.table_margin_m >= 0.0 ? o.table_margin_m : robot.table_margin_m;
+  p.table_exact = o.exact_table_constraint && hand.ellipsoid_epsilon.isApprox(Eigen::Vector2d(1.0, 1.0), 1e-12);
+  p.h_size = h_size;
+  p.hand_from_ellipsoid = e;
+  p.towards_palm_unit = towards_palm.normalized();
   p.palm_clearance_m = o.palm_clearance_m;
   p.cones = hand.cones;
   p.obstacles = o.obstacles;
@@ -434,6 +532,7 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   p.ws_max = hand.workspace_max_root;
   p.centring_weight = o.centring_weight;
   p.centring_scale_m = hand.ellipsoid_size_m.minCoeff();
+  p.centring_bound = std::pow(o.centring_tolerance_m / p.centring_scale_m, 2);
   p.c_hand = c_hand;
   p.n_hand = hand.palm_normal_hand;
   return p;
@@ -470,7 +569,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   int reachable_found = 0;
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const auto ts = Clock::now();
-    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]));
+    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.hessian);
     const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     c.solve_time_ms += MsSince(ts);
     StartOutcome out;
@@ -528,12 +627,8 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
 
   c.palm_clearance_m = RadialClearance(object, b.t, nullptr);
-  c.table_clearance_m = kInf;
-  for (const Vector3d& h : p.points_hand) {
-    const Vector3d q = b.t + b.r * h;
-    c.points_root.push_back(q);
-    if (table) c.table_clearance_m = std::min(c.table_clearance_m, table->SignedDistance(q));
-  }
+  c.table_clearance_m = p.TableClearance(b.t, b.r);
+  for (const Vector3d& h : p.points_hand) c.points_root.push_back(b.t + b.r * h);
   for (const auto& cone : hand.cones) {
     const double cosine = std::clamp((b.r * cone.axis_hand).dot(cone.direction_root), -1.0, 1.0);
     c.cones.push_back({cone.axis_name, std::acos(cosine), cone.half_angle_rad});
@@ -574,6 +669,7 @@ Status ValidateGraspOptions(const GraspOptions& o) {
   if (o.num_starts < 1 || o.num_starts > 24) return InvalidArgument("num_starts: expected 1..24");
   if (!(o.palm_clearance_m >= 0.0)) return InvalidArgument("palm_clearance_m: expected >= 0");
   if (!(o.centring_weight >= 0.0)) return InvalidArgument("centring_weight: expected >= 0");
+  if (!(o.centring_tolerance_m >= 0.0)) return InvalidArgument("centring_tolerance_m: expected >= 0");
   if (!(o.tolerance > 0.0) || !(o.constraint_tolerance > 0.0) || !(o.feasibility_tolerance > 0.0))
     return InvalidArgument("tolerances must be > 0");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
@@ -643,7 +739,7 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("mu_strategy", "adaptive");
+  app->Options()->SetStringValue("mu_strategy", o.adaptive_mu ? "adaptive" : "monotone");
   app->Options()->SetNumericValue("tol", o.tolerance);
   app->Options()->SetNumericValue("constr_viol_tol", o.constraint_tolerance);
   app->Options()->SetNumericValue("acceptable_tol", 1e-4);

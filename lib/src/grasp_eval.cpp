@@ -7,13 +7,12 @@
 
 namespace sq {
 
-GraspCheck CheckGrasp(const GraspCandidate& c, const HandDescription& hand, const Superquadric& truth,
-                      const Plane& table, const GraspCheckOptions& o) {
-  GraspCheck k;
-  const Vector3d palm = c.root_from_hand.translation();
-  k.palm_inside_outside = InsideOutside(truth, palm);
-  k.palm_outside = k.palm_inside_outside > 1.0;
+namespace {
 
+// The table and centring checks, and the verdict, given the palm's verdict and the true centroid.
+GraspCheck FinishCheck(GraspCheck k, const GraspCandidate& c, const HandDescription& hand, const Vector3d& centroid,
+                       const Plane& table, const GraspCheckOptions& o) {
+  const Vector3d palm = c.root_from_hand.translation();
   // The palm-side half of the posed H, densely: the hemisphere of H facing the palm.
   const Superquadric& h = c.hand_ellipsoid;
   Vector3d towards_palm = h.rotation.transpose() * (palm - h.center);
@@ -23,14 +22,33 @@ GraspCheck CheckGrasp(const GraspCandidate& c, const HandDescription& hand, cons
     k.table_clearance_m = std::min(k.table_clearance_m, table.SignedDistance(h.WorldFromObject(q)));
   k.above_table = k.table_clearance_m >= 0.0;
 
-  // The true superquadric is centrally symmetric, so its centroid is its centre.
   const Vector3d n = c.root_from_hand.linear() * hand.palm_normal_hand;
-  const Vector3d d = h.center - truth.center;
+  const Vector3d d = h.center - centroid;
   k.centre_offset_m = (d - d.dot(n) * n).norm();
   k.centred = k.centre_offset_m <= o.centre_tolerance_m;
   k.reachable = c.reach && c.reach->reachable;
   k.ok = k.palm_outside && k.above_table && k.centred && k.reachable;
   return k;
+}
+
+}  // namespace
+
+GraspCheck CheckGrasp(const GraspCandidate& c, const HandDescription& hand, const Superquadric& truth,
+                      const Plane& table, const GraspCheckOptions& o) {
+  GraspCheck k;
+  k.palm_inside_outside = InsideOutside(truth, c.root_from_hand.translation());
+  k.palm_outside = k.palm_inside_outside > 1.0;
+  // The true superquadric is centrally symmetric, so its centroid is its centre.
+  return FinishCheck(k, c, hand, truth.center, table, o);
+}
+
+GraspCheck CheckGrasp(const GraspCandidate& c, const HandDescription& hand, const TrueShape& truth,
+                      const Plane& table, const GraspCheckOptions& o) {
+  if (truth.kind() == TrueShape::Kind::kSuperquadric) return CheckGrasp(c, hand, truth.superquadric(), table, o);
+  GraspCheck k;
+  k.palm_outside = !truth.Contains(c.root_from_hand.translation());
+  k.palm_inside_outside = k.palm_outside ? 2.0 : 0.0;
+  return FinishCheck(k, c, hand, truth.Centroid(), table, o);
 }
 
 Plane IcubTable() { return Plane{Vector3d::UnitZ(), 0.19}; }

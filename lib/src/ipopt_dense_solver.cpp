@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <vector>
 
@@ -55,14 +56,12 @@ void DenseFactor(ipfint* n_ptr, ipfint* nz_ptr, const ipfint* irn, const ipfint*
   double* ipiv_store = f + static_cast<long>(n) * n;
   Eigen::Map<Eigen::MatrixXd> m(f, n, n);
   m.setZero();
-  double scale = 0.0;
   for (int k = 0; k < nz; ++k) {
     int i = irn[k] - 1, j = icn[k] - 1;
     if (i < 0 || j < 0 || i >= n || j >= n) continue;  // MA27 ignores out-of-range entries
     if (i < j) std::swap(i, j);
     m(i, j) += a[k];
   }
-  scale = m.triangularView<Eigen::Lower>().toDenseMatrix().cwiseAbs().maxCoeff();
   // Bunch-Kaufman LDL^T (LAPACK dsytrf); the inertia of D is the matrix's (Sylvester).
   std::vector<int> ipiv(n);
   int lwork = -1, lapack_info = 0;
@@ -76,8 +75,15 @@ void DenseFactor(ipfint* n_ptr, ipfint* nz_ptr, const ipfint* irn, const ipfint*
     info[0] = -5;
     return;
   }
+  // A pivot counts as zero only when it is (below the smallest normal number, i.e.) exactly zero,
+  // as MA27 with its default CNTL(3) = 0 does. A threshold relative to the largest entry is wrong
+  // for Ipopt's KKT systems: near the solution the barrier terms of active and inactive
+  // constraints differ by 10^16 and more, so legitimate pivots fell below such a threshold, the
+  // system was reported singular at every regularisation Ipopt tried (up to 10^19), and the solve
+  // fell into the restoration phase (measured: 146 restoration iterations in 20 one-start solves,
+  // none with MUMPS).
   int negative = 0, zero = 0;
-  const double tiny = 1e-14 * std::max(scale, 1e-300);
+  const double tiny = std::numeric_limits<double>::min();
   for (int k = 0; k < n;) {
     if (ipiv[k] > 0) {  // 1 x 1 block
       const double d = m(k, k);
@@ -87,7 +93,7 @@ void DenseFactor(ipfint* n_ptr, ipfint* nz_ptr, const ipfint* irn, const ipfint*
     } else {  // 2 x 2 block [[a, b], [b, c]]: its eigenvalues' signs
       const double a11 = m(k, k), b = m(k + 1, k), c = m(k + 1, k + 1);
       const double det = a11 * c - b * b, tr = a11 + c;
-      if (std::abs(det) <= tiny * tiny) {
+      if (std::abs(det) <= tiny) {
         ++zero;
         if (tr < 0.0) ++negative;
       } else if (det < 0.0) {

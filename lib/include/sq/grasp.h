@@ -37,6 +37,9 @@ namespace sq {
 
 enum class GraspCost { kInsideOutside, kInsideOutsidePowerE1 };
 const char* GraspCostName(GraspCost cost);  // "inside_outside", "inside_outside_e1"
+// The Hessian of the Lagrangian Ipopt gets: forward differences of the analytic gradient of every
+// term, or the cost's Gauss-Newton matrix plus forward differences of the constraints' Jacobian.
+enum class GraspHessian { kFiniteDifference, kGaussNewton };
 
 struct GraspOptions {
   // Cost form (see the file comment). Default kInsideOutsidePowerE1 (measured better, README).
@@ -50,11 +53,17 @@ struct GraspOptions {
   // Default 2.
   int stop_after_reachable = 2;
   // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
-  // III-C-3, centring the hand for lifting). Default true.
+  // III-C-3, centring the hand for lifting), less the table margin when there is a table (so that
+  // a centred hand clears the table on an upright object). Default true.
   bool stretch_for_lifting = true;
   // Clearance of every sampled point above the table [m]; negative takes the robot file's
   // table.margin_m. Default -1.
   double table_margin_m = -1.0;
+  // The table as ONE constraint, the exact height of the lowest point of H's continuous palm-side
+  // half (closed form for an ellipsoid H, exponents 1, 1; C1 in the pose), instead of one row per
+  // sampled point (always used when H is not an ellipsoid). Stronger than the per-point rows and
+  // far cheaper: the KKT system shrinks from ~80 to ~14 rows (README). Default true.
+  bool exact_table_constraint = true;
   // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m]
   // (>= 0): room for the model's error, since the palm is checked against the true shape.
   // Default 0.01.
@@ -64,12 +73,22 @@ struct GraspOptions {
   // Eq. 3 alone fixes only the stretched axis (III-C-3); this centres the hand along the fingers
   // too, which lifting needs. 0 turns it off (the paper's cost). Default 10 (measured, README).
   double centring_weight = 10.0;
+  // And as a constraint: that offset at most this [m] (>= 0; 0: no constraint). With the term
+  // alone the solver traded centring for the surface fit or reachability on large objects
+  // (off-centre by 3-7 cm on tall boxes, README). Default 0.01 (the check allows 0.02 against the
+  // true shape; the rest is room for the fit's error).
+  double centring_tolerance_m = 0.01;
   // Extra obstacles, root frame: every sampled point and the palm keep F^e1 >= 1 for each.
   std::vector<Superquadric> obstacles;
   // Ipopt: tolerance on the scaled NLP error, constraint violation tolerance, iteration cap.
   double tolerance = 1e-6;
   double constraint_tolerance = 1e-6;
   int max_iterations = 200;
+  // Hessian of the Lagrangian (see GraspHessian; measured in bench/grasp_bench.cpp).
+  GraspHessian hessian = GraspHessian::kFiniteDifference;
+  // Ipopt's barrier parameter update: adaptive (quality-function oracle, true) or monotone
+  // Fiacco-McCormick (false).
+  bool adaptive_mu = true;
   // A start's result counts as feasible when no constraint or bound is violated by more than this
   // (metres for the table, cosine for cones, F^e1 for the palm and obstacles). Default 1e-4.
   double feasibility_tolerance = 1e-4;
@@ -110,7 +129,8 @@ struct GraspCandidate {
   int start_chosen = -1;
   // Constraint values at the solution.
   double palm_clearance_m = 0.0;         // radial clearance of the palm from the model [m]
-  double table_clearance_m = 0.0;        // min over sampled points of h(p_i) (inf without plane)
+  double table_clearance_m = 0.0;        // lowest point of H's palm-side half above the table: exact
+                                         // (ellipsoid H) or min over the sampled points (inf without plane)
   std::vector<ConeValue> cones;
   double obstacle_value = 0.0;           // min over obstacles and points of F^e1 - 1 (inf if none)
   bool in_workspace = true;
@@ -139,8 +159,9 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
 std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count);
 
 // One hand's optimisation problem at x = (t, w) with R = r_start Exp(w), as Ipopt sees it: for
-// checking the analytic derivatives. Constraint order: palm clearance, the table per point (when
-// a plane is given), the cones, the obstacles per point and palm.
+// checking the analytic derivatives. Constraint order: palm clearance, the table (one exact row,
+// or one per point; when a plane is given), the cones, the centring (when its tolerance is > 0),
+// the obstacles per point and palm.
 struct GraspProblemEvaluation {
   double objective = 0.0;
   Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();

@@ -11,6 +11,7 @@
 #include "sq/plane.h"
 #include "sq/robot.h"
 #include "sq/superquadric.h"
+#include "sq/true_shape.h"
 
 namespace sq {
 
@@ -36,6 +37,11 @@ struct GraspCheck {
 // `truth` is the true object (root frame), `table` the true support plane; the palm normal comes
 // from the hand description of the candidate's hand.
 GraspCheck CheckGrasp(const GraspCandidate& candidate, const HandDescription& hand, const Superquadric& truth,
+                      const Plane& table, const GraspCheckOptions& options = {});
+// The same checks against a posed true shape of a benchmark scene (scene.h): a superquadric as
+// above, or a mesh (e.g. a YCB object): the palm outside the solid (TrueShape::Contains;
+// palm_inside_outside is then 2 outside, 0 inside), the centre offset from the solid's centroid.
+GraspCheck CheckGrasp(const GraspCandidate& candidate, const HandDescription& hand, const TrueShape& truth,
                       const Plane& table, const GraspCheckOptions& options = {});
 
 struct TableScene {
