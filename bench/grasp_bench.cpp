@@ -284,6 +284,9 @@ int main(int argc, char** argv) {
     mono.adaptive_mu = false;
     GraspOptions rows;
     rows.exact_table_constraint = false;
+    GraspOptions stop1;
+    stop1.stop_after_reachable = 1;
+    for (int noise : {0, 1, 2}) Sweep("stop after 1 reachable start", stop1, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("Hessian: Gauss-Newton cost", gn, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("mu monotone", mono, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("table: one row per point", rows, 4, noise);

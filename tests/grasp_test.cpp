@@ -134,7 +134,7 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
       const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), scene.truth, table);
       // The optimiser's own constraints hold on the model.
       EXPECT_GE(g.table_clearance_m, robot.table_margin_m - 1e-4) << scene.name;
-      EXPECT_GE(g.palm_clearance_m, 0.01 - 1e-4) << scene.name;
+      EXPECT_GE(g.palm_clearance_m, GraspOptions{}.palm_clearance_m - 1e-4) << scene.name;
       for (const auto& cone : g.cones) EXPECT_LE(cone.angle_rad, cone.half_angle_rad + 1e-3) << scene.name;
       EXPECT_TRUE(g.in_workspace);
       // The pre-grasp is 0.075 m back along the fingers and 0.015 m off the palm.

@@ -30,11 +30,31 @@ Matrix3d RightJacobian(const Vector3d& w) {
   return Matrix3d::Identity() - (1.0 - std::cos(th)) / (th * th) * k + (th - std::sin(th)) / (th * th * th) * k * k;
 }
 
+// F at an object-frame point and its gradient with respect to the point only: the same formulas as
+// InsideOutsideWithDerivatives (superquadric.h) without the size and exponent derivatives the
+// grasp never uses, whose logarithms and extra powers were a third of the solver's evaluation
+// time (profile, README). With u = |x/a1|^(2/e2), G = u + v: dF/dx = (2/e1) G^(e2/e1 - 1) u / x.
+// Checked against InsideOutsideWithDerivatives by the derivative test of the grasp problem.
+double InsideOutsideAndPointGradient(const Vector3d& a, const Eigen::Vector2d& e, const Vector3d& p, Vector3d* d_point) {
+  const double e1 = e[0], e2 = e[1];
+  auto abs_pow = [](double t, double q) { return t == 0.0 ? 0.0 : std::pow(std::abs(t), q); };
+  const double u = abs_pow(p.x() / a.x(), 2.0 / e2), v = abs_pow(p.y() / a.y(), 2.0 / e2);
+  const double w = abs_pow(p.z() / a.z(), 2.0 / e1);
+  const double g = u + v;
+  const double gq = abs_pow(g, e2 / e1);
+  if (d_point) {
+    const double gq_over_g = g > 0.0 ? gq / g : 0.0;
+    *d_point = (2.0 / e1) * Vector3d(p.x() == 0.0 ? 0.0 : gq_over_g * u / p.x(), p.y() == 0.0 ? 0.0 : gq_over_g * v / p.y(),
+                                     p.z() == 0.0 ? 0.0 : w / p.z());
+  }
+  return gq + w;
+}
+
 // F (power = false) or F^e1 (power = true) of `s` at a world point, and its gradient in the world.
 double Field(const Superquadric& s, const Vector3d& p_world, bool power, Vector3d* grad_world) {
-  const InsideOutsideDerivatives d = InsideOutsideWithDerivatives(s.size, s.epsilon, s.ObjectFromWorld(p_world));
-  Vector3d g = s.rotation * d.d_point;
-  double v = d.value;
+  Vector3d d_point;
+  double v = InsideOutsideAndPointGradient(s.size, s.epsilon, s.ObjectFromWorld(p_world), grad_world ? &d_point : nullptr);
+  Vector3d g = grad_world ? Vector3d(s.rotation * d_point) : Vector3d::Zero();
   if (power) {
     const double e1 = s.epsilon[0];
     const double vp = v > 0.0 ? std::pow(v, e1) : 0.0;
@@ -569,6 +589,8 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   int reachable_found = 0;
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const auto ts = Clock::now();
+    // A fresh TNLP per start: ReOptimizeTNLP on one object per hand was measured at 3x the
+    // instructions per later start (they inherit the previous solve's state; README).
     Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.hessian);
     const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     c.solve_time_ms += MsSince(ts);

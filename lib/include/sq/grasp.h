@@ -66,8 +66,9 @@ struct GraspOptions {
   bool exact_table_constraint = true;
   // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m]
   // (>= 0): room for the model's error, since the palm is checked against the true shape.
-  // Default 0.01.
-  double palm_clearance_m = 0.01;
+  // Default 0.015 (measured on sq-fit's models of partial views: 0.01 left the palm inside the
+  // true shape in 3-6 % of the scenes at 1-2 mm noise, 0.015 in none; README).
+  double palm_clearance_m = 0.015;
   // Weight of the centring term added to the cost: w |P (c_H - c_O)|^2 / s^2, the offset of H's
   // centre from the object's centre perpendicular to the palm normal, s = H's smallest semi-axis.
   // Eq. 3 alone fixes only the stretched axis (III-C-3); this centres the hand along the fingers
