@@ -284,9 +284,9 @@ int main(int argc, char** argv) {
     mono.adaptive_mu = false;
     GraspOptions rows;
     rows.exact_table_constraint = false;
-    GraspOptions stop1;
-    stop1.stop_after_reachable = 1;
-    for (int noise : {0, 1, 2}) Sweep("stop after 1 reachable start", stop1, 4, noise);
+    GraspOptions stop2;
+    stop2.stop_after_reachable = 2;
+    for (int noise : {0, 1, 2}) Sweep("stop after 2 reachable starts", stop2, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("Hessian: Gauss-Newton cost", gn, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("mu monotone", mono, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("table: one row per point", rows, 4, noise);
@@ -299,6 +299,8 @@ int main(int argc, char** argv) {
     for (int noise : {0, 1, 2}) Sweep("defaults", defaults, 4, noise);
     Sweep("sq-fit on a view, sigma 1 mm", defaults, 4, 0, 0.001);
     Sweep("sq-fit on a view, sigma 3 mm", defaults, 4, 0, 0.003);
+    for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted: paper objects + others", defaults, "sq", 3, noise);
+    for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted: YCB meshes", defaults, "ycb", 3, noise);
     GraspOptions f = defaults;
     f.cost = GraspCost::kInsideOutside;
     Sweep("cost (F - 1)^2 (paper form)", f, 4, 1);

@@ -50,8 +50,9 @@ struct GraspOptions {
   // the object's axes, ranked by how well they meet the approach cones. Default 8.
   int num_starts = 8;
   // Stop trying starts once this many gave feasible, reachable candidates (0: try them all).
-  // Default 2.
-  int stop_after_reachable = 2;
+  // Default 1: with the centring constraint the first reachable start passes as often as the
+  // better of two, at about half the time (README).
+  int stop_after_reachable = 1;
   // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
   // III-C-3, centring the hand for lifting), less the table margin when there is a table (so that
   // a centred hand clears the table on an upright object). Default true.
