@@ -64,15 +64,18 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The model from sq-fit's library on a partial view of the truth seen from the iCub's head
-// (camera 0.3 m above the waist, looking at the object), 1000 points, Gaussian noise sigma.
+// The model from sq-fit's library (with the table as support plane) on a partial view of the truth
+// seen from the iCub's head (camera 0.3 m above the waist, looking at the object), 1000 points,
+// Gaussian noise sigma.
 Superquadric FittedModel(const Superquadric& truth, double sigma_m, std::uint64_t seed) {
   PartialViewOptions v;
   v.camera_position = Vector3d(0.0, 0.0, 0.3);
   v.num_points = 1000;
   v.noise_sigma_m = sigma_m;
   v.seed = seed;
-  auto fit = FitSuperquadric(MakePartialView(truth, v).cloud);
+  FitOptions fo;
+  fo.support_plane = IcubTable();  // as sq-fit --table
+  auto fit = FitSuperquadric(MakePartialView(truth, v).cloud, fo);
   return fit.ok() ? fit->superquadric : truth;
 }
 

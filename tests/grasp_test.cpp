@@ -174,6 +174,7 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
     const GraspCandidate& g = r.grasps[r.best];
     const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), scene->truth, scene->table);
     EXPECT_TRUE(c.above_table) << shape.name;  // the table is known exactly: this must always hold
+    EXPECT_LE(g.centre_offset_m, GraspOptions{}.centring_tolerance_m + 1e-3) << shape.name;  // centred on the model
     if (c.ok) ++ok;
     else
       std::cout << "not ok: " << shape.name << ": palm outside " << c.palm_outside << ", clearance "
@@ -181,6 +182,8 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
                 << "\n";
   }
   EXPECT_EQ(total, 6);
+  // 5 of 6: the cereal box's fit grows its hidden depth (model centre 4 cm behind the true one), so
+  // a grasp centred on the model is 5 cm off the true centroid (README, sq-grasp).
   EXPECT_GE(ok, 5);
 }
 
