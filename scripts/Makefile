@@ -1,5 +1,8 @@
-# Batch evaluation of the toolkit against known truth (issue 6): scenes -> sq-fit (both solvers)
-# -> sq-grasp (both hands) -> sq-eval score -> CSV, Markdown report, plots and pictures.
+# Batch evaluation of the toolkit against known truth (issue 6): scenes on a table -> sq-filter
+# (table plane, object cluster) -> sq-fit (both solvers, above the estimated table) -> sq-grasp
+# (both hands, same plane) -> sq-eval score (against the TRUE shape and table) -> CSV, Markdown
+# report, plots and pictures. TABLE_RADIUS=0 makes object-only clouds and skips sq-filter (the fit
+# and the grasp are then given the scene's true table).
 #
 #   make -C scripts eval -j2                  # the paper's experiment: 6 objects x 10 trials (+ YCB meshes)
 #   make -C scripts eval TRIALS=3 OUT=/tmp/e  # smaller, elsewhere
@@ -22,7 +25,13 @@ TRIALS ?= 10
 SOLVERS ?= ipopt ceres
 NOISE ?= 0.002
 OUTLIERS ?= 0
+# The visible table kept around the object [m] (sq-filter removes it again), and sq-filter's voxel:
+# 2 mm, about one pixel's footprint of sq-eval's 320 x 240 camera at 0.5 m. At 0.1 m the cereal
+# box's top face holds more points than the visible table and sq-filter takes it for the table.
+TABLE_RADIUS ?= 0.15
+VOXEL ?= 0.002
 SCENE_ARGS ?=
+FILTER_ARGS ?=
 FIT_ARGS ?=
 GRASP_ARGS ?= --hand both
 SCORE_ARGS ?=
@@ -31,6 +40,8 @@ NSHARDS ?= 1
 EVAL := $(BUILD)/tools/sq-eval
 FIT := $(BUILD)/tools/sq-fit
 GRASP := $(BUILD)/tools/sq-grasp
+FILTER := $(BUILD)/tools/sq-filter
+WITH_FILTER := $(if $(filter-out 0 0.0,$(TABLE_RADIUS)),1,)
 
 # The paper's six objects (Table I), from sq-eval's catalogue (`sq-eval scene --object NAME`). The
 # paper's exact dimensions are not in our notes: these are six plausible household objects of the
@@ -43,7 +54,7 @@ OBJECTS ?= $(PAPER_OBJECTS) $(YCB_OBJECTS)
 # Grasps are evaluated when sq-grasp is built (WITH_GRASP=1), else the batch scores fits only.
 WITH_GRASP ?= $(if $(wildcard $(GRASP)),1,)
 ifneq ($(filter eval scores,$(or $(MAKECMDGOALS),eval)),)
-  missing := $(filter-out $(wildcard $(EVAL) $(FIT)),$(EVAL) $(FIT))
+  missing := $(filter-out $(wildcard $(EVAL) $(FIT) $(if $(WITH_FILTER),$(FILTER))),$(EVAL) $(FIT) $(if $(WITH_FILTER),$(FILTER)))
   $(if $(missing),$(error missing $(missing): build the tools first (cmake --build $(BUILD))))
   $(if $(WITH_GRASP),,$(warning $(GRASP) is not built: scoring fits only))
 endif
@@ -72,19 +83,37 @@ help:
 $(OUT)/scenes/%/cloud.pcd $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/table.json: $(EVAL)
 	@mkdir -p $(@D) && $(progress) "scene $*"
 	@$(EVAL) scene -q $(shape_args) --name $(obj) --seed $$((10#$(trial) + 1)) --noise $(NOISE) \
-	  --outliers $(OUTLIERS) $(SCENE_ARGS) -o $(@D)/cloud.pcd --truth $(@D)/truth.json --table $(@D)/table.json
+	  --outliers $(OUTLIERS) --table-radius $(TABLE_RADIUS) $(SCENE_ARGS) -o $(@D)/cloud.pcd --truth $(@D)/truth.json \
+	  --table $(@D)/table.json
+
+# Filter: the support plane (plane.json, estimated: what the fit and the grasp are given) and the
+# object cluster (object.pcd). A scene where sq-filter finds no plane or object (exit 3/4) leaves an
+# empty object file and a plane document saying so; the fit then records the failure.
+ifneq ($(WITH_FILTER),)
+$(OUT)/scenes/%/object.pcd $(OUT)/scenes/%/plane.json: $(OUT)/scenes/%/cloud.pcd $(FILTER)
+	@$(progress) "filter $*"
+	@$(FILTER) -q --up 0,0,1 --voxel $(VOXEL) $(FILTER_ARGS) --table $(@D)/plane.json $< -o $(@D)/object.pcd \
+	  || { rc=$$?; [ $$rc -eq 3 ] || [ $$rc -eq 4 ] || exit $$rc; : > $(@D)/object.pcd; \
+	  echo '{"status": "sq-filter failed (exit '$$rc')"}' > $(@D)/plane.json; }
+else
+$(OUT)/scenes/%/object.pcd: $(OUT)/scenes/%/cloud.pcd
+	@cp $< $@
+$(OUT)/scenes/%/plane.json: $(OUT)/scenes/%/table.json
+	@cp $< $@
+endif
 
 # Fit and grasp, one rule pair per solver. A solver that finds no valid model (exit 4) still leaves
 # a document saying so, which the score records as a failure instead of stopping the batch.
 define solver_rules
-$(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/cloud.pcd $(FIT)
+$(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/object.pcd $(OUT)/scenes/%/plane.json $(FIT)
 	@$$(progress) "fit $$* $(1)"
-	@$(FIT) -q --solver $(1) $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; [ $$$$rc -eq 4 ] || exit $$$$rc; \
-	  echo '{"fit": {"solver": "$(1)", "status": "failed (sq-fit exit 4)"}}' > $$@; }
-$(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/table.json $(GRASP) $(ROBOT)
+	@if [ ! -s $$< ]; then echo '{"fit": {"solver": "$(1)", "status": "failed (sq-filter found no object)"}}' > $$@; \
+	else $(FIT) -q --solver $(1) --table $(OUT)/scenes/$$*/plane.json $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; \
+	  [ $$$$rc -eq 4 ] || exit $$$$rc; echo '{"fit": {"solver": "$(1)", "status": "failed (sq-fit exit 4)"}}' > $$@; }; fi
+$(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/plane.json $(GRASP) $(ROBOT)
 	@$$(progress) "grasp $$* $(1)"
 	@if grep -q '"superquadric"' $$<; then \
-	  $(GRASP) -q --robot $(ROBOT) --table $(OUT)/scenes/$$*/table.json $(GRASP_ARGS) $$< -o $$@ || { rc=$$$$?; \
+	  $(GRASP) -q --robot $(ROBOT) --table $(OUT)/scenes/$$*/plane.json $(GRASP_ARGS) $$< -o $$@ || { rc=$$$$?; \
 	  [ $$$$rc -eq 4 ] || exit $$$$rc; [ -s $$@ ] || echo '{"best": -1, "grasps": [], "status": "no feasible grasp"}' > $$@; }; \
 	else echo '{"best": -1, "grasps": [], "status": "no model"}' > $$@; fi
 $(OUT)/scenes/%/score-$(1).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/fit-$(1).json $(if $(WITH_GRASP),$(OUT)/scenes/%/grasp-$(1).json) $(EVAL)
@@ -109,7 +138,7 @@ $(OUT)/report.md: $(scores) $(renders) $(EVAL)
 report:
 	@mkdir -p $(OUT)/plots
 	@ls $(all_scores) > $(OUT)/scores.txt
-	@{ echo "Produced by \`make -C scripts eval TRIALS=$(TRIALS) NOISE=$(NOISE) OUTLIERS=$(OUTLIERS)\` on $$(date -u +%F) ($$(nproc) cores)."; \
+	@{ echo "Produced by \`make -C scripts eval TRIALS=$(TRIALS) NOISE=$(NOISE) OUTLIERS=$(OUTLIERS) TABLE_RADIUS=$(TABLE_RADIUS)\` on $$(date -u +%F) ($$(nproc) cores)."; \
 	   echo "Objects: $(OBJECTS)."; echo; \
 	   for o in $(OBJECTS); do [ -f $(OUT)/pictures/$$o.png ] && echo "![$$o](pictures/$$o.png)"; done; true; } > $(OUT)/preamble.md
 	@$(EVAL) aggregate -q --list $(OUT)/scores.txt --csv $(OUT)/results.csv --plots $(OUT)/plots \

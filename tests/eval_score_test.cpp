@@ -186,6 +186,31 @@ TEST_F(GraspScoreTest, TableWidthReachabilityAndFeasibility) {
   EXPECT_EQ(Failed(ScoreHand(truth_, table_, h, {})), std::vector<std::string>{"feasible"});
 }
 
+// The hand ellipsoid's table clearance is exact: it matches the minimum over 200,000 surface
+// samples (a lower bound the samples approach from above) for a tilted hand, both when the lowest
+// point is on the palm side and when it is on the fingers' side (then the palm-side half is higher).
+TEST_F(GraspScoreTest, EllipsoidClearanceIsExact) {
+  for (const double tilt : {0.7, -0.7, 2.5}) {
+    HandPose h = SideGrasp({-0.3, 0.04, -0.125});
+    const Matrix3d r = Eigen::AngleAxisd(tilt, Vector3d(1, 0.3, 0).normalized()).toRotationMatrix();
+    h.rotation = r * h.rotation;
+    h.ellipsoid.rotation = h.rotation;
+    h.ellipsoid.center = h.position + h.rotation.col(2) * 0.03;
+    const GraspCandidateScore s = ScoreHand(truth_, table_, h, {});
+    const Vector3d normal = (h.ellipsoid.center - h.position).normalized();
+    double half = 1e300, whole = 1e300;
+    for (const Vector3d& p : SampleSurfaceUniform(h.ellipsoid, 200000, 3)) {
+      whole = std::min(whole, table_.SignedDistance(p));
+      if ((p - h.ellipsoid.center).dot(normal) <= 0.0) half = std::min(half, table_.SignedDistance(p));
+    }
+    EXPECT_LE(s.whole_ellipsoid_clearance_m, whole + 1e-9) << tilt;
+    EXPECT_NEAR(s.whole_ellipsoid_clearance_m, whole, 2e-4) << tilt;
+    EXPECT_LE(s.table_clearance_m, half + 1e-9) << tilt;
+    EXPECT_NEAR(s.table_clearance_m, half, 2e-4) << tilt;
+    EXPECT_GE(s.table_clearance_m, s.whole_ellipsoid_clearance_m - 1e-12);
+  }
+}
+
 TEST_F(GraspScoreTest, DocumentsAreReadAsDesignMdSaysAndBadOnesAreErrors) {
   const HandPose h = SideGrasp({-0.3, 0.04, -0.125});
   auto array = [](const auto& m) {

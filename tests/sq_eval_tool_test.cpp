@@ -14,6 +14,7 @@ namespace {
 auto Sh(const std::string& command) { return test::Run(command); }
 
 const std::string kEval = test::ToolPath("sq-eval");
+const char* const kPaper[] = {"bottle", "cereal_box", "ball", "mug", "sponge", "toy_car"};
 
 TEST(SqEvalTool, UsageAndExitCodes) {
   EXPECT_EQ(Sh(kEval + " --help").exit_code, 0);
@@ -86,6 +87,42 @@ TEST(SqEvalTool, BadInputIsExit3WithoutOutput) {
 
 namespace sq {
 namespace {
+
+// Worker processes change nothing but the time: the same bytes as one process, in scene order;
+// with --robot every line has both hands scored, and with --table-radius the cloud holds the
+// table, sq-filter's chain finds it (the plane it estimates is within a few mm of the truth's).
+TEST(SqEvalTool, BatchWorkersGiveTheSameBytes) {
+  const std::string d = test::ScratchDir();
+  const std::string common = " batch -q --objects paper --count 4 --robot " + std::string(SQ_SOURCE_DIR) +
+                             "/robot/icub.yaml --table-radius 0.15 --chamfer-samples 300 --reference-samples 1000 "
+                             "--iou-samples 500";
+  const auto one = Sh(kEval + common + " --workers 1 -o " + d + "/one.jsonl");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const auto two = Sh(kEval + common + " --workers 2 -o " + d + "/two.jsonl");
+  ASSERT_EQ(two.exit_code, 0) << two.err;
+  const std::string a = test::ReadText(d + "/one.jsonl"), b = test::ReadText(d + "/two.jsonl");
+  std::istringstream in_a(a), in_b(b);
+  int n = 0;
+  for (std::string la, lb; std::getline(in_a, la) && std::getline(in_b, lb); ++n) {
+    auto ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
+    ja.erase("cpu_ms");  // times differ; everything else is the same bytes
+    jb.erase("cpu_ms");
+    ja["fit"].erase("time_ms");
+    jb["fit"].erase("time_ms");
+    for (auto* j : {&ja, &jb})
+      for (auto& c : (*j)["grasp"]["candidates"]) c.erase("time_ms");
+    EXPECT_EQ(ja.dump(), jb.dump()) << "line " << n;
+    EXPECT_EQ(ja["scene"], std::string(kPaper[n]) + "/" + std::to_string(n));
+    ASSERT_TRUE(ja["grasp"]["candidates"].is_array());
+    EXPECT_EQ(ja["grasp"]["candidates"].size(), 2u) << la;
+    ASSERT_EQ(ja["filter"]["status"], "ok") << la;
+    const auto plane = ja["filter"]["plane"];
+    EXPECT_GT(plane[2].get<double>(), 0.999);                    // normal up
+    EXPECT_NEAR(plane[3].get<double>(), 0.19, 0.005) << la;      // the table z = -0.19 m
+  }
+  EXPECT_EQ(n, 4);
+  EXPECT_EQ(Sh(kEval + " batch --workers 0 -o " + d + "/x.jsonl").exit_code, 2);
+}
 
 // The batch split into shards (as GNU parallel or a Slurm array would run it, one process each)
 // gives the same scores as one run, and aggregate reads the JSON lines.

@@ -20,3 +20,7 @@ foreach(dir ${SQ_TOOL_DIRS})
   endif()
 endforeach()
 set(SQ_TOOLS ${SQ_TOOLS} PARENT_SCOPE)
+# sq-eval runs sq-eval-report (the OpenCV part: aggregate, render): building one builds both.
+if(TARGET sq-eval AND TARGET sq-eval-report)
+  add_dependencies(sq-eval sq-eval-report)
+endif()

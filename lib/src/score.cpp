@@ -50,18 +50,22 @@ double MonteCarloIou(const std::function<bool(const Vector3d&)>& inside_a,
   return either == 0 ? 0.0 : static_cast<double>(both) / either;
 }
 
-FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& o) {
+FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& o,
+                  const std::vector<Vector3d>* truth_samples) {
   FitScore s;
   // Chamfer of the full closed surfaces: the occluded side counts as much as the visible one.
   // Each surface is sampled once; the first query_samples of its (independent, uniform) samples
   // are its query set, and all of them its reference set against the other surface.
   const std::size_t n = std::max(o.chamfer_query_samples, o.chamfer_reference_samples);
-  const auto truth_ref = truth.SampleSurface(n, o.seed);
+  std::vector<Vector3d> drawn;
+  if (truth_samples == nullptr || truth_samples->size() < n) drawn = truth.SampleSurface(n, o.seed);
+  const std::vector<Vector3d>& truth_ref = drawn.empty() ? *truth_samples : drawn;
   const auto fit_ref = SampleSurfaceUniform(fit, n, o.seed + 1);
   const std::vector<Vector3d> truth_query(truth_ref.begin(), truth_ref.begin() + o.chamfer_query_samples);
+  const std::vector<Vector3d> truth_reference(truth_ref.begin(), truth_ref.begin() + n);
   const std::vector<Vector3d> fit_query(fit_ref.begin(), fit_ref.begin() + o.chamfer_query_samples);
   s.chamfer_truth_to_fit_m = Mean(NearestNeighbourDistances(fit_ref, truth_query));
-  s.chamfer_fit_to_truth_m = Mean(NearestNeighbourDistances(truth_ref, fit_query));
+  s.chamfer_fit_to_truth_m = Mean(NearestNeighbourDistances(truth_reference, fit_query));
   s.chamfer_m = 0.5 * (s.chamfer_truth_to_fit_m + s.chamfer_fit_to_truth_m);
 
   // IoU over the union of the two bounding boxes (the fitted one from its surface samples, grown
@@ -134,10 +138,24 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
   // Table clearance of the palm-side half of the posed ellipsoid (the half whose points the grasp
   // cost samples, paper section III-B), and of the whole ellipsoid for the record.
   double half_min = std::numeric_limits<double>::infinity(), whole_min = half_min;
-  for (const Vector3d& p : SampleSurfaceUniform(h, std::max<std::size_t>(o.ellipsoid_samples, 10), o.seed)) {
-    const double height = table.SignedDistance(p);
-    whole_min = std::min(whole_min, height);
-    if ((p - h.center).dot(normal) <= 0.0) half_min = std::min(half_min, height);
+  if (h.epsilon == Eigen::Vector2d(1.0, 1.0)) {
+    // Exact for an ellipsoid (the hand model's H, method.md section 4): its surface is c + R S u,
+    // |u| = 1, where the height is h(c) + u.w with w = S R^T n (n the table normal), least at
+    // u = -w / |w|. The palm-side half is u.v <= 0 with v = S R^T m (m the palm normal), a
+    // hemisphere of u: a linear function's minimum over it is the global one when that lies in
+    // it, else on the rim u.v = 0, where it is -|w'|, w' = w minus its component along v.
+    const Matrix3d rs = h.rotation * h.size.asDiagonal();
+    const Vector3d w = rs.transpose() * table.normal, v = rs.transpose() * normal;
+    const double centre_height = table.SignedDistance(h.center);
+    whole_min = centre_height - w.norm();
+    const Vector3d v_unit = v.normalized();
+    half_min = -w.dot(v) >= 0.0 ? centre_height - (w - w.dot(v_unit) * v_unit).norm() : whole_min;
+  } else {
+    for (const Vector3d& p : SampleSurfaceUniform(h, std::max<std::size_t>(o.ellipsoid_samples, 10), o.seed)) {
+      const double height = table.SignedDistance(p);
+      whole_min = std::min(whole_min, height);
+      if ((p - h.center).dot(normal) <= 0.0) half_min = std::min(half_min, height);
+    }
   }
   s.table_clearance_m = half_min;
   s.whole_ellipsoid_clearance_m = whole_min;
@@ -149,7 +167,10 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
   if (surface_samples == nullptr) drawn = truth.SampleSurface(o.surface_samples, o.seed + 1);
   const std::vector<Vector3d>& surface = surface_samples ? *surface_samples : drawn;
   s.palm_inside = truth.Contains(hand.position);
-  const double d = NearestNeighbourDistances(surface, {hand.position}).front();
+  // One query: a scan is cheaper than building a k-d tree over the samples.
+  double d2 = std::numeric_limits<double>::infinity();
+  for (const Vector3d& p : surface) d2 = std::min(d2, (p - hand.position).squaredNorm());
+  const double d = std::sqrt(d2);
   s.palm_surface_distance_m = s.palm_inside ? -d : d;
   add("palm_outside", !s.palm_inside, s.palm_surface_distance_m, 0.0,
       "palm is " + std::to_string(d * 1000.0) + " mm inside the object");
@@ -277,14 +298,16 @@ Expected<HandPose> HandPoseFromJson(const nlohmann::json& c, const std::string& 
 
 namespace {
 Expected<GraspScore> ScoreGraspDocumentUnchecked(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
-                                                 const GraspScoreOptions& o, const std::string& context);
+                                                 const GraspScoreOptions& o, const std::string& context,
+                                                 const std::vector<Vector3d>* surface_samples);
 }  // namespace
 
 Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
-                                        const GraspScoreOptions& o, const std::string& context) {
+                                        const GraspScoreOptions& o, const std::string& context,
+                                        const std::vector<Vector3d>* surface_samples) {
   // A field of the wrong type is bad input, not a crash.
   try {
-    return ScoreGraspDocumentUnchecked(truth, table, doc, o, context);
+    return ScoreGraspDocumentUnchecked(truth, table, doc, o, context, surface_samples);
   } catch (const nlohmann::json::exception& e) {
     return InvalidInput(context + ": " + e.what());
   }
@@ -292,12 +315,15 @@ Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& tab
 
 namespace {
 Expected<GraspScore> ScoreGraspDocumentUnchecked(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
-                                                 const GraspScoreOptions& o, const std::string& context) {
+                                                 const GraspScoreOptions& o, const std::string& context,
+                                                 const std::vector<Vector3d>* surface_samples) {
   if (!doc.is_object() || !doc.contains("grasps") || !doc["grasps"].is_array())
     return InvalidInput(context + ".grasps: expected a list of candidates");
   GraspScore s;
   s.best = doc.contains("best") && doc["best"].is_number_integer() ? doc["best"].get<int>() : -1;
-  const std::vector<Vector3d> surface = truth.SampleSurface(o.surface_samples, o.seed + 1);
+  std::vector<Vector3d> drawn;
+  if (surface_samples == nullptr) drawn = truth.SampleSurface(o.surface_samples, o.seed + 1);
+  const std::vector<Vector3d>& surface = surface_samples ? *surface_samples : drawn;
   for (std::size_t i = 0; i < doc["grasps"].size(); ++i) {
     const nlohmann::json& c = doc["grasps"][i];
     Expected<HandPose> hand = HandPoseFromJson(c, context + ".grasps[" + std::to_string(i) + "]");

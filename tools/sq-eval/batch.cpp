@@ -1,71 +1,196 @@
-// sq-eval batch: many scenes end to end in one process (scene -> fit with each solver -> score),
-// one JSON line per scene and solver, streamed to the output so that memory stays flat. The
-// Makefile runs one process per step, which costs each step the program's start-up (loading PCL,
-// OpenCV, Ceres, Ipopt: about 0.1-0.3 s); for thousands of scenes this subcommand is the fast
-// path, and --first/--count split the same batch across machines.
+// sq-eval batch: many scenes end to end in one program (sq/eval_pipeline.h: scene -> filter ->
+// fit with each solver -> grasps of both hands -> scores), one JSON line per scene and solver,
+// streamed to the output in scene order so that memory stays flat. The Makefile runs one process
+// per step, which costs each step the program's start-up (about 0.1 s of CPU); for thousands of
+// scenes this subcommand is the fast path, and --first/--count split the same batch across
+// machines.
+//
+// --workers N forks N worker processes after start-up (each scene is independent): worker k runs
+// scenes first + k, first + k + N, ... and writes its lines to a pipe; the parent reads the pipes in
+// turn, so the output is the same bytes whatever N. Processes rather than threads: Ipopt's MUMPS and
+// PCL keep global state that is not documented as thread-safe, and a fork costs nothing here.
 #include "batch.h"
+
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <optional>
+#include <sstream>
 
 #include "cli.h"
+#include "sq/eval_pipeline.h"
 #include "sq/file_io.h"
 #include "sq/json_io.h"
-#include "sq/scene.h"
-#include "sq/score.h"
-
-#include "sq/fit.h"
-#include "sq/grasp.h"
-#include "sq/robot.h"
+#include "sq/mesh_io.h"
 
 namespace sq::cli {
+namespace {
+
+struct BatchPlan {
+  std::size_t first = 0, count = 0;
+  std::string objects;
+  std::vector<ShapeSpec> meshes;  // --objects mesh
+  ScenePipelineOptions pipeline;
+};
+
+ShapeSpec ShapeFor(const BatchPlan& plan, std::size_t i) {
+  static const std::vector<ShapeSpec> paper = PaperObjects();
+  if (plan.objects == "paper") return paper[i % paper.size()];
+  if (plan.objects == "mesh") return plan.meshes[i % plan.meshes.size()];
+  ShapeSpec shape;
+  shape.name = "random";
+  shape.superquadric = RandomSuperquadric(i + 1);
+  return shape;
+}
+
+// Scene i: its seed is i + 1 (as the Makefile's trial k has seed k + 1).
+Expected<SceneEvaluation> RunOne(const BatchPlan& plan, std::size_t i) {
+  ScenePipelineOptions o = plan.pipeline;
+  o.scene.seed = i + 1;
+  const ShapeSpec shape = ShapeFor(plan, i);
+  return EvaluateScene(shape, shape.name + "/" + std::to_string(i), o);
+}
+
+std::string Lines(const SceneEvaluation& ev) {
+  std::string s;
+  for (const auto& line : ev.lines) s += line.dump() + '\n';
+  return s;
+}
+
+// Summed stage CPU times of the lines read back (the parent does not see the workers' structs).
+void AddTimes(const nlohmann::json& line, StageTimes* t) {
+  const auto& c = line.value("cpu_ms", nlohmann::json::object());
+  t->scene_ms += c.value("scene_cpu_ms", 0.0);
+  t->filter_ms += c.value("filter_cpu_ms", 0.0);
+  t->fit_ms += c.value("fit_cpu_ms", 0.0);
+  t->grasp_ms += c.value("grasp_cpu_ms", 0.0);
+  t->score_ms += c.value("score_cpu_ms", 0.0);
+}
+
+struct Worker {
+  pid_t pid = -1;
+  FILE* in = nullptr;
+};
+
+// Worker k's loop, in the child: never returns.
+[[noreturn]] void WorkerMain(const BatchPlan& plan, std::size_t k, std::size_t workers, int fd) {
+  FILE* out = fdopen(fd, "w");
+  int code = kExitOk;
+  for (std::size_t i = plan.first + k; out != nullptr && i < plan.first + plan.count; i += workers) {
+    auto ev = RunOne(plan, i);
+    if (!ev.ok()) {
+      code = Fail(ev.status());
+      break;
+    }
+    const std::string s = Lines(*ev);
+    if (std::fwrite(s.data(), 1, s.size(), out) != s.size() || std::fflush(out) != 0) {
+      code = kExitOutput;  // the parent went away
+      break;
+    }
+  }
+  if (out != nullptr) std::fclose(out);
+  std::fflush(stderr);
+  _exit(out == nullptr ? kExitInternal : code);
+}
+
+int ExitCodeOf(int wait_status) {
+  if (WIFEXITED(wait_status)) return WEXITSTATUS(wait_status);
+  return kExitInternal;  // killed by a signal
+}
+
+}  // namespace
 
 int RunBatch(int argc, char** argv) {
   OptionTable t({"sq-eval batch", "[options] -o SCORES.jsonl",
-                 "Runs scenes end to end in one process: scene i (seed first + i) -> sq's fit with each solver -> the "
-                 "fit score, and with --robot the grasps of both hands and their scores; one JSON line per scene and solver (the score document of 'sq-eval score', plus step "
-                 "times), readable by 'sq-eval aggregate'. --objects paper cycles through the six paper objects, "
-                 "random draws a random superquadric per scene.",
-                 "sq-eval batch --count 1000 --objects random -o scores.jsonl\n"
+                 "Runs scenes end to end in one program: scene i (seed i + 1) -> with --table-radius, sq-filter's chain "
+                 "(table plane and object cluster) -> sq-fit with each solver, above the table -> with --robot, the "
+                 "grasps of both hands -> the scores of 'sq-eval score' against the truth. One JSON line per scene "
+                 "and solver (the score document plus \"filter\" and per-stage CPU times \"cpu_ms\"), in scene "
+                 "order, readable by 'sq-eval aggregate'. --objects paper cycles through the six paper objects, "
+                 "random draws a random superquadric per scene, mesh cycles through the --mesh files. "
+                 "--workers N runs N worker processes; the output is the same bytes for any N.",
+                 "sq-eval batch --count 1000 --objects random --robot robot/icub.yaml --workers 2 -o scores.jsonl\n"
                  "sq-eval batch --first 500 --count 500 -o part2.jsonl   # the second half, e.g. on another machine"});
-  std::size_t first = 0, count = 100;
-  std::string objects = "paper", solvers = "ipopt", output = "-";
-  SceneOptions so;
-  FitScoreOptions fo;
-  fo.chamfer_query_samples = 2000;
-  fo.chamfer_reference_samples = 10000;
-  fo.iou_samples = 5000;
-  t.Size("first", 0, "I", "index of the first scene (its seed is I + 1)", &first);
-  t.Size("count", 'n', "N", "number of scenes", &count, 1, 100'000'000);
-  t.Choice("objects", 0, "true shapes: the six paper objects in turn, or a random superquadric per scene",
-           {"paper", "random"}, &objects);
-  t.Choice("solvers", 0, "fit with ipopt, ceres or both", {"ipopt", "ceres", "both"}, &solvers);
-  t.Double("noise", 0, "M", "Gaussian noise sigma [m]", &so.noise_sigma_m, 0.0, 0.1);
-  t.Double("outliers", 0, "F", "outliers as a share of the object points", &so.outlier_fraction, 0.0, 0.99);
+  BatchPlan plan;
+  plan.count = 100;
+  plan.objects = "paper";
+  std::string solvers = "ceres", output = "-", robot_path, meshes;
+  std::size_t workers = 1;
+  bool no_above_table = false;
+  ScenePipelineOptions& po = plan.pipeline;
+  po.fit_score.chamfer_query_samples = 2000;
+  po.fit_score.chamfer_reference_samples = 10000;
+  po.fit_score.iou_samples = 5000;
+  po.filter_options.voxel_size_m = 0.002;
+  t.Size("first", 0, "I", "index of the first scene (its seed is I + 1)", &plan.first);
+  t.Size("count", 'n', "N", "number of scenes", &plan.count, 1, 100'000'000);
+  t.Choice("objects", 0, "true shapes: the six paper objects in turn, a random superquadric per scene, or the --mesh files",
+           {"paper", "random", "mesh"}, &plan.objects);
+  t.String("mesh", 0, "FILE[,FILE...]", "meshes (OBJ, STL, PLY; metres, z up) for --objects mesh", &meshes);
+  t.Choice("solvers", 0, "fit with ceres, ipopt or both", {"ceres", "ipopt", "both"}, &solvers);
+  t.Double("noise", 0, "M", "Gaussian noise sigma [m]", &po.scene.noise_sigma_m, 0.0, 0.1);
+  t.Double("outliers", 0, "F", "outliers as a share of the object points", &po.scene.outlier_fraction, 0.0, 0.99);
+  t.Double("table-radius", 0, "M",
+           "keep the visible table within this distance of the object in the cloud and run sq-filter's chain on it "
+           "(0: object-only clouds, the fit is given the scene's table)",
+           &po.scene.table_radius_m, 0.0, 10.0);
+  t.Double("voxel", 0, "M", "sq-filter's downsampling voxel [m] (with --table-radius; 0 = off)",
+           &po.filter_options.voxel_size_m, 0.0, 1.0);
+  t.Flag("no-support", 0, "do not give the fit the table plane (the model may reach through the table)", &no_above_table);
   t.Size("chamfer-samples", 0, "N", "surface points queried per Chamfer direction (fewer than 'score': speed)",
-         &fo.chamfer_query_samples, 1, 10'000'000);
-  t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance", &fo.chamfer_reference_samples,
-         1, 10'000'000);
-  t.Size("iou-samples", 0, "N", "Monte Carlo points for the IoU", &fo.iou_samples, 1, 100'000'000);
-  std::string robot_path;
+         &po.fit_score.chamfer_query_samples, 1, 10'000'000);
+  t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance",
+         &po.fit_score.chamfer_reference_samples, 1, 10'000'000);
+  t.Size("iou-samples", 0, "N", "Monte Carlo points for the IoU", &po.fit_score.iou_samples, 1, 100'000'000);
   t.String("robot", 0, "FILE", "also compute grasps for both hands with this robot file (e.g. robot/icub.yaml)",
            &robot_path);
+  t.Size("workers", 'j', "N", "worker processes (e.g. the number of cores)", &workers, 1, 256);
   t.Output(&output, "JSON lines, '-' for stdout");
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
+  po.fit_above_table = !no_above_table;
+  po.filter = po.scene.table_radius_m > 0.0;
+  if (solvers != "ipopt") po.solvers = {FitSolver::kCeres};
+  if (solvers == "ipopt") po.solvers = {FitSolver::kIpopt};
+  if (solvers == "both") po.solvers = {FitSolver::kIpopt, FitSolver::kCeres};
+  if (Status s = ValidateSceneOptions(po.scene); !s.ok()) return Fail(s);
+  if (po.filter)
+    if (Status s = ValidateFilterOptions(po.filter_options); !s.ok()) return Fail(s);
+  if (plan.objects == "mesh") {
+    std::istringstream list(meshes);
+    for (std::string path; std::getline(list, path, ',');) {
+      if (path.empty()) continue;
+      auto mesh = ReadMesh(path);
+      if (!mesh.ok()) return Fail(mesh.status());
+      ShapeSpec s;
+      s.mesh = std::move(*mesh);
+      s.mesh_path = path;
+      // The name: the mesh's folder (ycb/<Object>/textured_simple_reoriented.obj) or file stem.
+      std::string stem = path.substr(0, path.find_last_of('/'));
+      const std::string file = path.substr(path.find_last_of('/') + 1);
+      s.name = file.rfind("textured", 0) == 0 && !stem.empty() ? stem.substr(stem.find_last_of('/') + 1)
+                                                                : file.substr(0, file.find_last_of('.'));
+      plan.meshes.push_back(std::move(s));
+    }
+    if (plan.meshes.empty()) return Fail(InvalidArgument("--objects mesh needs --mesh FILE[,FILE...]"));
+  } else if (!meshes.empty()) {
+    return Fail(InvalidArgument("--mesh needs --objects mesh"));
+  }
   std::optional<RobotDescription> robot;
   if (!robot_path.empty()) {
     auto r = ReadRobotFile(robot_path);
     if (!r.ok()) return Fail(r.status());
     robot = std::move(*r);
+    po.robot = &*robot;
   }
-  const GraspScoreOptions grasp_score_options;
-  std::vector<FitSolver> solver_list;
-  if (solvers != "ceres") solver_list.push_back(FitSolver::kIpopt);
-  if (solvers != "ipopt") solver_list.push_back(FitSolver::kCeres);
+  workers = std::min(workers, plan.count);
+
   // Streamed to a temporary file renamed at the end (no partial output), or straight to stdout.
   const std::string tmp = output == "-" ? "" : output + ".part";
   std::ofstream file;
@@ -74,71 +199,110 @@ int RunBatch(int argc, char** argv) {
     if (!file) return Fail(IoError(output + ": cannot write"));
   }
   std::ostream& out = tmp.empty() ? std::cout : file;
-  const auto paper = PaperObjects();
+  auto abandon = [&](int code) {
+    if (!tmp.empty()) {
+      file.close();
+      std::remove(tmp.c_str());
+    }
+    return code;
+  };
   const auto start = std::chrono::steady_clock::now();
   std::size_t failures = 0;
-  for (std::size_t i = first; i < first + count; ++i) {
-    const auto t0 = std::chrono::steady_clock::now();
-    ShapeSpec shape;
-    if (objects == "paper") {
-      shape = paper[i % paper.size()];
-    } else {
-      shape.name = "random";
-      shape.superquadric = RandomSuperquadric(i + 1);
-    }
-    so.seed = i + 1;
-    auto scene = MakeScene(shape, so);
-    if (!scene.ok()) return Fail(scene.status().WithContext("scene " + std::to_string(i)));
-    const double scene_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    for (FitSolver solver : solver_list) {
-      FitOptions fit_options;
-      fit_options.solver = solver;
-      auto fit = FitSuperquadric(scene->cloud, fit_options);
-      nlohmann::json fit_score = {{"status", "failed"}, {"chamfer_m", nullptr}, {"iou", 0.0}};
-      const auto t1 = std::chrono::steady_clock::now();
-      if (fit.ok()) {
-        fit_score = ScoreFit(scene->truth, fit->superquadric, fo).ToJson();
-        const nlohmann::json info = fit->ToJson()["fit"];
-        for (const auto& [key, value] : info.items()) fit_score[key] = value;
-      } else {
-        ++failures;
-        fit_score["message"] = fit.status().message();
+  StageTimes total;
+
+  std::vector<Worker> pool;
+  if (workers > 1) {
+    std::cout.flush();
+    std::cerr.flush();
+    for (std::size_t k = 0; k < workers; ++k) {
+      int fds[2];
+      if (pipe(fds) != 0) return abandon(Fail(Internal("pipe failed")));
+      const pid_t pid = fork();
+      if (pid < 0) return abandon(Fail(Internal("fork failed")));
+      if (pid == 0) {
+        close(fds[0]);
+        for (const Worker& w : pool) std::fclose(w.in);  // the earlier workers' pipes
+        WorkerMain(plan, k, workers, fds[1]);
       }
-      double score_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t1).count();
-      nlohmann::json line = {{"scene", shape.name + "/" + std::to_string(i)},
-                             {"object", shape.name},
-                             {"solver", FitSolverName(solver)},
-                             {"fit", fit_score}};
-      if (robot) {
-        // Both hands on the fitted model, the scene's table; scored against the truth.
-        nlohmann::json grasp_doc = {{"best", -1}, {"grasps", nlohmann::json::array()}};
-        if (fit.ok()) {
-          const GraspResult grasps =
-              ComputeGrasps(fit->superquadric, scene->table, *robot, {"right", "left"}, GraspOptions{});
-          grasp_doc = GraspResultToJson(grasps, fit->superquadric, scene->table, Isometry3d::Identity());
-        }
-        const auto t2 = std::chrono::steady_clock::now();
-        auto grasp_score = ScoreGraspDocument(scene->truth, scene->table, grasp_doc, grasp_score_options, "grasp");
-        if (!grasp_score.ok()) return Fail(grasp_score.status().WithContext("scene " + std::to_string(i)));
-        line["grasp"] = grasp_score->ToJson();
-        score_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t2).count();
-      }
-      line["scene_ms"] = scene_ms;
-      line["score_ms"] = score_ms;
-      out << line.dump() << '\n';
+      close(fds[1]);
+      pool.push_back({pid, fdopen(fds[0], "r")});
     }
-    if (Verbosity() >= 1 && (i - first + 1) % 100 == 0)
-      Info(std::to_string(i - first + 1) + "/" + std::to_string(count) + " scenes");
   }
+  const std::size_t lines_per_scene = po.solvers.size();
+  char* buf = nullptr;
+  std::size_t cap = 0;
+  for (std::size_t i = plan.first; i < plan.first + plan.count; ++i) {
+    std::string block;
+    if (pool.empty()) {
+      auto ev = RunOne(plan, i);
+      if (!ev.ok()) return abandon(Fail(ev.status()));
+      block = Lines(*ev);
+    } else {
+      Worker& w = pool[(i - plan.first) % pool.size()];
+      for (std::size_t l = 0; l < lines_per_scene; ++l) {
+        const ssize_t n = getline(&buf, &cap, w.in);
+        if (n <= 0) {
+          // The worker stopped early: it has printed why; pass its exit code on.
+          int status = 0;
+          waitpid(w.pid, &status, 0);
+          w.pid = -1;
+          const int code = ExitCodeOf(status);
+          for (Worker& other : pool)
+            if (other.pid > 0) kill(other.pid, SIGTERM);
+          for (Worker& other : pool) {
+            std::fclose(other.in);
+            if (other.pid > 0) waitpid(other.pid, nullptr, 0);
+          }
+          pool.clear();
+          std::free(buf);
+          return abandon(code == kExitOk ? Fail(Internal("a worker ended early")) : code);
+        }
+        block.append(buf, static_cast<std::size_t>(n));
+      }
+    }
+    std::istringstream lines(block);
+    for (std::string line; std::getline(lines, line);) {
+      const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+      AddTimes(j, &total);
+      if (j.is_object() && j.contains("fit") && j["fit"].value("status", "") == "failed") ++failures;
+    }
+    out << block;
+    if (Verbosity() >= 1 && (i - plan.first + 1) % 100 == 0)
+      Info(std::to_string(i - plan.first + 1) + "/" + std::to_string(plan.count) + " scenes");
+  }
+  std::free(buf);
+  int worst = kExitOk;
+  for (Worker& w : pool) {
+    std::fclose(w.in);
+    int status = 0;
+    waitpid(w.pid, &status, 0);
+    if (ExitCodeOf(status) != kExitOk) worst = ExitCodeOf(status);
+  }
+  pool.clear();
+  if (worst != kExitOk) return abandon(worst);
   out.flush();
-  if (!out) return Fail(IoError(DisplayName(output) + ": write failed"));
+  if (!out) return abandon(Fail(IoError(DisplayName(output) + ": write failed")));
   if (!tmp.empty()) {
     file.close();
     if (std::rename(tmp.c_str(), output.c_str()) != 0) return Fail(IoError(output + ": cannot rename " + tmp));
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  Info(std::to_string(count) + " scenes x " + std::to_string(solver_list.size()) + " solvers in " +
-       std::to_string(total_s) + " s (" + std::to_string(failures) + " failed fits)");
+  rusage self{}, children{};
+  getrusage(RUSAGE_SELF, &self);
+  getrusage(RUSAGE_CHILDREN, &children);
+  auto cpu_s = [](const rusage& r) {
+    return r.ru_utime.tv_sec + r.ru_stime.tv_sec + 1e-6 * (r.ru_utime.tv_usec + r.ru_stime.tv_usec);
+  };
+  char summary[512];
+  const double n = static_cast<double>(plan.count);
+  std::snprintf(summary, sizeof summary,
+                "%zu scenes x %zu solvers, %zu worker(s): %.1f s wall, %.1f s CPU (%zu failed fits); CPU per scene "
+                "[ms]: scene %.1f, filter %.1f, fit %.1f, grasp %.1f, score %.1f; peak RSS %.0f MB (parent), %.0f MB "
+                "(largest worker)",
+                plan.count, lines_per_scene, workers, total_s, cpu_s(self) + cpu_s(children), failures,
+                total.scene_ms / n, total.filter_ms / n, total.fit_ms / n, total.grasp_ms / n, total.score_ms / n,
+                self.ru_maxrss / 1024.0, children.ru_maxrss / 1024.0);
+  Info(summary);
   return kExitOk;
 }
 

@@ -1,6 +1,10 @@
 // sq-eval: benchmark scenes with known truth, scores of fits and grasps against that truth, their
 // aggregation into tables and plots, and pictures. One subcommand per job; the logic is in the
-// library (scene.h, score.h, aggregate.h, plot.h, render.h).
+// library (scene.h, score.h, eval_pipeline.h, aggregate.h, plot.h, render.h). aggregate and render
+// run the sibling program sq-eval-report (tools/sq-eval-report), the only one that loads OpenCV.
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,13 +15,10 @@
 #include "batch.h"
 #include "cli.h"
 #include "tool_io.h"
-#include "sq/aggregate.h"
 #include "sq/cloud_io.h"
 #include "sq/file_io.h"
 #include "sq/json_io.h"
 #include "sq/mesh_io.h"
-#include "sq/plot.h"
-#include "sq/render.h"
 #include "sq/scene.h"
 #include "sq/score.h"
 
@@ -30,10 +31,28 @@ const char* kSubcommands =
     "Subcommands:\n"
     "  scene      make a benchmark scene: a true shape on a table seen by a virtual camera\n"
     "  score      score a fit (and a grasp) against a scene's truth\n"
-    "  aggregate  many score files -> CSV, Markdown report, PNG plots\n"
-    "  render     PNG picture of a cloud, its fitted superquadric and the hand poses\n"
-    "  batch      many scenes end to end in one process (scene, fit, score) -> JSON lines\n"
+    "  aggregate  many score files -> CSV, Markdown report, PNG plots (runs sq-eval-report)\n"
+    "  render     PNG picture of a cloud, its fitted superquadric and the hand poses (runs sq-eval-report)\n"
+    "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
+
+// aggregate and render draw PNGs with OpenCV, which costs every process that loads it about 0.25 s
+// of CPU at start-up (imgcodecs brings GDAL and some 150 shared libraries). They live in the
+// sibling program sq-eval-report, so that scene, score and batch, run thousands of times by a batch
+// evaluation, start in 0.1 s; `sq-eval aggregate|render ...` runs it with the same arguments.
+int RunReportTool(char** argv) {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  std::string path = "sq-eval-report";
+  if (n > 0) {
+    self[n] = '\0';
+    std::string dir(self);
+    path = dir.substr(0, dir.find_last_of('/') + 1) + "sq-eval-report";
+  }
+  std::cout.flush();
+  execv(path.c_str(), argv);
+  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with sq-eval"));
+}
 
 int RunScene(int argc, char** argv) {
   OptionTable t({"sq-eval scene", "[options] -o CLOUD --truth TRUTH.json [--table TABLE.json]",
@@ -175,179 +194,12 @@ int RunScore(int argc, char** argv) {
   return kExitOk;
 }
 
-int RunAggregate(int argc, char** argv) {
-  OptionTable t({"sq-eval aggregate", "[options] [SCORE.json ...]",
-                 "Reads score files (arguments, and/or one path per line from --list), writes one CSV row per file, a "
-                 "Markdown report with per-object and per-solver summaries beside the paper's Tables II/III, and "
-                 "PNG box plots of the errors and times.",
-                 "sq-eval aggregate --list scores.txt --csv results.csv --plots out/ -o report.md"});
-  std::string list_path, csv_path, plots_dir, output = "-", title = "sq-eval report", preamble_path;
-  t.String("list", 0, "FILE", "file with one score path per line ('-' = stdin)", &list_path);
-  t.String("csv", 0, "FILE", "write the CSV table here", &csv_path);
-  t.String("plots", 0, "DIR", "write the PNG plots into this (existing) directory", &plots_dir);
-  t.String("title", 0, "TEXT", "report title", &title);
-  t.String("preamble", 0, "FILE", "Markdown text placed under the title", &preamble_path);
-  t.Output(&output, "the Markdown report, '-' for stdout");
-  auto parsed = t.Parse(argc, argv, 1'000'000);
-  if (parsed.exit_now) return parsed.exit_code;
-  std::vector<std::string> paths = parsed.positional;
-  if (!list_path.empty()) {
-    auto text = ReadFileBytes(list_path);
-    if (!text.ok()) return Fail(text.status());
-    std::istringstream in(*text);
-    for (std::string line; std::getline(in, line);)
-      if (!line.empty()) paths.push_back(line);
-  }
-  if (paths.empty()) return Fail(InvalidArgument("no score files given"));
-  std::vector<EvalRow> rows;
-  for (const auto& p : paths) {
-    // A score file holds one document, a batch file one document per line.
-    auto bytes = ReadFileBytes(p);
-    if (!bytes.ok()) return Fail(bytes.status());
-    std::vector<nlohmann::json> docs;
-    auto whole = ParseJson(*bytes, DisplayName(p));
-    if (whole.ok()) {
-      docs.push_back(std::move(*whole));
-    } else {
-      std::istringstream in(*bytes);
-      std::size_t line_no = 0;
-      for (std::string line; std::getline(in, line);) {
-        ++line_no;
-        if (line.empty()) continue;
-        auto doc = ParseJson(line, DisplayName(p) + ":" + std::to_string(line_no));
-        if (!doc.ok()) return Fail(doc.status());
-        docs.push_back(std::move(*doc));
-      }
-    }
-    for (const auto& doc : docs) {
-      auto row = EvalRowFromJson(doc, DisplayName(p));
-      if (!row.ok()) return Fail(row.status());
-      rows.push_back(std::move(*row));
-    }
-  }
-  const auto groups = Summarise(rows);
-  ReportOptions ro;
-  ro.title = title;
-  if (!preamble_path.empty()) {
-    auto text = ReadFileBytes(preamble_path);
-    if (!text.ok()) return Fail(text.status());
-    ro.preamble = *text;
-  }
-  if (!csv_path.empty())
-    if (Status s = WriteFileAtomically(csv_path, EncodeCsv(rows)); !s.ok()) return Fail(s);
-  if (!plots_dir.empty()) {
-    struct Plot {
-      const char* file;
-      BoxPlotOptions options;
-      double (*value)(const EvalRow&);
-    };
-    const Plot plots[] = {
-        {"chamfer.png", {"Fit: symmetric Chamfer distance to the true shape", "Chamfer [mm]", true},
-         [](const EvalRow& r) { return r.chamfer_m * 1e3; }},
-        {"iou.png", {"Fit: volume IoU with the true shape", "IoU", false}, [](const EvalRow& r) { return r.iou; }},
-        {"fit_time.png", {"Fit time per scene", "time [ms]", true}, [](const EvalRow& r) { return r.fit_time_ms; }},
-        {"grasp_time.png", {"Grasp time per hand (chosen candidate)", "time [ms]", true},
-         [](const EvalRow& r) { return r.has_grasp ? r.grasp_time_ms : NAN; }},
-        {"grasp_offset.png", {"Grasp: hand centre offset from the true centroid across the palm", "offset [mm]", false},
-         [](const EvalRow& r) { return r.has_grasp ? r.offset_m * 1e3 : NAN; }},
-    };
-    std::map<std::pair<std::string, std::string>, std::vector<const EvalRow*>> by_group;
-    for (const auto& r : rows) by_group[{r.object, r.solver}].push_back(&r);
-    for (const auto& plot : plots) {
-      std::vector<PlotSeries> series;
-      for (const auto& [key, members] : by_group) {
-        PlotSeries s{key.first + " / " + key.second, {}};
-        for (const EvalRow* r : members) s.values.push_back(plot.value(*r));
-        series.push_back(std::move(s));
-      }
-      auto png = BoxPlotPng(series, plot.options);
-      if (!png.ok()) {
-        Detail(std::string(plot.file) + ": " + png.status().message());
-        continue;
-      }
-      if (Status s = WriteFileAtomically(plots_dir + "/" + plot.file, *png); !s.ok()) return Fail(s);
-      ro.images.push_back({plot.file, plot.options.title});
-    }
-  }
-  if (Status s = WriteFileAtomically(output, MarkdownReport(groups, ro)); !s.ok()) return Fail(s);
-  Info("aggregated " + std::to_string(rows.size()) + " score files");
-  return kExitOk;
-}
-
-int RunRender(int argc, char** argv) {
-  OptionTable t({"sq-eval render", "--cloud CLOUD [--fit FIT.json] [--grasp GRASP.json] [--truth T.json] -o PNG",
-                 "Draws the cloud, the fitted superquadric (orange), each hand candidate's ellipsoid (green: the "
-                 "chosen one) with the hand frame's axes (x red, y green, z blue), the table (from --truth) and, "
-                 "with --show-truth, the true shape (a grey veil) from a chosen viewpoint, with a z-buffer, into a PNG (the paper's Figs. 9-10).",
-                 "sq-eval render --cloud c.pcd --fit fit.json --grasp grasp.json --truth t.json -o view.png"});
-  std::string cloud_path, fit_path, grasp_path, truth_path, output;
-  std::vector<double> eye, target;
-  RenderOptions o;
-  bool show_truth = false;
-  t.String("cloud", 0, "FILE", "the point cloud", &cloud_path);
-  t.String("fit", 0, "FILE", "sq-fit result", &fit_path);
-  t.String("grasp", 0, "FILE", "sq-grasp result", &grasp_path);
-  t.String("truth", 0, "FILE", "truth file (adds the true shape and the table)", &truth_path);
-  t.Doubles("eye", 0, "X,Y,Z", "viewpoint [m]; default 0.45 m from the target, in front, above, to the left", 3, &eye);
-  t.Doubles("target", 0, "X,Y,Z", "point looked at [m]; default the middle of the cloud", 3, &target);
-  t.Flag("show-truth", 0, "draw the true shape from --truth", &show_truth);
-  t.Int("width", 0, "PX", "image width", &o.width_px, 64, 4096);
-  t.Int("height", 0, "PX", "image height", &o.height_px, 64, 4096);
-  t.Double("focal", 0, "PX", "focal length", &o.focal_px, 1.0, 1e5);
-  t.Output(&output, "the PNG file");
-  auto parsed = t.Parse(argc, argv, 0);
-  if (parsed.exit_now) return parsed.exit_code;
-  if (output.empty()) return Fail(InvalidArgument("-o PNG is required"));
-  if (!eye.empty()) o.eye = Vector3d(eye[0], eye[1], eye[2]);
-  if (!target.empty()) o.target = Vector3d(target[0], target[1], target[2]);
-  RenderInput in;
-  if (!cloud_path.empty()) {
-    auto cloud = LoadCloud(cloud_path);
-    if (!cloud.ok()) return Fail(cloud.status());
-    in.cloud = std::move(*cloud);
-  }
-  if (!fit_path.empty()) {
-    auto j = ReadJsonFile(fit_path);
-    if (!j.ok()) return Fail(j.status());
-    const nlohmann::json& block = j->contains("superquadric") ? (*j)["superquadric"] : *j;
-    auto fit = SuperquadricFromJson(block, DisplayName(fit_path) + ": superquadric");
-    if (!fit.ok()) return Fail(fit.status());
-    in.fit = *fit;
-  }
-  if (!grasp_path.empty()) {
-    auto j = ReadJsonFile(grasp_path);
-    if (!j.ok()) return Fail(j.status());
-    if (!j->contains("grasps") || !(*j)["grasps"].is_array())
-      return Fail(InvalidInput(DisplayName(grasp_path) + ": grasps: expected a list"));
-    // "best" is null when no candidate is feasible: then draw them all in file order.
-    const int best = j->contains("best") && (*j)["best"].is_number_integer() ? (*j)["best"].get<int>() : 0;
-    const auto& grasps = (*j)["grasps"];
-    for (int pass = 0; pass < 2; ++pass)  // the chosen candidate first
-      for (int i = 0; i < static_cast<int>(grasps.size()); ++i) {
-        if ((pass == 0) != (i == best)) continue;
-        auto hand = HandPoseFromJson(grasps[i], DisplayName(grasp_path) + ": grasps[" + std::to_string(i) + "]");
-        if (!hand.ok()) return Fail(hand.status());
-        in.hands.push_back(*hand);
-      }
-  }
-  if (!truth_path.empty()) {
-    auto truth = ReadSceneTruth(truth_path);
-    if (!truth.ok()) return Fail(truth.status());
-    if (show_truth) in.truth = truth->truth.surface();
-    in.table = truth->table;
-  }
-  auto png = RenderPng(in, o);
-  if (!png.ok()) return Fail(png.status());
-  if (Status s = WriteFileAtomically(output, *png); !s.ok()) return Fail(s);
-  return kExitOk;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   return RunTool("sq-eval", [&]() -> int {
     const std::map<std::string, int (*)(int, char**)> commands = {
-        {"scene", RunScene}, {"score", RunScore}, {"aggregate", RunAggregate}, {"render", RunRender}, {"batch", RunBatch}};
+        {"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}};
     if (argc < 2 || std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) {
       std::cout << "Usage: sq-eval SUBCOMMAND [options]\n\nBenchmark scenes, scores against ground truth, batch "
                    "evaluation and pictures for the superquadric grasping toolkit.\n\n"
@@ -358,6 +210,7 @@ int main(int argc, char** argv) {
       OptionTable t({"sq-eval", "", "", ""});
       return t.Parse(argc, argv, 0).exit_code;
     }
+    if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0) return RunReportTool(argv);
     const auto it = commands.find(argv[1]);
     if (it == commands.end()) {
       std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;

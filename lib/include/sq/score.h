@@ -47,7 +47,11 @@ struct FitScore {
 };
 
 Status ValidateFitScoreOptions(const FitScoreOptions& options);
-FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& options);
+// `truth_samples`: uniform samples of the true surface to use (at least max(query, reference)
+// samples; their first ones are used) when the caller scores several fits of one truth; nullptr
+// (or too few) draws them (seed options.seed).
+FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& options,
+                  const std::vector<Vector3d>* truth_samples = nullptr);
 
 // The volume IoU of two solids given by inside tests, by Monte Carlo over the box [lo, hi].
 double MonteCarloIou(const std::function<bool(const Vector3d&)>& inside_a,
@@ -70,7 +74,9 @@ struct GraspScoreOptions {
   double max_orientation_error_rad = 0.1;
   // A candidate without any reachability report fails when true.
   bool require_reachability = true;
-  std::size_t ellipsoid_samples = 500;  // points on the hand ellipsoid for the clearance (>= 10)
+  // Points on the hand ellipsoid for the clearance (>= 10), when it is not an ellipsoid (e != 1, 1);
+  // an ellipsoid's clearance is computed exactly.
+  std::size_t ellipsoid_samples = 500;
   std::size_t surface_samples = 4000;   // points on the true surface for width and distances
   std::uint64_t seed = 11;
 };
@@ -128,8 +134,10 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
                               const GraspScoreOptions& options, const std::vector<Vector3d>* surface = nullptr);
 // Reads candidate `index` of a grasp document (design.md); `context` prefixes messages.
 Expected<HandPose> HandPoseFromJson(const nlohmann::json& candidate, const std::string& context);
-// Scores every candidate of a grasp document; `best` comes from the document.
+// Scores every candidate of a grasp document; `best` comes from the document. `surface`: as for
+// ScoreHand (nullptr draws options.surface_samples of them, seed + 1).
 Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& table, const nlohmann::json& grasp_doc,
-                                        const GraspScoreOptions& options, const std::string& context);
+                                        const GraspScoreOptions& options, const std::string& context,
+                                        const std::vector<Vector3d>* surface = nullptr);
 
 }  // namespace sq

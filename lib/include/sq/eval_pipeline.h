@@ -1,0 +1,73 @@
+// One benchmark scene end to end, in process: scene -> (sq-filter's chain when the cloud holds the
+// table) -> fit with each solver (above the table) -> grasps of the robot's hands -> scores against
+// the truth. The same steps as the Makefile's per-step programs (scripts/Makefile), without a
+// process start per step, for batches of thousands of scenes (sq-eval batch).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sq/filter.h"
+#include "sq/fit.h"
+#include "sq/grasp.h"
+#include "sq/robot.h"
+#include "sq/scene.h"
+#include "sq/score.h"
+
+namespace sq {
+
+struct ScenePipelineOptions {
+  // The scene; its seed is set per scene by the caller. With table_radius_m > 0 the cloud holds
+  // the visible table around the object and `filter` should be on.
+  SceneOptions scene;
+  // Run FilterScene (sq-filter's chain) on the cloud first: its support plane is what the fit and
+  // the grasp are given, its object cluster what the fit sees. The plane's `up` is set to the
+  // scene table's normal (as `sq-filter --up 0,0,1` in the iCub root frame). Default off.
+  bool filter = false;
+  FilterOptions filter_options;
+  // Give the fit the support plane (the filter's, or the scene's table without the filter: the
+  // plane sq-filter would estimate), so that the model stays above the table (FitOptions::
+  // support_plane). Default true.
+  bool fit_above_table = true;
+  // One fit (and its grasps and scores) per solver, in this order; at least one.
+  std::vector<FitSolver> solvers = {FitSolver::kCeres};
+  FitOptions fit;  // `solver` and `support_plane` are set per run
+  // Grasps for `hands` with this robot when set (not owned; must outlive the call).
+  const RobotDescription* robot = nullptr;
+  std::vector<std::string> hands = {"right", "left"};
+  GraspOptions grasp;
+  FitScoreOptions fit_score;
+  GraspScoreOptions grasp_score;
+};
+
+// CPU time of the calling thread per stage [ms] (what a shared machine's load does not inflate),
+// and wall time of the whole scene.
+struct StageTimes {
+  double scene_ms = 0, filter_ms = 0, fit_ms = 0, grasp_ms = 0, score_ms = 0, wall_ms = 0;
+  StageTimes& operator+=(const StageTimes& o);
+  nlohmann::json ToJson() const;  // {"scene_cpu_ms", ..., "wall_ms"}
+};
+
+struct SceneEvaluation {
+  // One document per solver: the score document of `sq-eval score` ({"scene", "object", "solver",
+  // "fit": {...}, "grasp": {...}}) plus "filter" (counts, plane) and "cpu_ms" (this solver's fit,
+  // grasp and score; the scene and filter stages, shared by the solvers, are on the first line).
+  std::vector<nlohmann::json> lines;
+  StageTimes times;  // the whole scene, every solver
+  int failed_fits = 0;
+};
+
+// Fails only on bad options or an unusable true shape (the camera sees nothing); a failed filter,
+// fit or grasp is a result recorded in the lines (a failed fit scores IoU 0 and no Chamfer).
+// `scene_name` is recorded as "scene".
+Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::string& scene_name,
+                                        const ScenePipelineOptions& options);
+
+// CPU time of the calling thread [ms] (CLOCK_THREAD_CPUTIME_ID).
+double ThreadCpuMs();
+
+}  // namespace sq
