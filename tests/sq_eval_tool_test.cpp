@@ -105,6 +105,9 @@ TEST(SqEvalTool, BatchWorkersGiveTheSameBytes) {
   int n = 0;
   for (std::string la, lb; std::getline(in_a, la) && std::getline(in_b, lb); ++n) {
     auto ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
+    EXPECT_TRUE(ja["fit"]["time_ms"].is_number()) << la;  // the fit's own record is kept
+    EXPECT_EQ(ja["fit"]["solver"], "ceres");
+    EXPECT_TRUE(ja["fit"]["status"].is_string());
     ja.erase("cpu_ms");  // times differ; everything else is the same bytes
     jb.erase("cpu_ms");
     ja["fit"].erase("time_ms");

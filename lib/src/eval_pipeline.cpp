@@ -103,7 +103,8 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
     nlohmann::json fit_score = {{"status", "failed"}, {"chamfer_m", nullptr}, {"iou", 0.0}};
     if (fit.ok()) {
       fit_score = ScoreFit(scene->truth, fit->superquadric, o.fit_score, &truth_samples).ToJson();
-      for (const auto& [key, value] : fit->ToJson()["fit"].items()) fit_score[key] = value;
+      const nlohmann::json info = fit->ToJson()["fit"];  // a named copy: items() must not outlive it
+      for (const auto& [key, value] : info.items()) fit_score[key] = value;
     } else {
       ++ev.failed_fits;
       fit_score["solver"] = FitSolverName(o.solvers[k]);
