@@ -190,6 +190,7 @@ TEST_F(GraspScoreTest, TableWidthReachabilityAndFeasibility) {
 // samples (a lower bound the samples approach from above) for a tilted hand, both when the lowest
 // point is on the palm side and when it is on the fingers' side (then the palm-side half is higher).
 TEST_F(GraspScoreTest, EllipsoidClearanceIsExact) {
+  int palm_side_lowest = 0, fingers_side_lowest = 0;
   for (const double tilt : {0.7, -0.7, 2.5}) {
     HandPose h = SideGrasp({-0.3, 0.04, -0.125});
     const Matrix3d r = Eigen::AngleAxisd(tilt, Vector3d(1, 0.3, 0).normalized()).toRotationMatrix();
@@ -208,7 +209,10 @@ TEST_F(GraspScoreTest, EllipsoidClearanceIsExact) {
     EXPECT_LE(s.table_clearance_m, half + 1e-9) << tilt;
     EXPECT_NEAR(s.table_clearance_m, half, 2e-4) << tilt;
     EXPECT_GE(s.table_clearance_m, s.whole_ellipsoid_clearance_m - 1e-12);
+    (s.table_clearance_m > s.whole_ellipsoid_clearance_m + 1e-3 ? fingers_side_lowest : palm_side_lowest) += 1;
   }
+  EXPECT_GE(palm_side_lowest, 1);  // both branches of the closed form are exercised
+  EXPECT_GE(fingers_side_lowest, 1);
 }
 
 TEST_F(GraspScoreTest, DocumentsAreReadAsDesignMdSaysAndBadOnesAreErrors) {
