@@ -6,6 +6,7 @@
 #   make -C scripts scores SHARD=1 NSHARDS=4  # one quarter of the scenes (for GNU parallel / Slurm)
 #   make -C scripts report                    # aggregate whatever scores exist
 #   make -C scripts golden                    # regenerate tests/golden/expected (review the diff!)
+#   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
 #
 # Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
@@ -24,6 +25,8 @@ NOISE ?= 0.002
 OUTLIERS ?= 0
 SCENE_ARGS ?=
 FIT_ARGS ?=
+# FIT_TABLE=1: sq-fit gets the scene's table plane (--table), as after sq-filter.
+FIT_TABLE ?=
 GRASP_ARGS ?= --hand both
 SCORE_ARGS ?=
 SHARD ?= 0
@@ -61,11 +64,11 @@ trial = $(word 2,$(subst /, ,$*))
 shape_args = $(if $(filter $(PAPER_OBJECTS),$(obj)),--object $(obj),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
 progress = printf '[eval %s] %s\n' "$$(date +%T)"
 
-.PHONY: eval scores report golden clean help
+.PHONY: eval scores report golden clean help parts
 eval: $(OUT)/report.md
 scores: $(scores)
 help:
-	@sed -n '2,12p' $(lastword $(MAKEFILE_LIST))
+	@sed -n '2,13p' $(lastword $(MAKEFILE_LIST))
 
 # Scene: cloud, truth and table plane; the seed is the trial number, so each trial has fresh
 # noise, pose and camera jitter.
@@ -76,10 +79,12 @@ $(OUT)/scenes/%/cloud.pcd $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/table.json:
 
 # Fit and grasp, one rule pair per solver. A solver that finds no valid model (exit 4) still leaves
 # a document saying so, which the score records as a failure instead of stopping the batch.
+# The pseudo-solver "parts" is sq-fit --parts (Ceres): the multi-superquadric model of issue 8.
+solver_flags = $(if $(filter parts,$(1)),--solver ceres --parts,--solver $(1))
 define solver_rules
-$(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/cloud.pcd $(FIT)
+$(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/cloud.pcd $(FIT) $(if $(FIT_TABLE),$(OUT)/scenes/%/table.json)
 	@$$(progress) "fit $$* $(1)"
-	@$(FIT) -q --solver $(1) $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; [ $$$$rc -eq 4 ] || exit $$$$rc; \
+	@$(FIT) -q $(call solver_flags,$(1)) $(if $(FIT_TABLE),--table $(OUT)/scenes/$$*/table.json) $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; [ $$$$rc -eq 4 ] || exit $$$$rc; \
 	  echo '{"fit": {"solver": "$(1)", "status": "failed (sq-fit exit 4)"}}' > $$@; }
 $(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/table.json $(GRASP) $(ROBOT)
 	@$$(progress) "grasp $$* $(1)"
@@ -116,6 +121,16 @@ report:
 	  --title "sq-eval: fit and grasp against known truth" --preamble $(OUT)/preamble.md -o $(OUT)/report.md.tmp
 	@sed 's#](\([a-z_]*\.png\))#](plots/\1)#' $(OUT)/report.md.tmp > $(OUT)/report.md && rm -f $(OUT)/report.md.tmp
 	@$(progress) "report $(OUT)/report.md ($$(wc -l < $(OUT)/scores.txt) score files)"
+
+# Multi-superquadric models against the single fit (issue 8): four YCB meshes, both models fitted
+# to the same scenes with the table plane, grasped and scored; the report in $(PARTS_OUT)/report.md.
+PARTS_OBJECTS ?= YcbPowerDrill YcbMustardBottle YcbBanana YcbScissors
+PARTS_TRIALS ?= 5
+PARTS_OUT ?= $(BUILD)/eval-parts
+parts:
+	@$(if $(wildcard $(SHARED)/ycb),,$(error parts: $(SHARED)/ycb is absent))
+	@$(MAKE) --no-print-directory eval OUT=$(PARTS_OUT) OBJECTS="$(PARTS_OBJECTS)" SOLVERS="ceres parts" \
+	  TRIALS=$(PARTS_TRIALS) FIT_TABLE=1
 
 golden: $(EVAL)
 	rm -rf $(ROOT)/tests/golden/expected.new

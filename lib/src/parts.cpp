@@ -5,10 +5,13 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <string>
 #include <utility>
 
 #include <Eigen/Eigenvalues>
 
+#include "sq/fit.h"
+#include "sq/json_io.h"
 #include "sq/metrics.h"
 
 namespace sq {
@@ -40,7 +43,9 @@ void Split(const PointCloud& cloud, const std::vector<std::size_t>& idx, int dep
   const Eigen::Vector3d axis = eig.eigenvectors().col(2);  // largest eigenvalue
   std::vector<std::size_t> a, b;
   for (std::size_t i : idx) ((cloud.points[i] - mean).dot(axis) < 0 ? a : b).push_back(i);
-  if (a.size() < o.min_points_per_part || b.size() < o.min_points_per_part) {
+  // A half that the fitter cannot take (a flat patch of a box side) stays with its sibling.
+  if (a.size() < o.min_points_per_part || b.size() < o.min_points_per_part ||
+      !ValidateFitCloud(PointsAt(cloud, a)).ok() || !ValidateFitCloud(PointsAt(cloud, b)).ok()) {
     leaves->push_back(idx);
     return;
   }
@@ -48,9 +53,26 @@ void Split(const PointCloud& cloud, const std::vector<std::size_t>& idx, int dep
   Split(cloud, b, depth + 1, o, leaves);
 }
 
-double ClosestDistance(const std::vector<Eigen::Vector3d>& a, const std::vector<Eigen::Vector3d>& b) {
-  const auto d = NearestNeighbourDistances(a, b);
-  return d.empty() ? std::numeric_limits<double>::infinity() : *std::min_element(d.begin(), d.end());
+// Leaf adjacency: leaves i and j touch when their closest points are within `touch`. One kd-tree
+// per leaf, queried with the points of every later leaf. Merged parts need no new search: the
+// closest distance between two unions of leaves is the least over their leaf pairs.
+std::vector<std::vector<bool>> LeafAdjacency(const PointCloud& cloud, const std::vector<std::vector<std::size_t>>& leaves,
+                                             double touch) {
+  const std::size_t n = leaves.size();
+  std::vector<std::vector<bool>> adjacent(n, std::vector<bool>(n, false));
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    std::vector<Eigen::Vector3d> later;
+    std::vector<std::size_t> owner;
+    for (std::size_t j = i + 1; j < n; ++j)
+      for (std::size_t k : leaves[j]) {
+        later.push_back(cloud.points[k]);
+        owner.push_back(j);
+      }
+    const auto d = NearestNeighbourDistances(PointsAt(cloud, leaves[i]), later);
+    for (std::size_t q = 0; q < d.size(); ++q)
+      if (d[q] <= touch) adjacent[i][owner[q]] = adjacent[owner[q]][i] = true;
+  }
+  return adjacent;
 }
 
 }  // namespace
@@ -82,6 +104,7 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
     hi = hi.cwiseMax(p);
   }
   const double touch = o.adjacency * (hi - lo).maxCoeff();
+  const auto leaf_adjacent = LeafAdjacency(cloud, leaves, touch);
 
   auto fit_part = [&](const std::vector<std::size_t>& idx) -> Expected<SuperquadricPart> {
     ++result.fits;
@@ -103,20 +126,28 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
   };
   std::vector<SuperquadricPart> parts;
   std::vector<int> ids;
+  std::vector<std::vector<std::size_t>> members;  // per part, the leaves it is made of
   int next_id = 0;
-  for (const auto& leaf : leaves) {
-    auto part = fit_part(leaf);
+  for (std::size_t l = 0; l < leaves.size(); ++l) {
+    auto part = fit_part(leaves[l]);
     if (!part.ok()) return part.status();
     parts.push_back(std::move(part).value());
     ids.push_back(next_id++);
+    members.push_back({l});
   }
+  auto parts_adjacent = [&](std::size_t i, std::size_t j) {
+    for (std::size_t a : members[i])
+      for (std::size_t b : members[j])
+        if (leaf_adjacent[a][b]) return true;
+    return false;
+  };
   std::map<std::pair<int, int>, Candidate> cache;
   auto candidate = [&](std::size_t i, std::size_t j) -> Candidate& {
     const auto key = std::minmax(ids[i], ids[j]);
     auto it = cache.find(key);
     if (it != cache.end()) return it->second;
     Candidate c;
-    c.adjacent = ClosestDistance(PointsAt(cloud, parts[i].point_indices), PointsAt(cloud, parts[j].point_indices)) <= touch;
+    c.adjacent = parts_adjacent(i, j);
     if (c.adjacent) {
       std::vector<std::size_t> idx = parts[i].point_indices;
       idx.insert(idx.end(), parts[j].point_indices.begin(), parts[j].point_indices.end());
@@ -150,8 +181,10 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
     if (!std::isfinite(best_score)) break;
     parts[best_i] = candidate(best_i, best_j).merged;
     ids[best_i] = next_id++;
+    members[best_i].insert(members[best_i].end(), members[best_j].begin(), members[best_j].end());
     parts.erase(parts.begin() + static_cast<std::ptrdiff_t>(best_j));
     ids.erase(ids.begin() + static_cast<std::ptrdiff_t>(best_j));
+    members.erase(members.begin() + static_cast<std::ptrdiff_t>(best_j));
     ++result.merges;
   }
   std::sort(parts.begin(), parts.end(),
@@ -159,6 +192,16 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
   result.parts = std::move(parts);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+nlohmann::json SuperquadricPart::ToJson() const {
+  return {{"superquadric", SuperquadricToJson(model)},
+          {"points", point_indices.size()},
+          {"mean_distance_m", mean_distance_m}};
+}
+
+nlohmann::json PartsResult::ToJson() const {
+  return {{"count", parts.size()}, {"leaves", leaves}, {"merges", merges}, {"fits", fits}, {"time_ms", time_ms}};
 }
 
 }  // namespace sq

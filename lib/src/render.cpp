@@ -78,6 +78,7 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
   for (const auto& p : in.cloud.points)
     if (p.allFinite()) grow(p);
   if (in.fit) grow(in.fit->center);
+  for (const auto& part : in.fit_parts) grow(part.center);
   if (lo.x() > hi.x()) {
     if (in.truth)
       for (const auto& v : in.truth->vertices) grow(v);
@@ -106,6 +107,9 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
     canvas.Triangle(c[0], c[2], c[3], cv::Vec3b(215, 215, 215));
   }
   if (in.fit) canvas.Mesh(MeshSuperquadric(*in.fit, 24), cv::Vec3b(60, 150, 245));  // BGR orange
+  // Neighbouring parts alternate between orange and a darker brown so that their borders show.
+  for (std::size_t i = 0; i < in.fit_parts.size(); ++i)
+    canvas.Mesh(MeshSuperquadric(in.fit_parts[i], 24), i % 2 == 0 ? cv::Vec3b(60, 150, 245) : cv::Vec3b(40, 90, 170));
   for (std::size_t i = 0; i < in.hands.size(); ++i)
     canvas.Mesh(MeshSuperquadric(in.hands[i].ellipsoid, 12),
                 i == 0 ? cv::Vec3b(90, 200, 90) : cv::Vec3b(170, 190, 170), 0.55);

@@ -16,6 +16,7 @@
 #include "sq/file_io.h"
 #include "sq/json_io.h"
 #include "sq/mesh_io.h"
+#include "sq/parts_model.h"
 #include "sq/plot.h"
 #include "sq/render.h"
 #include "sq/scene.h"
@@ -152,17 +153,37 @@ int RunScore(int argc, char** argv) {
   const nlohmann::json fit_info = fit_doc->value("fit", nlohmann::json::object());
   // A document with a "fit" block but no model records a failed fit (the batch keeps going).
   nlohmann::json fit_score = {{"status", "failed"}, {"chamfer_m", nullptr}, {"iou", 0.0}};
+  // A multi-part model (sq-fit --parts) is scored as the union of its parts, and labelled
+  // "SOLVER+parts" so that tables keep it apart from the single fit.
+  const bool has_parts = fit_doc->contains("parts");
+  std::size_t part_count = 0;
   if (fit_doc->contains("superquadric")) {
     auto fit = SuperquadricFromJson((*fit_doc)["superquadric"], fit_name + ": superquadric");
     if (!fit.ok()) return Fail(fit.status());
-    fit_score = ScoreFit(truth->truth, *fit, fo).ToJson();
+    if (has_parts) {
+      auto parts = ModelPartsFromJson(*fit_doc, fit_name);
+      if (!parts.ok()) return Fail(parts.status());
+      part_count = parts->size();
+      fit_score = ScoreFitParts(truth->truth, *parts, fo).ToJson();
+    } else {
+      fit_score = ScoreFit(truth->truth, *fit, fo).ToJson();
+    }
   }
   for (const char* key : {"solver", "status", "cost", "iterations", "time_ms", "points_in", "points_used"})
     if (fit_info.contains(key)) fit_score[key] = fit_info[key];
+  std::string solver = fit_info.contains("solver") && fit_info["solver"].is_string()
+                           ? fit_info["solver"].get<std::string>() : std::string("?");
+  if (has_parts) {
+    solver += "+parts";
+    fit_score["parts"] = part_count;
+    // The whole multi-part fit's time (the single fit, then the parts).
+    if (fit_info.contains("parts") && fit_info["parts"].is_object() && fit_info["parts"].contains("time_ms") &&
+        fit_info.contains("time_ms") && fit_info["time_ms"].is_number() && fit_info["parts"]["time_ms"].is_number())
+      fit_score["time_ms"] = fit_info["time_ms"].get<double>() + fit_info["parts"]["time_ms"].get<double>();
+  }
   nlohmann::json score = {{"scene", scene_name.empty() ? truth_path : scene_name},
                           {"object", truth->truth.name()},
-                          {"solver", fit_info.contains("solver") && fit_info["solver"].is_string()
-                                         ? fit_info["solver"].get<std::string>() : std::string("?")},
+                          {"solver", solver},
                           {"fit", fit_score}};
   if (!grasp_path.empty()) {
     auto grasp_doc = ReadJsonFile(grasp_path);
@@ -309,10 +330,11 @@ int RunRender(int argc, char** argv) {
   if (!fit_path.empty()) {
     auto j = ReadJsonFile(fit_path);
     if (!j.ok()) return Fail(j.status());
-    const nlohmann::json& block = j->contains("superquadric") ? (*j)["superquadric"] : *j;
-    auto fit = SuperquadricFromJson(block, DisplayName(fit_path) + ": superquadric");
-    if (!fit.ok()) return Fail(fit.status());
-    in.fit = *fit;
+    // A multi-part model (sq-fit --parts) is drawn part by part.
+    auto parts = ModelPartsFromJson(*j, DisplayName(fit_path));
+    if (!parts.ok()) return Fail(parts.status());
+    if (parts->size() == 1) in.fit = parts->front();
+    else in.fit_parts = *parts;
   }
   if (!grasp_path.empty()) {
     auto j = ReadJsonFile(grasp_path);

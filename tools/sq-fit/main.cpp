@@ -1,5 +1,6 @@
 // sq-fit: fit one superquadric to a single-view point cloud (paper Eq. 2) and write the
-// fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface.
+// fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface. With --parts,
+// also a multi-superquadric model (sq/parts.h): the "parts" list beside the single fit.
 #include <string>
 #include <vector>
 
@@ -8,6 +9,8 @@
 #include "sq/fit.h"
 #include "sq/json_io.h"
 #include "sq/mesh.h"
+#include "sq/parts.h"
+#include "sq/parts_model.h"
 #include "sq/plane.h"
 #include "tool_io.h"
 
@@ -17,7 +20,8 @@ int main(int argc, char** argv) {
     FitOptions o;
     std::string output = "-", mesh_path, solver = FitSolverName(o.solver), cost = FitCostName(o.cost),
                 loss = FitLossName(o.loss), prior = FitPriorName(o.prior), hessian = FitHessianName(o.ipopt_hessian);
-    bool no_restarts = false;
+    bool no_restarts = false, parts = false;
+    PartsOptions po;
     std::string table_path;
     std::vector<double> plane;
     cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
@@ -50,8 +54,18 @@ int main(int argc, char** argv) {
              &table_path);
     t.Doubles("plane", 0, "a,b,c,d", "support plane in the cloud's frame, normal towards the object", 4, &plane);
     t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support_weight, 1e-6, 1e12);
+    t.Flag("parts", 0,
+           "also split the cloud into parts, one superquadric each, merging parts one superquadric explains: "
+           "\"parts\" list in the JSON (\"superquadric\" stays the single fit of the whole cloud)",
+           &parts);
+    t.Int("parts-depth", 0, "D", "--parts: recursive principal-axis splits, at most 2^D parts", &po.max_depth, 0, 5);
+    t.Size("parts-min-points", 0, "N", "--parts: least points of a part (and of a segment to split)",
+           &po.min_points_per_part, 11);
+    t.Double("parts-tolerance", 0, "T",
+             "--parts: merge two parts when their union's mean distance is within (1 + T) of the worse part's",
+             &po.merge_tolerance, 0.0, 10.0);
     t.Output(&output, "fitted-model JSON, '-' for stdout");
-    t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh", &mesh_path);
+    t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh (--parts: every part's)", &mesh_path);
     t.Seed(&o.seed);
     const auto parsed = t.Parse(argc, argv, 1);
     if (parsed.exit_now) return parsed.exit_code;
@@ -84,12 +98,36 @@ int main(int argc, char** argv) {
     cli::Info(DisplayName(input) + ": " + std::to_string(r.points_in) + " points (" + std::to_string(r.points_used) +
               " used), " + FitSolverName(r.solver) + " " + r.status + ", " + std::to_string(r.iterations) +
               " iterations, " + std::to_string(r.restarts) + " candidates, " + std::to_string(r.time_ms) + " ms");
-    if (!mesh_path.empty()) {
-      if (const Status s = WriteFileAtomically(mesh_path, EncodePlyMesh(MeshSuperquadric(r.superquadric)));
-          !s.ok())
-        return cli::Fail(s);
-    }
     nlohmann::json doc = r.ToJson();
+    TriangleMesh mesh = MeshSuperquadric(r.superquadric);
+    if (parts) {
+      const PartFitter fitter = [&o](const PointCloud& c) -> Expected<Superquadric> {
+        auto f = FitSuperquadric(c, o);
+        if (!f.ok()) return f.status();
+        return f->superquadric;
+      };
+      auto split = FitParts(*cloud, fitter, po);
+      if (!split.ok()) return cli::Fail(split.status().WithContext(DisplayName(input) + ": --parts"));
+      std::vector<Superquadric> models;
+      nlohmann::json list = nlohmann::json::array();
+      mesh = TriangleMesh();
+      for (const auto& part : split->parts) {
+        models.push_back(part.model);
+        list.push_back(part.ToJson());
+        mesh.Append(MeshSuperquadric(part.model));
+      }
+      doc["parts"] = list;
+      nlohmann::json stats = split->ToJson();
+      // Every input point against each model's whole surface: the single fit and the union of parts.
+      stats["mean_distance_m"] = MeanDistanceToUnion(models, cloud->points);
+      stats["single_mean_distance_m"] = MeanDistanceToUnion({r.superquadric}, cloud->points);
+      doc["fit"]["parts"] = stats;
+      cli::Info(DisplayName(input) + ": " + std::to_string(split->parts.size()) + " parts (" +
+                std::to_string(split->leaves) + " leaves, " + std::to_string(split->merges) + " merges, " +
+                std::to_string(split->fits) + " fits), " + std::to_string(split->time_ms) + " ms");
+    }
+    if (!mesh_path.empty())
+      if (const Status s = WriteFileAtomically(mesh_path, EncodePlyMesh(mesh)); !s.ok()) return cli::Fail(s);
     doc["input"] = DisplayName(input);
     doc["frame"] = cloud->frame.empty() ? "input" : cloud->frame;
     if (const Status s = WriteJsonFile(doc, output); !s.ok()) return cli::Fail(s);

@@ -1,24 +1,36 @@
-// sq-grasp: the hand pose for a fitted superquadric (paper Eq. 3), per hand of a robot file.
+// sq-grasp: the hand pose for a fitted superquadric (paper Eq. 3), per hand of a robot file; on a
+// multi-part model (sq-fit --parts), per part within the hand's aperture (sq/grasp_parts.h).
 #include <string>
 #include <vector>
 
 #include "cli.h"
 #include "sq/file_io.h"
 #include "sq/grasp.h"
+#include "sq/grasp_parts.h"
 #include "sq/json_io.h"
+#include "sq/parts_model.h"
 #include "sq/robot.h"
 
 namespace {
 
 using namespace sq;
 
-// The superquadric of a fit document ({"superquadric": {...}}) or a bare block.
-Expected<Superquadric> LoadModel(const std::string& path) {
+// The superquadric of a fit document ({"superquadric": {...}}) or a bare block, and the document's
+// "parts" list when it has one (sq-fit --parts), else that one superquadric.
+struct Model {
+  Superquadric whole;
+  std::vector<Superquadric> parts;
+};
+Expected<Model> LoadModel(const std::string& path) {
   auto doc = ReadJsonFile(path);
   if (!doc.ok()) return doc.status();
   const std::string name = DisplayName(path);
-  if (doc->is_object() && doc->contains("superquadric")) return SuperquadricFromJson(doc->at("superquadric"), name + ": superquadric");
-  return SuperquadricFromJson(*doc, name);
+  const bool wrapped = doc->is_object() && doc->contains("superquadric");
+  auto whole = SuperquadricFromJson(wrapped ? doc->at("superquadric") : *doc, wrapped ? name + ": superquadric" : name);
+  if (!whole.ok()) return whole.status();
+  auto parts = ModelPartsFromJson(*doc, name);
+  if (!parts.ok()) return parts.status();
+  return Model{*whole, std::move(*parts)};
 }
 
 // Obstacles: {"obstacles": [block, ...]} or a bare list of superquadric blocks.
@@ -47,7 +59,8 @@ int Run(int argc, char** argv) {
   std::string robot_path, hand = "both", table_path, cost = "e1", mesh_path, obstacles_path, output = "-";
   std::vector<double> plane, root_from_input;
   GraspOptions options;
-  bool no_stretch = false, no_ik = false;
+  bool no_stretch = false, no_ik = false, no_parts = false;
+  PartsGraspOptions parts_options;
   cli::OptionTable t({"sq-grasp", "--robot FILE [options] [FIT.json|-]",
                       "Computes a grasp pose per hand for the superquadric of FIT.json (sq-fit output, or a bare "
                       "superquadric block) standing on a support plane: paper Eq. 3 solved with Ipopt (analytic "
@@ -70,6 +83,9 @@ int Run(int argc, char** argv) {
   t.Double("table-margin", 0, "M", "clearance of the sampled points above the table [m] (negative: robot file)",
            &options.table_margin_m);
   t.String("obstacles", 0, "FILE", "JSON list of superquadric obstacles (input frame)", &obstacles_path);
+  t.Double("aperture", 0, "M", "multi-part model: grasp the parts whose smallest width is at most M [m]; the others "
+           "are obstacles", &parts_options.aperture_m, 1e-3, 1.0);
+  t.Flag("no-parts", 0, "grasp the single \"superquadric\" of a multi-part model, ignoring its \"parts\"", &no_parts);
   t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);
   t.Flag("no-ik", 0, "skip the reachability check", &no_ik);
   t.String("mesh", 0, "FILE.ply", "also write the posed hand ellipsoids and hand frame axes (PLY)", &mesh_path);
@@ -124,20 +140,34 @@ int Run(int argc, char** argv) {
     }
   }
 
-  Superquadric object_root = *model;
-  object_root.center = root_from * model->center;
-  object_root.rotation = root_from.linear() * model->rotation;
+  auto to_root = [&](Superquadric s) {
+    s.center = root_from * s.center;
+    s.rotation = root_from.linear() * s.rotation;
+    return s;
+  };
   const std::vector<std::string> hands =
       hand == "both" ? std::vector<std::string>{"right", "left"} : std::vector<std::string>{hand};
-  const GraspResult result = ComputeGrasps(object_root, table_root, *robot, hands, options);
+  const bool by_parts = model->parts.size() > 1 && !no_parts;
+  PartsGraspResult parts_result;
+  if (by_parts) {
+    std::vector<Superquadric> parts_root;
+    for (const Superquadric& s : model->parts) parts_root.push_back(to_root(s));
+    parts_result = ComputePartsGrasps(parts_root, table_root, *robot, hands, options, parts_options);
+    cli::Info(std::to_string(parts_result.graspable.size()) + " of " + std::to_string(parts_root.size()) +
+              " parts within the aperture");
+  } else {
+    parts_result.result = ComputeGrasps(to_root(model->whole), table_root, *robot, hands, options);
+  }
+  const GraspResult& result = parts_result.result;
   if (!result.status.ok() && result.status.code() != StatusCode::kInfeasible) return cli::Fail(result.status);
 
   for (const auto& g : result.grasps)
     cli::Info(g.hand + ": " + (g.feasible ? "feasible" : "infeasible") + ", cost " + std::to_string(g.cost) +
               ", reachable " + (g.reach && g.reach->reachable ? "yes" : "no") + ", " + std::to_string(g.time_ms) +
               " ms (" + std::to_string(g.starts_feasible) + "/" + std::to_string(g.starts_tried) + " starts feasible)");
-  if (Status st = WriteJsonFile(GraspResultToJson(result, *model, table_input, root_from), output); !st.ok())
-    return cli::Fail(st);
+  const nlohmann::json doc = by_parts ? PartsGraspResultToJson(parts_result, model->parts, table_input, root_from)
+                                      : GraspResultToJson(result, model->whole, table_input, root_from);
+  if (Status st = WriteJsonFile(doc, output); !st.ok()) return cli::Fail(st);
   if (!mesh_path.empty()) {
     TriangleMesh mesh;
     for (const auto& g : result.grasps)

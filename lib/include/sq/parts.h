@@ -9,6 +9,8 @@
 #include <functional>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "sq/cloud.h"
 #include "sq/status.h"
 #include "sq/superquadric.h"
@@ -38,6 +40,8 @@ struct SuperquadricPart {
   Superquadric model;
   std::vector<std::size_t> point_indices;  // into the input cloud
   double mean_distance_m = 0.0;            // mean radial distance of its points to the model
+  // {"superquadric": SuperquadricToJson(model), "points": N, "mean_distance_m": ...}
+  nlohmann::json ToJson() const;
 };
 
 struct PartsResult {
@@ -46,6 +50,8 @@ struct PartsResult {
   int merges = 0;
   int fits = 0;                         // fitter calls
   double time_ms = 0.0;
+  // The statistics (not the parts): {"count", "leaves", "merges", "fits", "time_ms"}.
+  nlohmann::json ToJson() const;
 };
 
 Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter, const PartsOptions& options = {});

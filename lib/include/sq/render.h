@@ -34,6 +34,7 @@ struct RenderOptions {
 struct RenderInput {
   PointCloud cloud;                    // drawn as dots (their colour, or dark blue)
   std::optional<Superquadric> fit;     // the fitted model (orange)
+  std::vector<Superquadric> fit_parts;  // the parts of a multi-part model (orange shades), instead of fit
   std::vector<HandPose> hands;         // each hand ellipsoid (green; the best first, others greyer)
   std::optional<Plane> table;          // light grey square
   std::optional<TriangleMesh> truth;   // the true shape, drawn as a faint grey veil

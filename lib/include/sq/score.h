@@ -48,6 +48,13 @@ struct FitScore {
 
 Status ValidateFitScoreOptions(const FitScoreOptions& options);
 FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& options);
+// A multi-superquadric model (sq/parts_model.h) scored as the union of its parts: the Chamfer
+// distance against samples of the union's surface (each part's samples outside the other parts),
+// the IoU with the union's solid. The canonical size and centre are the half extents and centre
+// of the union's surface along the true box axes (no single part's semi-axes describe the
+// object); the centroid and axis errors are NaN (not defined for a union). One part: ScoreFit.
+FitScore ScoreFitParts(const TrueShape& truth, const std::vector<Superquadric>& parts,
+                       const FitScoreOptions& options);
 
 // The volume IoU of two solids given by inside tests, by Monte Carlo over the box [lo, hi].
 double MonteCarloIou(const std::function<bool(const Vector3d&)>& inside_a,

@@ -1,0 +1,95 @@
+#include "sq/grasp_parts.h"
+
+#include <chrono>
+#include <cmath>
+#include <tuple>
+
+#include "sq/json_io.h"
+
+namespace sq {
+
+Status ValidatePartsGraspOptions(const PartsGraspOptions& o) {
+  if (!(o.aperture_m > 0.0) || !std::isfinite(o.aperture_m)) return InvalidArgument("aperture_m must be > 0");
+  return Status();
+}
+
+PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, const std::optional<Plane>& table_root,
+                                    const RobotDescription& robot, const std::vector<std::string>& hands,
+                                    const GraspOptions& options, const PartsGraspOptions& po) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PartsGraspResult out;
+  GraspResult& r = out.result;
+  auto finish = [&]() {
+    r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  };
+  if (Status st = ValidatePartsGraspOptions(po); !st.ok()) {
+    r.status = st;
+    r.message = st.message();
+    return finish();
+  }
+  if (parts.empty()) {
+    r.status = InvalidInput("the model has no parts");
+    r.message = r.status.message();
+    return finish();
+  }
+  for (int p = 0; p < static_cast<int>(parts.size()); ++p)
+    if (2.0 * parts[p].size.minCoeff() <= po.aperture_m) out.graspable.push_back(p);
+  if (out.graspable.empty()) {
+    r.status = Infeasible("no part is narrow enough for the hand: every part's smallest width exceeds the aperture " +
+                          std::to_string(po.aperture_m) + " m");
+    r.message = r.status.message();
+    return finish();
+  }
+  for (int p : out.graspable) {
+    GraspOptions o = options;
+    for (int q = 0; q < static_cast<int>(parts.size()); ++q)
+      if (q != p) o.obstacles.push_back(parts[q]);
+    GraspResult one = ComputeGrasps(parts[p], table_root, robot, hands, o);
+    // Bad input (a part below the table, outside every workspace) ends the whole request.
+    if (!one.status.ok() && one.status.code() != StatusCode::kInfeasible) {
+      r.status = one.status.WithContext("part " + std::to_string(p));
+      r.message = r.status.message();
+      r.grasps.clear();
+      out.candidate_part.clear();
+      return finish();
+    }
+    for (auto& g : one.grasps) {
+      r.grasps.push_back(std::move(g));
+      out.candidate_part.push_back(p);
+    }
+  }
+  auto rank = [&](int i) {
+    const auto& g = r.grasps[i];
+    const bool reachable = (g.reach && g.reach->reachable) || !options.check_reachability;
+    return std::make_tuple(g.feasible ? 0 : 1, reachable ? 0 : 1, g.objective);
+  };
+  for (int i = 0; i < static_cast<int>(r.grasps.size()); ++i)
+    if (r.grasps[i].feasible && (r.best < 0 || rank(i) < rank(r.best))) r.best = i;
+  if (r.best < 0) {
+    r.status = Infeasible("no feasible grasp on any part within the aperture (palm outside the part, hand clear of "
+                          "the other parts and above the table, approach cones, workspace)");
+    r.message = r.status.message();
+  } else if (options.check_reachability && !(r.grasps[r.best].reach && r.grasps[r.best].reach->reachable)) {
+    r.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
+  }
+  return finish();
+}
+
+nlohmann::json PartsGraspResultToJson(const PartsGraspResult& r, const std::vector<Superquadric>& parts_input,
+                                      const std::optional<Plane>& table_input, const Isometry3d& root_from_input) {
+  int shown = r.result.best >= 0 ? r.candidate_part[r.result.best] : (r.graspable.empty() ? 0 : r.graspable[0]);
+  nlohmann::json doc = GraspResultToJson(r.result, parts_input.at(shown), table_input, root_from_input);
+  for (std::size_t i = 0; i < r.candidate_part.size(); ++i) doc["grasps"][i]["part"] = r.candidate_part[i];
+  nlohmann::json list = nlohmann::json::array();
+  for (std::size_t p = 0; p < parts_input.size(); ++p) {
+    bool graspable = false;
+    for (int g : r.graspable) graspable = graspable || g == static_cast<int>(p);
+    list.push_back({{"superquadric", SuperquadricToJson(parts_input[p])}, {"graspable", graspable}});
+  }
+  doc["parts"] = list;
+  doc["part"] = r.result.best >= 0 ? nlohmann::json(shown) : nlohmann::json(nullptr);
+  return doc;
+}
+
+}  // namespace sq
