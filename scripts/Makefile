@@ -131,6 +131,14 @@ parts:
 	@$(if $(wildcard $(SHARED)/ycb),,$(error parts: $(SHARED)/ycb is absent))
 	@$(MAKE) --no-print-directory eval OUT=$(PARTS_OUT) OBJECTS="$(PARTS_OBJECTS)" SOLVERS="ceres parts" \
 	  TRIALS=$(PARTS_TRIALS) FIT_TABLE=1
+	@t=$$(seq -w 0 $$(($(PARTS_TRIALS) - 1)) | head -1); for o in $(PARTS_OBJECTS); do d=$(PARTS_OUT)/scenes/$$o/$$t; \
+	  $(EVAL) render -q --cloud $$d/cloud.pcd --truth $$d/truth.json --fit $$d/fit-parts.json \
+	    $$(grep -qs '"hand"' $$d/grasp-parts.json && echo --grasp $$d/grasp-parts.json) -o $(PARTS_OUT)/pictures/$$o-parts.png; done
+	@# The real drill cloud of superquadric-lib: both models, and pictures of them.
+	@d=$(PARTS_OUT)/example-drill; mkdir -p $$d; for m in single parts; do \
+	  $(FIT) -q $$([ $$m = parts ] && echo --parts) $(SHARED)/superquadric-lib/example-drill -o $$d/fit-$$m.json && \
+	  $(EVAL) render -q --cloud $(SHARED)/superquadric-lib/example-drill --fit $$d/fit-$$m.json -o $$d/$$m.png; done
+	@$(progress) "parts: $(PARTS_OUT)/report.md, pictures/*-parts.png, example-drill/"
 
 golden: $(EVAL)
 	rm -rf $(ROOT)/tests/golden/expected.new

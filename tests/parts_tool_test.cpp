@@ -151,6 +151,35 @@ TEST(SqFitParts, RealDrillSplitsIntoParts) {
   EXPECT_GT(single, 2.0 * parts);
 }
 
+// A YCB scene (the scissors: two blades and two handle loops, flat on the table): the union of the
+// parts is far closer to the true mesh than one superquadric (README: 10.3 -> 3.9 mm median).
+TEST(SqFitParts, YcbScissorsUnionBeatsTheSingleFit) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::ScratchDir();
+  const std::string eval = test::ToolPath("sq-eval");
+  auto r = test::Run(eval + " scene -q --mesh " + test::SharedDataDir() +
+                     "/ycb/YcbScissors/textured_simple_reoriented.obj --name scissors --seed 1 --noise 0.002 -o " + dir +
+                     "/c.pcd --truth " + dir + "/t.json --table " + dir + "/table.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = test::Run(test::ToolPath("sq-fit") + " -q --parts --table " + dir + "/table.json " + dir + "/c.pcd -o " + dir +
+                "/parts.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json single = nlohmann::json::parse(test::ReadText(dir + "/parts.json"));
+  EXPECT_GE(single["parts"].size(), 2u);
+  single.erase("parts");
+  test::WriteText(dir + "/single.json", single.dump());
+  const std::string score = eval + " score -q --truth " + dir + "/t.json --fit ";
+  const auto a = test::Run(score + dir + "/single.json"), b = test::Run(score + dir + "/parts.json");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto sa = nlohmann::json::parse(a.out), sb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(sa["solver"], "ceres");
+  EXPECT_EQ(sb["solver"], "ceres+parts");
+  const double c_single = sa["fit"]["chamfer_m"], c_parts = sb["fit"]["chamfer_m"];
+  EXPECT_LT(c_parts, 0.006);
+  EXPECT_LT(c_parts, 0.6 * c_single);
+}
+
 // A standing "hammer": a narrow handle on a head too wide for the hand. Only the handle is
 // offered; the head is an obstacle that no sampled point of the hand ellipsoid and no palm enter.
 // The handle is shorter than the hand ellipsoid (semi-axis 6 cm), so a hand centred on it alone
