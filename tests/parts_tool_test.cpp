@@ -215,6 +215,24 @@ TEST(GraspParts, TakesTheNarrowPartAndKeepsTheHandOutOfEveryPart) {
   EXPECT_LT(least, 1.0);
 }
 
+// A part that ComputeGrasps rejects as input (here: far outside every workspace) is not offered and
+// the message names it; when every part is rejected, the request is bad input.
+TEST(GraspParts, RejectedPartIsSkippedUnlessAllAre) {
+  auto robot = ReadRobotFile(Robot());
+  ASSERT_TRUE(robot.ok());
+  auto parts = StandingHammer();
+  parts.push_back(Box(Vector3d(0.01, 0.01, 0.01), Vector3d(3.0, 0.0, 0.0)));
+  GraspOptions o;
+  o.check_reachability = false;
+  const PartsGraspResult r = ComputePartsGrasps(parts, robot->table_root, *robot, {"right"}, o);
+  ASSERT_TRUE(r.result.status.ok()) << r.result.status.message();
+  EXPECT_EQ(r.graspable, std::vector<int>{1});
+  EXPECT_NE(r.result.message.find("part 2"), std::string::npos) << r.result.message;
+  const PartsGraspResult none = ComputePartsGrasps({parts[0], parts[2]}, robot->table_root, *robot, {"right"}, o);
+  EXPECT_EQ(none.result.status.code(), StatusCode::kInvalidInput);
+  EXPECT_TRUE(none.result.grasps.empty());
+}
+
 TEST(GraspParts, ToolWritesThePartOfEveryCandidate) {
   const std::string dir = test::ScratchDir();
   const auto parts = StandingHammer();

@@ -41,23 +41,41 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
     r.message = r.status.message();
     return finish();
   }
+  // A part that ComputeGrasps rejects as input (its centre below the table, outside every hand's
+  // workspace) is not offered, but stays an obstacle; bad options, or every part rejected, end
+  // the request with that status.
+  std::vector<int> offered;
+  Status first_rejection;
+  std::string skipped;
   for (int p : out.graspable) {
     GraspOptions o = options;
     for (int q = 0; q < static_cast<int>(parts.size()); ++q)
       if (q != p) o.obstacles.push_back(parts[q]);
     GraspResult one = ComputeGrasps(parts[p], table_root, robot, hands, o);
-    // Bad input (a part below the table, outside every workspace) ends the whole request.
     if (!one.status.ok() && one.status.code() != StatusCode::kInfeasible) {
-      r.status = one.status.WithContext("part " + std::to_string(p));
-      r.message = r.status.message();
-      r.grasps.clear();
-      out.candidate_part.clear();
-      return finish();
+      const Status st = one.status.WithContext("part " + std::to_string(p));
+      if (one.status.code() != StatusCode::kInvalidInput) {
+        r.status = st;
+        r.message = st.message();
+        r.grasps.clear();
+        out.candidate_part.clear();
+        return finish();
+      }
+      if (first_rejection.ok()) first_rejection = st;
+      skipped += (skipped.empty() ? "" : "; ") + st.message();
+      continue;
     }
+    offered.push_back(p);
     for (auto& g : one.grasps) {
       r.grasps.push_back(std::move(g));
       out.candidate_part.push_back(p);
     }
+  }
+  out.graspable = offered;
+  if (offered.empty()) {
+    r.status = first_rejection;
+    r.message = first_rejection.message();
+    return finish();
   }
   auto rank = [&](int i) {
     const auto& g = r.grasps[i];
@@ -73,6 +91,7 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
   } else if (options.check_reachability && !(r.grasps[r.best].reach && r.grasps[r.best].reach->reachable)) {
     r.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
   }
+  if (!skipped.empty()) r.message += (r.message.empty() ? "" : "; ") + std::string("parts not offered: ") + skipped;
   return finish();
 }
 

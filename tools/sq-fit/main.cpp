@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
               " used), " + FitSolverName(r.solver) + " " + r.status + ", " + std::to_string(r.iterations) +
               " iterations, " + std::to_string(r.restarts) + " candidates, " + std::to_string(r.time_ms) + " ms");
     nlohmann::json doc = r.ToJson();
-    TriangleMesh mesh = MeshSuperquadric(r.superquadric);
+    std::vector<Superquadric> meshed = {r.superquadric};  // what --mesh writes
     if (parts) {
       const PartFitter fitter = [&o](const PointCloud& c) -> Expected<Superquadric> {
         auto f = FitSuperquadric(c, o);
@@ -110,12 +110,11 @@ int main(int argc, char** argv) {
       if (!split.ok()) return cli::Fail(split.status().WithContext(DisplayName(input) + ": --parts"));
       std::vector<Superquadric> models;
       nlohmann::json list = nlohmann::json::array();
-      mesh = TriangleMesh();
       for (const auto& part : split->parts) {
         models.push_back(part.model);
         list.push_back(part.ToJson());
-        mesh.Append(MeshSuperquadric(part.model));
       }
+      meshed = models;
       doc["parts"] = list;
       nlohmann::json stats = split->ToJson();
       // Every input point against each model's whole surface: the single fit and the union of parts.
@@ -126,8 +125,11 @@ int main(int argc, char** argv) {
                 std::to_string(split->leaves) + " leaves, " + std::to_string(split->merges) + " merges, " +
                 std::to_string(split->fits) + " fits), " + std::to_string(split->time_ms) + " ms");
     }
-    if (!mesh_path.empty())
+    if (!mesh_path.empty()) {
+      TriangleMesh mesh;
+      for (const auto& m : meshed) mesh.Append(MeshSuperquadric(m));
       if (const Status s = WriteFileAtomically(mesh_path, EncodePlyMesh(mesh)); !s.ok()) return cli::Fail(s);
+    }
     doc["input"] = DisplayName(input);
     doc["frame"] = cloud->frame.empty() ? "input" : cloud->frame;
     if (const Status s = WriteJsonFile(doc, output); !s.ok()) return cli::Fail(s);

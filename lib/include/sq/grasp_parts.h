@@ -26,14 +26,18 @@ struct PartsGraspResult {
   // The candidates of every graspable part (part order, then hand order), `best` over all of them.
   GraspResult result;
   std::vector<int> candidate_part;  // per candidate in result.grasps: its index into the parts
-  std::vector<int> graspable;       // indices of the parts within the aperture
+  // Indices of the parts offered to the hand: within the aperture and accepted by ComputeGrasps
+  // (a part whose centre is below the table or far outside every workspace is not offered; the
+  // message names it).
+  std::vector<int> graspable;
 };
 
 // Candidates for each part within the aperture (ComputeGrasps on that part, the other parts added
 // to options.obstacles), chosen by ComputeGrasps's rules: feasible first, then reachable, then the
 // lowest Ipopt objective (the mean surface term plus the centring term: Eq. 3's cost carries the
 // part's volume a1 a2 a3, which would favour the smallest part regardless of the fit).
-// kInfeasible when no part is within the aperture or no candidate is feasible.
+// kInfeasible when no part is within the aperture or no candidate is feasible; ComputeGrasps's
+// kInvalidInput when it rejects every part within the aperture.
 PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts_root, const std::optional<Plane>& table_root,
                                     const RobotDescription& robot, const std::vector<std::string>& hands,
                                     const GraspOptions& options, const PartsGraspOptions& parts_options = {});
