@@ -68,7 +68,7 @@ progress = printf '[eval %s] %s\n' "$$(date +%T)"
 eval: $(OUT)/report.md
 scores: $(scores)
 help:
-	@sed -n '2,13p' $(lastword $(MAKEFILE_LIST))
+	@sed -n '2,12p' $(lastword $(MAKEFILE_LIST))
 
 # Scene: cloud, truth and table plane; the seed is the trial number, so each trial has fresh
 # noise, pose and camera jitter.

@@ -187,8 +187,9 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
     members.erase(members.begin() + static_cast<std::ptrdiff_t>(best_j));
     ++result.merges;
   }
-  std::sort(parts.begin(), parts.end(),
-            [](const SuperquadricPart& a, const SuperquadricPart& b) { return a.point_indices.size() > b.point_indices.size(); });
+  std::stable_sort(parts.begin(), parts.end(), [](const SuperquadricPart& a, const SuperquadricPart& b) {
+    return a.point_indices.size() > b.point_indices.size();
+  });
   result.parts = std::move(parts);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return result;
