@@ -9,6 +9,7 @@
 #   make -C scripts scores SHARD=1 NSHARDS=4  # one quarter of the scenes (for GNU parallel / Slurm)
 #   make -C scripts report                    # aggregate whatever scores exist
 #   make -C scripts golden                    # regenerate tests/golden/expected (review the diff!)
+#   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
 #
 # Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
@@ -72,7 +73,7 @@ trial = $(word 2,$(subst /, ,$*))
 shape_args = $(if $(filter $(PAPER_OBJECTS),$(obj)),--object $(obj),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
 progress = printf '[eval %s] %s\n' "$$(date +%T)"
 
-.PHONY: eval scores report golden clean help
+.PHONY: eval scores report golden clean help parts
 eval: $(OUT)/report.md
 scores: $(scores)
 help:
@@ -104,11 +105,13 @@ endif
 
 # Fit and grasp, one rule pair per solver. A solver that finds no valid model (exit 4) still leaves
 # a document saying so, which the score records as a failure instead of stopping the batch.
+# The pseudo-solver "parts" is sq-fit --parts (Ceres): the multi-superquadric model of issue 8.
+solver_flags = $(if $(filter parts,$(1)),--solver ceres --parts,--solver $(1))
 define solver_rules
 $(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/object.pcd $(OUT)/scenes/%/plane.json $(FIT)
 	@$$(progress) "fit $$* $(1)"
 	@if [ ! -s $$< ]; then echo '{"fit": {"solver": "$(1)", "status": "failed (sq-filter found no object)"}}' > $$@; \
-	else $(FIT) -q --solver $(1) --table $(OUT)/scenes/$$*/plane.json $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; \
+	else $(FIT) -q $(call solver_flags,$(1)) --table $(OUT)/scenes/$$*/plane.json $(FIT_ARGS) $$< -o $$@ || { rc=$$$$?; \
 	  [ $$$$rc -eq 4 ] || exit $$$$rc; echo '{"fit": {"solver": "$(1)", "status": "failed (sq-fit exit 4)"}}' > $$@; }; fi
 $(OUT)/scenes/%/grasp-$(1).json: $(OUT)/scenes/%/fit-$(1).json $(OUT)/scenes/%/plane.json $(GRASP) $(ROBOT)
 	@$$(progress) "grasp $$* $(1)"
@@ -145,6 +148,24 @@ report:
 	  --title "sq-eval: fit and grasp against known truth" --preamble $(OUT)/preamble.md -o $(OUT)/report.md.tmp
 	@sed 's#](\([a-z_]*\.png\))#](plots/\1)#' $(OUT)/report.md.tmp > $(OUT)/report.md && rm -f $(OUT)/report.md.tmp
 	@$(progress) "report $(OUT)/report.md ($$(wc -l < $(OUT)/scores.txt) score files)"
+
+# Multi-superquadric models against the single fit (issue 8): four YCB meshes, both models fitted
+# to the same scenes with the table plane, grasped and scored; the report in $(PARTS_OUT)/report.md.
+PARTS_OBJECTS ?= YcbPowerDrill YcbMustardBottle YcbBanana YcbScissors
+PARTS_TRIALS ?= 5
+PARTS_OUT ?= $(BUILD)/eval-parts
+parts:
+	@$(if $(wildcard $(SHARED)/ycb),,$(error parts: $(SHARED)/ycb is absent))
+	@$(MAKE) --no-print-directory eval OUT=$(PARTS_OUT) OBJECTS="$(PARTS_OBJECTS)" SOLVERS="ceres parts" \
+	  TRIALS=$(PARTS_TRIALS) FIT_TABLE=1
+	@t=$$(seq -w 0 $$(($(PARTS_TRIALS) - 1)) | head -1); for o in $(PARTS_OBJECTS); do d=$(PARTS_OUT)/scenes/$$o/$$t; \
+	  $(EVAL) render -q --cloud $$d/cloud.pcd --truth $$d/truth.json --fit $$d/fit-parts.json \
+	    $$(grep -qs '"hand"' $$d/grasp-parts.json && echo --grasp $$d/grasp-parts.json) -o $(PARTS_OUT)/pictures/$$o-parts.png; done
+	@# The real drill cloud of superquadric-lib: both models, and pictures of them.
+	@d=$(PARTS_OUT)/example-drill; mkdir -p $$d; for m in single parts; do \
+	  $(FIT) -q $$([ $$m = parts ] && echo --parts) $(SHARED)/superquadric-lib/example-drill -o $$d/fit-$$m.json && \
+	  $(EVAL) render -q --cloud $(SHARED)/superquadric-lib/example-drill --fit $$d/fit-$$m.json -o $$d/$$m.png; done
+	@$(progress) "parts: $(PARTS_OUT)/report.md, pictures/*-parts.png, example-drill/"
 
 golden: $(EVAL)
 	rm -rf $(ROOT)/tests/golden/expected.new

@@ -13,6 +13,7 @@
 #include "sq/aggregate.h"
 #include "sq/file_io.h"
 #include "sq/json_io.h"
+#include "sq/parts_model.h"
 #include "sq/plot.h"
 #include "sq/render.h"
 #include "sq/scene.h"
@@ -157,10 +158,11 @@ int RunRender(int argc, char** argv) {
   if (!fit_path.empty()) {
     auto j = ReadJsonFile(fit_path);
     if (!j.ok()) return Fail(j.status());
-    const nlohmann::json& block = j->contains("superquadric") ? (*j)["superquadric"] : *j;
-    auto fit = SuperquadricFromJson(block, DisplayName(fit_path) + ": superquadric");
-    if (!fit.ok()) return Fail(fit.status());
-    in.fit = *fit;
+    // A multi-part model (sq-fit --parts) is drawn part by part.
+    auto parts = ModelPartsFromJson(*j, DisplayName(fit_path));
+    if (!parts.ok()) return Fail(parts.status());
+    if (parts->size() == 1) in.fit = parts->front();
+    else in.fit_parts = *parts;
   }
   if (!grasp_path.empty()) {
     auto j = ReadJsonFile(grasp_path);
