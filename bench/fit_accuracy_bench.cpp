@@ -5,17 +5,22 @@
 // Shapes: six sizes x four exponent pairs (box, cylinder, ellipsoid, rounded box) = 24, each in a
 // random pose seen from a random direction 0.3-0.5 m away. The paper's Table I sizes are not
 // reproduced here; the six sizes span 3-12 cm semi-axes. Conditions: clean, 2 mm Gaussian noise,
-// 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise.
+// 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise, and (issue 8) 20 % and 40 %
+// uniform outliers on a clean surface (`out20`, `out40`).
 //
 // Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
 //        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
-//        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both]
-//        [verbose=0|1] [scenes=random|table] [plane=0|1]
+//        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
+//        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
+//        [screen=12] [keep=1] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
 // and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
 // then gives the fit that table (FitOptions::support_plane).
 // Prints one row per (points, condition): median / 90th percentile / max Chamfer [mm], median
-// and 90th percentile fit time [ms], median iterations.
+// and 90th percentile wall time of a fit [ms], median thread CPU time of a fit [ms] (the better
+// figure on a loaded machine), median iterations. shapes=1 adds the Chamfer of every shape.
+#include <time.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -83,6 +88,19 @@ std::vector<Scene> MakeTableScenes(std::uint64_t seed) {
   return scenes;
 }
 
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+
+// The outlier share of a condition: outliers/both 10 %, outNN NN %.
+double OutlierFraction(const std::string& cond) {
+  if (cond == "outliers" || cond == "both") return 0.1;
+  if (cond.rfind("out", 0) == 0) return 0.01 * std::atof(cond.c_str() + 3);
+  return 0.0;
+}
+
 double Percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const double pos = q * (v.size() - 1);
@@ -140,6 +158,12 @@ int main(int argc, char** argv) {
   if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
   if (args.count("hessian")) options.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
   if (args.count("tolerance")) options.tolerance = std::atof(args["tolerance"].c_str());
+  if (args.count("candidate_tolerance")) options.candidate_tolerance = std::atof(args["candidate_tolerance"].c_str());
+  if (args.count("screen")) options.candidate_screen_iterations = std::atoi(args["screen"].c_str());
+  if (args.count("robust")) options.robust = args["robust"] == "1";
+  if (args.count("robust_rounds")) options.robust_rounds = std::atoi(args["robust_rounds"].c_str());
+  if (args.count("robust_iterations")) options.robust_iterations = std::atoi(args["robust_iterations"].c_str());
+  if (args.count("keep")) options.candidate_keep = std::atoi(args["keep"].c_str());
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views).
   const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;
@@ -148,15 +172,20 @@ int main(int argc, char** argv) {
   const std::vector<Scene> scenes = table ? MakeTableScenes(base_seed) : MakeScenes(base_seed);
   if (args["plane"] == "1") options.support_plane = sq::Plane{};  // z = 0, normal +z
   std::printf("# scenes=%s plane=%s\n", table ? "table" : "random", args["plane"].c_str());
-  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s\n",
+  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d\n",
               scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
               sq::FitLossName(options.loss), options.loss_scale, options.size_penalty, options.restarts ? 1 : 0, options.max_points,
-              sq::FitHessianName(options.ipopt_hessian));
-  std::printf("%-7s %-9s %8s %8s %8s %9s %9s %6s %5s\n", "points", "condition", "med_mm", "p90_mm", "max_mm",
-              "med_ms", "p90_ms", "iters", "fail");
+              sq::FitHessianName(options.ipopt_hessian), options.robust ? 1 : 0);
+  const bool per_shape = args["shapes"] == "1";
+  // quick=1: 4,000 / 20,000 Chamfer samples (as the tests) instead of 20,000 / 100,000, for
+  // tuning runs; reported figures use the default.
+  const bool quick = args["quick"] == "1";
+  std::printf("%-7s %-9s %8s %8s %8s %9s %9s %9s %6s %5s %7s\n", "points", "condition", "med_mm", "p90_mm", "max_mm",
+              "med_ms", "p90_ms", "cpu_ms", "iters", "fail", "kevals");
   for (const std::string& pts : Split(args["points"])) {
     for (const std::string& cond : Split(args["conditions"])) {
-      std::vector<double> chamfer_mm, time_ms, iterations, low_mm;
+      std::vector<double> chamfer_mm, time_ms, cpu_ms, iterations, low_mm, work_k;
+      std::string shape_line;
       int failures = 0;
       for (std::size_t k = 0; k < scenes.size(); ++k) {
         const Scene& sc = scenes[k];
@@ -164,18 +193,29 @@ int main(int argc, char** argv) {
         view.camera_position = sc.camera;
         view.num_points = std::strtoul(pts.c_str(), nullptr, 10);
         view.noise_sigma_m = (cond == "noise" || cond == "both") ? 0.002 : 0.0;
-        view.outlier_fraction = (cond == "outliers" || cond == "both") ? 0.1 : 0.0;
+        view.outlier_fraction = OutlierFraction(cond);
         view.seed = base_seed * 100 + k;
         const sq::PartialView pv = sq::MakePartialView(sc.truth, view);
+        const double cpu_start = ThreadCpuMs();
         auto fit = sq::FitSuperquadric(pv.cloud, options);
+        const double cpu = ThreadCpuMs() - cpu_start;
         if (!fit.ok()) {
           ++failures;
           if (verbose) std::printf("  %s: %s\n", sc.name.c_str(), fit.status().message().c_str());
           chamfer_mm.push_back(1e3);
           continue;
         }
-        const double c = 1e3 * sq::SuperquadricChamfer(fit->superquadric, sc.truth).symmetric;
+        const double c = 1e3 * (quick ? sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000)
+                                      : sq::SuperquadricChamfer(fit->superquadric, sc.truth))
+                                   .symmetric;
         chamfer_mm.push_back(c);
+        cpu_ms.push_back(cpu);
+        work_k.push_back(1e-3 * fit->point_evaluations);
+        if (per_shape) {
+          char buf[64];
+          std::snprintf(buf, sizeof buf, " %s=%.1f", sc.name.c_str(), c);
+          shape_line += buf;
+        }
         if (table) low_mm.push_back(1e3 * sq::LowestPointHeight(fit->superquadric, sq::Plane{}));
         time_ms.push_back(fit->time_ms);
         iterations.push_back(fit->iterations);
@@ -197,11 +237,14 @@ int main(int argc, char** argv) {
                       1e3 * fit->superquadric.size[2], fit->status.c_str(), fit->best_candidate, fit->restarts,
                       fit->time_ms);
       }
-      std::printf("%-7s %-9s %8.2f %8.2f %8.2f %9.2f %9.2f %6.0f %5d\n", pts.c_str(), cond.c_str(),
+      std::printf("%-7s %-9s %8.2f %8.2f %8.2f %9.2f %9.2f %9.2f %6.0f %5d %7.1f\n", pts.c_str(), cond.c_str(),
                   Percentile(chamfer_mm, 0.5), Percentile(chamfer_mm, 0.9),
                   *std::max_element(chamfer_mm.begin(), chamfer_mm.end()),
                   time_ms.empty() ? 0.0 : Percentile(time_ms, 0.5), time_ms.empty() ? 0.0 : Percentile(time_ms, 0.9),
-                  iterations.empty() ? 0.0 : Percentile(iterations, 0.5), failures);
+                  cpu_ms.empty() ? 0.0 : Percentile(cpu_ms, 0.5),
+                  iterations.empty() ? 0.0 : Percentile(iterations, 0.5), failures,
+                  work_k.empty() ? 0.0 : Percentile(work_k, 0.5));
+      if (per_shape) std::printf("       %s\n", shape_line.c_str());
       if (!low_mm.empty())
         std::printf("        lowest point above the table [mm]: median %.2f, 10th percentile %.2f, min %.2f\n",
                     Percentile(low_mm, 0.5), Percentile(low_mm, 0.1), *std::min_element(low_mm.begin(), low_mm.end()));

@@ -10,6 +10,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "fit_mixture.h"
 #include "fit_problem.h"
 #include "sq/fit_support.h"
 #include "sq/json_io.h"
@@ -91,6 +92,13 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (!(o.size_penalty >= 0.0)) return InvalidArgument("size_penalty: expected >= 0");
   if (o.euclidean_rounds < 1) return InvalidArgument("euclidean_rounds: expected >= 1");
   if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
+  if (o.candidate_screen_iterations < 0) return InvalidArgument("candidate_screen_iterations: expected >= 0");
+  if (o.candidate_keep < 1) return InvalidArgument("candidate_keep: expected >= 1");
+  if (!(o.candidate_tolerance > 0.0)) return InvalidArgument("candidate_tolerance: expected > 0");
+  if (o.robust && o.cost == FitCost::kEuclidean)
+    return InvalidArgument("robust: not available with the euclidean cost (both weight the residuals)");
+  if (o.robust_rounds < 1) return InvalidArgument("robust_rounds: expected >= 1");
+  if (o.robust_iterations < 1) return InvalidArgument("robust_iterations: expected >= 1");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
   if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
   if (!(o.support_weight > 0.0)) return InvalidArgument("support_weight: expected > 0");
@@ -126,7 +134,10 @@ PrincipalAxes ComputePrincipalAxes(const std::vector<Vector3d>& points) {
     // A sign that turns with the cloud (so the start, and the result, do not depend on the
     // frame): the third moment along the axis positive.
     double skew = 0.0;
-    for (const Vector3d& p : points) skew += std::pow(v.dot(p - pa.centroid), 3);
+    for (const Vector3d& p : points) {
+      const double t = v.dot(p - pa.centroid);
+      skew += t * t * t;
+    }
     if (skew < 0.0) v = -v;
     pa.axes.col(k) = v;
     pa.std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
@@ -173,6 +184,22 @@ Vector3d PermutationRotationVector(int k) {
   return RotationVectorFromRotation(m);
 }
 
+// The EMS candidate of x: when the two x-y sizes are within a ratio 0.6-1.4, the same fit turned
+// 45 degrees about z with e2 -> 2 - e2 and the x-y sizes set to the 45 degree radius
+// 2^((1 - e2) / 2) a (a nearly equal solid in another basin).
+std::optional<FitVector> TurnedCandidate(const FitVector& x) {
+  const double ratio = x[kFitSize] / x[kFitSize + 1];
+  if (ratio < 0.6 || ratio > 1.4) return std::nullopt;
+  FitVector turned = x;
+  const double e2 = x[kFitEpsilon + 1];
+  turned.segment<2>(kFitSize) *= std::pow(2.0, 0.5 * (1.0 - e2));
+  turned[kFitEpsilon + 1] = 2.0 - e2;
+  const Matrix3d r = RotationFromRotationVector(x.segment<3>(kFitRotation)) *
+                     RotationFromRotationVector(Vector3d(0.0, 0.0, M_PI / 4.0));
+  turned.segment<3>(kFitRotation) = RotationVectorFromRotation(r);
+  return turned;
+}
+
 }  // namespace
 
 Status ValidateFitCloud(const std::vector<Vector3d>& points) {
@@ -198,6 +225,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
 
   FitResult result;
   result.solver = o.solver;
+  result.outlier_model = FitLossName(o.loss);
   result.cost_form = o.cost;
   result.points_in = cloud.size();
 
@@ -291,37 +319,51 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   // other sizes are within a ratio 0.6-1.4 (EMS), the same fit turned 45 degrees about z with
   // e2 -> 2 - e2 and the x-y sizes set to the 45 degree radius 2^((1 - e2) / 2) a.
   FitVector best = start_for_axis(0);
+  struct Candidate {
+    internal::SolveOutcome outcome;
+    int index = 0;
+  };
+  std::vector<Candidate> candidates;
   if (o.restarts) {
     std::vector<Vector3d> q_small;
     for (std::size_t i : RandomSubset(q.size(), std::min(o.candidate_points, q.size()), o.seed + 1))
       q_small.push_back(q[i]);
     problem.points = &q_small;
     problem.max_iterations = o.candidate_iterations;
-    problem.tolerance = 100.0 * o.tolerance;
-    double best_cost = std::numeric_limits<double>::infinity();
+    problem.tolerance = o.candidate_tolerance;
+    // Each candidate first gets `screen` iterations; only the `keep` cheapest then continue to
+    // `candidate_iterations` (successive halving: a basin that is clearly worse after a few
+    // steps rarely wins, and most of the candidates' time went into converging losers).
+    const int screen = o.candidate_screen_iterations;
+    const int keep = o.candidate_keep;
+    problem.max_iterations = screen > 0 ? screen : o.candidate_iterations;
     auto consider = [&](const FitVector& start) {
-      const internal::SolveOutcome s = solve(start, 1);
-      ++result.restarts;
-      if (s.usable && s.cost < best_cost) {
-        best_cost = s.cost;
-        best = s.x;
-        result.best_candidate = result.restarts - 1;
-      }
-      return s;
+      Candidate c{solve(start, 1), result.restarts++};
+      if (c.outcome.usable) candidates.push_back(c);
+      return c.outcome;
     };
     for (int k = 0; k < 3; ++k) {
       const internal::SolveOutcome s = consider(start_for_axis(k));
       if (!s.usable || o.prior == FitPrior::kSphere) continue;
-      const double ratio = s.x[kFitSize] / s.x[kFitSize + 1];
-      if (ratio < 0.6 || ratio > 1.4) continue;
-      FitVector turned = s.x;
-      const double e2 = s.x[kFitEpsilon + 1];
-      turned.segment<2>(kFitSize) *= std::pow(2.0, 0.5 * (1.0 - e2));
-      turned[kFitEpsilon + 1] = 2.0 - e2;
-      const Matrix3d r = RotationFromRotationVector(s.x.segment<3>(kFitRotation)) *
-                         RotationFromRotationVector(Vector3d(0.0, 0.0, M_PI / 4.0));
-      turned.segment<3>(kFitRotation) = RotationVectorFromRotation(r);
-      consider(turned);
+      if (const auto turned = TurnedCandidate(s.x)) consider(*turned);
+    }
+    // Stable order by cost (ties by index) so that the choice is deterministic.
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
+    if (screen > 0 && !candidates.empty()) {
+      problem.max_iterations = std::max(1, o.candidate_iterations - screen);
+      const std::size_t n_keep = std::min<std::size_t>(std::max(keep, 1), candidates.size());
+      for (std::size_t i = 0; i < n_keep; ++i) {
+        if (candidates[i].outcome.converged) continue;
+        const internal::SolveOutcome s = solve(candidates[i].outcome.x, 1);
+        if (s.usable) candidates[i].outcome = s;
+      }
+      std::stable_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(n_keep),
+                       [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
+    }
+    if (!candidates.empty()) {
+      best = candidates.front().outcome.x;
+      result.best_candidate = candidates.front().index;
     }
   } else {
     result.restarts = 1;
@@ -329,7 +371,63 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
 
   // 4. The final solve on all the used points.
   problem.points = &q;
-  if (o.size_penalty > 0.0) {
+  internal::MixtureState mixture;
+  if (o.robust) {
+    // The Gaussian-plus-uniform outlier model (fit_mixture.cpp): EM rounds from the best
+    // candidate, then candidate switching (EMS): the symmetric alternatives of the EM solution
+    // and the runner-up candidate each get the same EM rounds, and the one whose points are
+    // likeliest under the mixture wins.
+    problem.loss = FitLoss::kNone;  // the mixture's weights replace the fixed robust loss
+    problem.max_iterations = o.robust_iterations;
+    problem.tolerance = o.candidate_tolerance;
+    auto em = [&](const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
+      FitVector x = start;
+      for (int round = 0; round < o.robust_rounds; ++round) {
+        internal::MixtureEStep(q, x, state);
+        problem.weights.resize(q.size());
+        for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(state->weights[i]);
+        const internal::SolveOutcome s = solve(x, 1);
+        if (s.usable) x = s.x;
+      }
+      *log_likelihood = internal::MixtureEStep(q, x, state);
+      return x;
+    };
+    double best_ll = -std::numeric_limits<double>::infinity();
+    auto try_start = [&](const FitVector& start) {
+      internal::MixtureState state;
+      double ll = 0.0;
+      const FitVector x = em(start, &state, &ll);
+      if (ll > best_ll) {
+        best_ll = ll;
+        best = x;
+        mixture = state;
+      }
+      return x;
+    };
+    const FitVector first = try_start(best);
+    if (o.restarts && o.prior != FitPrior::kSphere) {
+      std::vector<FitVector> alternatives;
+      if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
+      if (candidates.size() > 1) alternatives.push_back(candidates[1].outcome.x);
+      for (const FitVector& a : alternatives) try_start(a);
+    }
+    result.outlier_model = "mixture";
+    result.mixture_log_likelihood = best_ll;
+    double sum_z = 0.0;
+    std::size_t above_half = 0;
+    for (double z : mixture.weights) {
+      sum_z += z;
+      if (z > 0.5) ++above_half;
+    }
+    result.inlier_weight_share = sum_z / static_cast<double>(q.size());
+    result.inlier_weight_count = above_half;
+    result.mixture_sigma = mixture.sigma * scale;
+    result.mixture_outlier_share = mixture.outlier_share;
+    for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(mixture.weights[i]);
+  }
+  if (o.size_penalty > 0.0 && o.robust) {
+    problem.size_penalty = o.size_penalty * mixture.sigma * mixture.sigma;
+  } else if (o.size_penalty > 0.0) {
     std::vector<double> distance(q.size());
     const FitFrame frame(best);
     for (std::size_t i = 0; i < q.size(); ++i)
@@ -340,6 +438,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   problem.max_iterations = o.max_iterations;
   problem.tolerance = o.tolerance;
   const internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
+  result.point_evaluations = problem.point_evaluations;
   result.status = final_solve.status;
   result.converged = final_solve.converged;
   result.iterations = final_solve.iterations;
@@ -389,7 +488,15 @@ nlohmann::json FitResult::ToJson() const {
       {"scale_m", scale_m},
       {"rms_distance_m", rms_distance},
       {"inlier_share", inlier_share},
+      {"outlier_model", outlier_model},
   };
+  if (outlier_model == "mixture") {
+    fit["inlier_weight_share"] = inlier_weight_share;
+    fit["inlier_weight_count"] = inlier_weight_count;
+    fit["mixture_sigma_m"] = mixture_sigma;
+    fit["mixture_outlier_share"] = mixture_outlier_share;
+    fit["mixture_log_likelihood"] = mixture_log_likelihood;
+  }
   if (std::isfinite(lowest_point_height)) fit["lowest_point_height_m"] = lowest_point_height;
   return {{"superquadric", SuperquadricToJson(superquadric)}, {"fit", fit}};
 }

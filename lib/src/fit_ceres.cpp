@@ -15,10 +15,19 @@ class FitCostFunction : public ceres::CostFunction {
     mutable_parameter_block_sizes()->push_back(kFitParameterCount);
   }
 
+  // Levenberg-Marquardt evaluates the residuals alone at a trial point and, when it accepts the
+  // step, residuals and Jacobian at the same point again. The Jacobian is therefore always
+  // computed with the residuals and kept for the next call: it adds a few multiplications per
+  // point, where a second evaluation would repeat the eleven logs and exps per point that
+  // dominate the fit's time (perf).
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const FitVector x = Eigen::Map<const FitVector>(parameters[0]);
     const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
-    EvaluateFit(problem_, x, &residuals_, want_jacobian ? &jacobian_ : nullptr);
+    if (!has_cache_ || x != cached_x_) {
+      EvaluateFit(problem_, x, &residuals_, &jacobian_);
+      cached_x_ = x;
+      has_cache_ = true;
+    }
     Eigen::Map<Eigen::VectorXd>(residuals, num_residuals()) = residuals_;
     if (want_jacobian) Eigen::Map<FitJacobian>(jacobians[0], num_residuals(), kFitParameterCount) = jacobian_;
     return residuals_.allFinite();
@@ -26,6 +35,8 @@ class FitCostFunction : public ceres::CostFunction {
 
  private:
   const FitProblem& problem_;
+  mutable bool has_cache_ = false;
+  mutable FitVector cached_x_;
   mutable Eigen::VectorXd residuals_;
   mutable FitJacobian jacobian_;
 };
@@ -44,7 +55,7 @@ SolveOutcome SolveWithCeres(const FitProblem& problem) {
   }
   ceres::Solver::Options options;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  options.linear_solver_type = ceres::DENSE_QR;
+  options.linear_solver_type = ceres::DENSE_QR;  // DENSE_NORMAL_CHOLESKY measured no faster
   options.max_num_iterations = problem.max_iterations;
   options.function_tolerance = problem.tolerance;
   options.gradient_tolerance = problem.tolerance * 1e-2;

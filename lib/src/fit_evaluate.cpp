@@ -11,6 +11,7 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   const std::vector<Vector3d>& q = *problem.points;
   const Eigen::Index n = static_cast<Eigen::Index>(q.size());
   const double weight = 1.0 / std::sqrt(static_cast<double>(n));
+  problem.point_evaluations += q.size();
   if (residuals != nullptr) residuals->resize(n + 2);
   if (jacobian != nullptr) jacobian->resize(n + 2, kFitParameterCount);
   double sum = 0.0;

@@ -33,6 +33,8 @@ struct FitProblem {
   // (sq/fit_support.h); zero when there is no plane.
   std::optional<Plane> plane;
   double plane_weight = 0.0;
+  // Points evaluated so far (residual and Jacobian of one point = 1), the fit's unit of work.
+  mutable std::size_t point_evaluations = 0;
 };
 
 // The cosines |n . p / |p|| at x for FitCost::kEuclidean, clamped to [0.1, 1].

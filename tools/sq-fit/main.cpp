@@ -31,6 +31,10 @@ int main(int argc, char** argv) {
              "residual: fe1 = sqrt(a1a2a3)(F^e1-1), eq2 = sqrt(a1a2a3)(F-1), radial = |p|(1-F^(-e1/2)), "
              "euclidean = radial x cos(ray, normal)",
              {"fe1", "eq2", "radial", "euclidean"}, &cost);
+    t.Flag("robust", 0,
+           "outlier model: Gaussian-plus-uniform mixture fitted by EM, with candidate switching (replaces --loss "
+           "after the candidate stage)",
+           &o.robust);
     t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &loss);
     t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss_scale,
              1e-6, 1.0);
@@ -42,6 +46,9 @@ int main(int argc, char** argv) {
     t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.max_points);
     t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &no_restarts);
     t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidate_points, 11);
+    t.Int("candidate-screen", 0, "N",
+          "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
+          &o.candidate_screen_iterations, 0, 100000);
     t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.max_iterations, 1, 100000);
     t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.tolerance, 1e-14, 1.0);
     t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &hessian);

@@ -14,8 +14,8 @@
 #pragma once
 
 #include <cstdint>
-#include <optional>
 #include <limits>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -92,6 +92,15 @@ struct FitOptions {
   // sparser than a sampled surface). k >= 0, 0 disables it; factor > 1.
   int sparse_neighbours = 8;
   double sparse_factor = 3.0;
+  // Outlier model (`sq-fit --robust`, issue 8): after the candidates, EM rounds of a
+  // Gaussian-plus-uniform mixture on the radial distances (after EMS, Liu et al. CVPR 2022):
+  // every point weighted by its posterior probability of lying on the surface, the noise sigma
+  // and the outlier share estimated from the data; then candidate switching (the 45 degree
+  // symmetric alternative and the runner-up candidate, each refined the same way, the likeliest
+  // under the mixture wins). The final solve keeps the last weights, without `loss`.
+  bool robust = false;
+  int robust_rounds = 3;       // EM rounds per start (>= 1)
+  int robust_iterations = 15;  // iteration limit of each weighted solve (>= 1)
   FitPrior prior = FitPrior::kNone;
   // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
   double min_epsilon = 0.1;
@@ -105,12 +114,21 @@ struct FitOptions {
   bool restarts = true;
   std::size_t candidate_points = 200;  // >= 11
   // Iteration limit of each candidate solve (>= 1); candidates only rank the basins, the final
-  // solve converges. Their tolerance is 100 x `tolerance`.
+  // solve converges.
   int candidate_iterations = 50;
+  // Screening (successive halving): every candidate first gets this many iterations (>= 0; 0 =
+  // no screening, every candidate runs to `candidate_iterations`), then only the `candidate_keep`
+  // cheapest (>= 1) continue. Default 20 and 1: on the tuning seeds the same accuracy as without
+  // screening at about half the candidates' work (README).
+  int candidate_screen_iterations = 20;
+  int candidate_keep = 1;
+  // Convergence tolerance of the candidate solves (> 0): 1e-4, ranking needs no more (README).
+  double candidate_tolerance = 1e-4;
   // Iteration limit of each solve (>= 1), and the solver's convergence tolerance (> 0; Ipopt
-  // "tol", Ceres function/gradient tolerance).
+  // "tol", Ceres function/parameter tolerance, gradient tolerance 1e-2 x this). Default 1e-6:
+  // 1e-7 cost 60 % more final iterations on noisy views for no measured accuracy (README).
   int max_iterations = 200;
-  double tolerance = 1e-7;
+  double tolerance = 1e-6;
   FitHessian ipopt_hessian = FitHessian::kGaussNewton;
   std::uint64_t seed = 1;
   // The table the object stands on (sq-filter's "plane", normal towards the object), in the
@@ -140,10 +158,23 @@ struct FitResult {
   std::size_t points_used = 0;  // points in the final solve
   std::size_t sparse_dropped = 0;  // of the subset, rejected as sparse before the fit
   int restarts = 0;             // candidate initial guesses tried (1 without restarts)
+  // Residual evaluations summed over points, candidates and final solve: the fit's work, a
+  // measure of speed that does not depend on the machine's load.
+  std::size_t point_evaluations = 0;
   int best_candidate = 0;       // index of the candidate that won
   double scale_m = 1.0;         // the normalisation scale, in the cloud's units
   double rms_distance = 0.0;    // RMS radial distance of the used points to the surface, cloud units
   double inlier_share = 0.0;    // share of used points within 3 loss scales of the surface
+  // "cauchy" (or the loss's name) by default; "mixture" with FitOptions::robust, which also
+  // fills: the mean posterior inlier probability of the used points, the number with
+  // probability > 0.5, the estimated noise sigma (cloud units) and outlier share w_o, and the
+  // mean log-likelihood of the points under the mixture (normalised units).
+  std::string outlier_model = "cauchy";
+  double inlier_weight_share = 0.0;
+  std::size_t inlier_weight_count = 0;
+  double mixture_sigma = 0.0;
+  double mixture_outlier_share = 0.0;
+  double mixture_log_likelihood = 0.0;
   // With a support plane: the signed height of the model's lowest point above it, cloud units
   // (negative = below the table); NaN without a plane.
   double lowest_point_height = std::numeric_limits<double>::quiet_NaN();
