@@ -1,6 +1,7 @@
 // Speed and peak memory of FitSuperquadric (README, "sq-fit"), single thread, on partial views of
 // a posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise) with 200 / 1,000 / 5,000 / 50,000
-// points, for both solvers and with or without restarts.
+// points, for both solvers, with or without restarts, and with the mixture outlier model
+// (`FitOptions::robust`).
 //
 // Counters: peak_heap_kB is the high-water mark of live heap bytes allocated through operator new
 // during one fit (counted by the replacement operators below; Ipopt's and Ceres' C++ allocations
@@ -62,11 +63,12 @@ sq::PointCloud MakeCloud(std::size_t points) {
   return sq::MakePartialView(truth, view).cloud;
 }
 
-void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts) {
+void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool robust = false) {
   const sq::PointCloud cloud = MakeCloud(static_cast<std::size_t>(state.range(0)));
   sq::FitOptions options;
   options.solver = solver;
   options.restarts = restarts;
+  options.robust = robust;
   std::size_t peak_heap = 0;
   int iterations = 0;
   for (auto _ : state) {
@@ -90,6 +92,7 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts) {
 
 void BM_FitIpopt(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, true); }
 void BM_FitCeres(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true); }
+void BM_FitCeresRobust(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true, true); }
 void BM_FitIpoptNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, false); }
 void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, false); }
 
@@ -97,6 +100,7 @@ void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCere
 
 BENCHMARK(BM_FitIpopt)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeres)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitCeresRobust)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitIpoptNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
 

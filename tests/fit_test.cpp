@@ -234,3 +234,37 @@ TEST(Fit, JsonCarriesTheContractFields) {
 
 }  // namespace
 }  // namespace sq
+
+namespace sq {
+namespace {
+
+// The mixture outlier model (FitOptions::robust, issue 8) on 40 % uniform outliers around a clean
+// surface: the fit stays within a few mm and the mixture's own estimates are right (a clean
+// surface: sigma well below 1 mm; an outlier share and inlier weights near the true 40 % / 60 %
+// of the points left after the sparse-point rejection).
+TEST(FitRobust, FortyPercentOutliers) {
+  std::vector<double> mm;
+  for (const Case& c : kCases) {
+    const Superquadric truth = Truth(c);
+    FitOptions o;
+    o.robust = true;
+    auto fit = FitSuperquadric(View(c, 1000, 0.0, 0.4), o);
+    ASSERT_TRUE(fit.ok()) << c.name << ": " << fit.status().message();
+    mm.push_back(ChamferMm(fit->superquadric, truth));
+    EXPECT_LT(fit->mixture_sigma, 0.0005) << c.name;
+    EXPECT_GT(fit->mixture_outlier_share, 0.1) << c.name;
+    EXPECT_LT(fit->mixture_outlier_share, 0.5) << c.name;
+    EXPECT_GT(fit->inlier_weight_share, 0.5) << c.name;
+    EXPECT_LT(fit->inlier_weight_share, 0.9) << c.name;
+    EXPECT_EQ(fit->outlier_model, "mixture");
+    const nlohmann::json j = fit->ToJson();
+    EXPECT_EQ(j["fit"]["outlier_model"], "mixture");
+    EXPECT_TRUE(j["fit"].contains("inlier_weight_share") && j["fit"].contains("mixture_sigma_m"));
+  }
+  std::sort(mm.begin(), mm.end());
+  EXPECT_LT(0.5 * (mm[1] + mm[2]), 2.0) << mm[0] << " " << mm[1] << " " << mm[2] << " " << mm[3];
+  EXPECT_LT(mm[3], 12.0);
+}
+
+}  // namespace
+}  // namespace sq

@@ -408,7 +408,8 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     if (o.restarts && o.prior != FitPrior::kSphere) {
       std::vector<FitVector> alternatives;
       if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
-      if (candidates.size() > 1) alternatives.push_back(candidates[1].outcome.x);
+      for (std::size_t i = 1; i < candidates.size() && i <= static_cast<std::size_t>(o.robust_switch_candidates); ++i)
+        alternatives.push_back(candidates[i].outcome.x);
       for (const FitVector& a : alternatives) try_start(a);
     }
     result.outlier_model = "mixture";

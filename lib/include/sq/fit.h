@@ -101,6 +101,8 @@ struct FitOptions {
   bool robust = false;
   int robust_rounds = 3;       // EM rounds per start (>= 1)
   int robust_iterations = 15;  // iteration limit of each weighted solve (>= 1)
+  // Runners-up of the candidate stage that also get the EM rounds in candidate switching (>= 0).
+  int robust_switch_candidates = 1;
   FitPrior prior = FitPrior::kNone;
   // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
   double min_epsilon = 0.1;
@@ -118,9 +120,10 @@ struct FitOptions {
   int candidate_iterations = 50;
   // Screening (successive halving): every candidate first gets this many iterations (>= 0; 0 =
   // no screening, every candidate runs to `candidate_iterations`), then only the `candidate_keep`
-  // cheapest (>= 1) continue. Default 20 and 1: on the tuning seeds the same accuracy as without
-  // screening at about half the candidates' work (README).
-  int candidate_screen_iterations = 20;
+  // cheapest (>= 1) continue. Off by default: at 12 or 20 iterations it saved under 10 % of the
+  // work (the candidates converge in about that many) but picked a worse basin for one box with
+  // 10 % outliers (12.6 mm instead of 1.8 mm, report seeds) and for the real bottle (README).
+  int candidate_screen_iterations = 0;
   int candidate_keep = 1;
   // Convergence tolerance of the candidate solves (> 0): 1e-4, ranking needs no more (README).
   double candidate_tolerance = 1e-4;
