@@ -68,6 +68,19 @@ TEST(SqFitTool, ReadsStdinAndWritesStdoutWithIpopt) {
   EXPECT_EQ(r.out.find("Ipopt"), std::string::npos);
 }
 
+TEST(SqFitTool, RobustRecordsTheMixtureInTheFitBlock) {
+  const std::string dir = ScratchDir();
+  const std::string cloud = WriteSyntheticCloud(dir);
+  const auto r = Shell(Quote(ToolPath("sq-fit")) + " --robust -q " + Quote(cloud));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["fit"]["outlier_model"], "mixture");
+  // A clean view: nearly every point is a surface point, and sigma is far below a millimetre.
+  EXPECT_GT(j["fit"]["inlier_weight_share"].get<double>(), 0.9);
+  EXPECT_LT(j["fit"]["mixture_sigma_m"].get<double>(), 0.0005);
+  EXPECT_LE(j["fit"]["inlier_weight_count"].get<int>(), j["fit"]["points_used"].get<int>());
+}
+
 TEST(SqFitTool, BadFlagIsAUsageError) {
   EXPECT_EQ(Shell(Quote(ToolPath("sq-fit")) + " --no-such-flag x.pcd").exit_code, 2);
   EXPECT_EQ(Shell(Quote(ToolPath("sq-fit")) + " --cost volume x.pcd").exit_code, 2);
