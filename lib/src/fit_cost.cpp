@@ -119,6 +119,7 @@ double FitResidual(FitCost cost, const FitFrame& frame, const Vector3d& q, FitJa
       dr_de1_direct = sv * fe * log_f;
       break;
     }
+    case FitCost::kEuclidean:  // the radial residual; the caller applies the frozen per-point factor
     case FitCost::kRadial: {
       // r = |p| (1 - G), G = F^(-e1/2): dG = -(e1/2) G / F dF, dG/de1 = -G ln F / 2.
       const double norm = p.norm();
