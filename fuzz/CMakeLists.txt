@@ -6,5 +6,7 @@ foreach(src ${SQ_FUZZ_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE sq::sq sq::sq_vision)
-  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  # --as-needed: only the calibration target loads sq_vision and OpenCV (about 150 shared
+  # libraries: seconds of start-up and 10k more coverage counters scanned after every input).
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer -Wl,--as-needed)
 endforeach()

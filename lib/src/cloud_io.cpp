@@ -196,7 +196,13 @@ Expected<CloudReadResult> ParseCloud(const std::string& bytes, const std::string
 }
 
 Expected<CloudReadResult> ReadCloud(const std::string& path, const CloudReadOptions& options) {
-  auto bytes = ReadFileBytes(path);
+  // No cloud within the point limit needs more than 128 bytes per point (text lines with colour
+  // and normals are about 100); stdin is cut off there too instead of being read to its end.
+  constexpr std::size_t kMaxBytesPerPoint = 128;
+  const std::size_t max_bytes = options.max_points > (std::size_t(1) << 56) / kMaxBytesPerPoint
+                                    ? std::size_t(1) << 56
+                                    : options.max_points * kMaxBytesPerPoint;
+  auto bytes = ReadFileBytes(path, max_bytes);
   if (!bytes.ok()) return bytes.status();
   return ParseCloud(*bytes, DisplayName(path), options);
 }

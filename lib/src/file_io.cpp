@@ -43,11 +43,45 @@ Expected<std::string> ReadFileBytes(const std::string& path, std::size_t max_byt
   return ss.str();
 }
 
+namespace {
+
+// Writes all of `bytes` to `fd`, retrying short writes and EINTR; errno is set on failure.
+bool WriteAll(int fd, const std::string& bytes) {
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
 Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
   if (path == "-" || path.empty()) {
     if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), stdout) != bytes.size())
       return IoError(std::string("stdout: write failed: ") + std::strerror(errno));
     if (std::fflush(stdout) != 0) return IoError(std::string("stdout: write failed: ") + std::strerror(errno));
+    return Status::Ok();
+  }
+  // An existing target that is not a regular file (/dev/null, /dev/full, a FIFO, /dev/fd/N of a
+  // process substitution) is written in place: renaming a temporary over it would replace the
+  // device node itself (as root, `-o /dev/null` would turn /dev/null into a regular file).
+  struct stat target {};
+  if (::stat(path.c_str(), &target) == 0 && !S_ISREG(target.st_mode)) {
+    if (S_ISDIR(target.st_mode)) return IoError(path + ": is a directory");
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CLOEXEC);
+    if (fd < 0) return IoError(path + ": cannot open for writing: " + std::strerror(errno));
+    if (!WriteAll(fd, bytes)) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      return IoError(path + ": write failed: " + why);
+    }
+    if (::close(fd) != 0) return IoError(path + ": write failed: " + std::strerror(errno));
     return Status::Ok();
   }
   std::string tmpl = path + ".tmp.XXXXXX";
@@ -56,17 +90,11 @@ Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
   const int fd = ::mkstemp(name.data());
   if (fd < 0) return IoError(path + ": cannot create a file beside it: " + std::strerror(errno));
   const std::string tmp(name.data());
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return IoError(path + ": write failed: " + why);
-    }
-    done += static_cast<std::size_t>(n);
+  if (!WriteAll(fd, bytes)) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return IoError(path + ": write failed: " + why);
   }
   // mkstemp creates 0600; outputs are ordinary files (0666 less the umask).
   const mode_t mask = ::umask(0);

@@ -1,6 +1,8 @@
 #include "cli.h"
 
+#include <fcntl.h>
 #include <getopt.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -295,7 +297,22 @@ OptionTable::Outcome OptionTable::Parse(int argc, char** argv, std::size_t max_p
 
 int RunTool(const char* name, const std::function<int()>& body) {
   g_program = name;
+  // A closed pipe (EPIPE) and a file-size limit (EFBIG, `ulimit -f`, like a full disk) become write
+  // errors that the tool reports and cleans up after, instead of signals that kill it mid-write and
+  // leave its temporary file behind.
   std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
+  // A closed standard descriptor (`sq-fit in.pcd >&-`) would be reused by the next open(), and
+  // "stdout" would then land in an input or temporary file. Hold each closed one with a read-only
+  // /dev/null: reads see an empty input, writes fail with EBADF and are reported (exit 5).
+  for (int fd = 0; fd <= 2; ++fd)
+    if (::fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
+      const int held = ::open("/dev/null", O_RDONLY);
+      if (held >= 0 && held != fd) {
+        ::dup2(held, fd);
+        ::close(held);
+      }
+    }
   try {
     return body();
   } catch (const std::bad_alloc&) {
