@@ -199,18 +199,20 @@ TEST_F(BadInputMatrix, SqFilterOnDegenerateClouds) {
                            "POINTS 100\nDATA ascii\n1 2 3\n4 5 6\n") +
                      out,
                  3, "lying.pcd");
-  ExpectRejected(filter + Write("single.txt", "0.1 0.2 0.3\n") + out, 3, "single.txt");
-  ExpectRejected(filter + WriteCloudFile("same.txt", std::vector<Vector3d>(200, Vector3d(0.1, 0.2, 0.3))) + out, 3,
+  // Exit 4 (README, sq-filter: no plane when one is required, the default): a single point and
+  // 200 copies of one point (one voxel) leave fewer than 3 points for RANSAC.
+  ExpectRejected(filter + Write("single.txt", "0.1 0.2 0.3\n") + out, 4, "single.txt");
+  ExpectRejected(filter + WriteCloudFile("same.txt", std::vector<Vector3d>(200, Vector3d(0.1, 0.2, 0.3))) + out, 4,
                  "same.txt");
   ExpectRejected(filter + Write("columns.txt", "1 2 3\n4 5\n") + out, 3, "columns.txt");
-  // A line and a plane: the plane is the support (removed), the line is no object.
+  // A plane is the support, removed with every point (exit 3); a line holds no plane (exit 4).
   std::vector<Vector3d> line, plane;
   for (int i = 0; i < 400; ++i) {
     line.emplace_back(0.0005 * i, 0.001 * i, 0.5);
     plane.emplace_back(0.005 * (i % 20), 0.005 * (i / 20), 0.5);
   }
   ExpectRejected(filter + WriteCloudFile("plane.txt", plane) + out, 3, "plane.txt");
-  ExpectRejected(filter + "--plane required " + WriteCloudFile("line.txt", line) + out, 3, "line.txt");
+  ExpectRejected(filter + "--plane required " + WriteCloudFile("line.txt", line) + out, 4, "line.txt");
 }
 
 TEST_F(BadInputMatrix, SqFilterKeepsACloudInMillimetresWhole) {

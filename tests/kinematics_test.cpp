@@ -62,7 +62,7 @@ TEST(Kinematics, LeftArmMirrorsRightArm) {
 }
 
 TEST(Kinematics, JacobianMatchesFiniteDifferences) {
-  const DhChain& arm = Icub().FindHand("right")->arm;
+  const DhChain arm = Icub().FindHand("right")->arm;  // a copy: Icub() is a temporary
   std::mt19937_64 rng(5);
   for (int k = 0; k < 5; ++k) {
     const Eigen::VectorXd q = RandomPosture(arm, rng);
@@ -84,7 +84,7 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
 }
 
 TEST(Kinematics, IkRecoversReachablePosesWithinLimits) {
-  const DhChain& arm = Icub().FindHand("right")->arm;
+  const DhChain arm = Icub().FindHand("right")->arm;  // a copy: Icub() is a temporary
   std::mt19937_64 rng(11);
   int solved = 0;
   const int n = 30;
@@ -104,7 +104,7 @@ TEST(Kinematics, IkRecoversReachablePosesWithinLimits) {
 }
 
 TEST(Kinematics, IkReportsUnreachableTargets) {
-  const DhChain& arm = Icub().FindHand("right")->arm;
+  const DhChain arm = Icub().FindHand("right")->arm;  // a copy: Icub() is a temporary
   Isometry3d target = Isometry3d::Identity();
   target.translation() = Vector3d(-1.5, 0.1, 0.0);  // 1.5 m in front: beyond the arm's 0.36 m
   const IkResult r = SolveIk(arm, target, IkOptions{});

@@ -47,7 +47,7 @@ class PipelineFaults : public ::testing::Test {
     dir_ = new std::string(test::ScratchDir());
     const std::string d = *dir_;
     // A scene cloud (object and table, about 10^4 points) and a fitted model of it.
-    const auto scene = test::Run(ToolPath("sq-eval") + " scene --superquadric 0.03,0.04,0.05,0.5,0.5 --seed 3 -o " +
+    const auto scene = test::Run(ToolPath("sq-eval") + " scene --superquadric 0.06,0.08,0.1,0.5,0.5 --table-radius 0.15 --seed 3 -o " +
                                  d + "/scene.pcd --truth " + d + "/truth.json");
     ASSERT_EQ(scene.exit_code, 0) << scene.err;
     Superquadric bottle;
@@ -71,7 +71,7 @@ class PipelineFaults : public ::testing::Test {
                           "/scene.pcd -o @OUT@"},
         {"sq-grasp", ToolPath("sq-grasp") + " -q --robot " + robot + " " + d + "/fit.json -o " + out_dir_ +
                          "/g.json --mesh @OUT@"},
-        {"sq-eval", ToolPath("sq-eval") + " scene --superquadric 0.03,0.04,0.05,0.5,0.5 --seed 3 --truth " + out_dir_ +
+        {"sq-eval", ToolPath("sq-eval") + " scene --superquadric 0.06,0.08,0.1,0.5,0.5 --table-radius 0.15 --seed 3 --truth " + out_dir_ +
                         "/t.json -o @OUT@"},
         {"stereo-cloud", ToolPath("stereo-cloud") + " -q --calib " + d + "/pair/calib.yaml " + d + "/pair/left.png " +
                              d + "/pair/right.png -o @OUT@"},
@@ -117,7 +117,8 @@ TEST_F(PipelineFaults, FileSizeLimitLeavesNoTruncatedFile) {
   for (const auto& run : Runs()) {
     const auto r = test::Run("bash -c 'ulimit -f 2; " + With(run.command, out_dir_ + "/limited.out") + "'");
     EXPECT_EQ(r.exit_code, 5) << run.name << ": " << r.err;
-    EXPECT_NE(r.err.find("limited.out: write failed"), std::string::npos) << run.name << ": " << r.err;
+    // (sq-grasp and sq-eval scene write their JSON first: that is the write that fails.)
+    EXPECT_NE(r.err.find(": write failed: File too large"), std::string::npos) << run.name << ": " << r.err;
     EXPECT_FALSE(test::FileExists(out_dir_ + "/limited.out")) << run.name;
     for (const auto& name : Entries(out_dir_))
       EXPECT_EQ(name.find(".tmp."), std::string::npos) << run.name << " left " << name;
