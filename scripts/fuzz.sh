@@ -20,8 +20,8 @@ CC=clang CXX=clang++ cmake -S "$here" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebI
 cmake --build "$build" -j2 >/dev/null
 # A smaller quarantine and no malloc fill: the YAML and JSON readers allocate many small nodes per
 # input, and ASan's defaults (256 MB quarantine, 4 KB 0xbe fill) made page faults and memset a
-# third of the robot target's time. Use-after-free within the last 32 MB is still caught.
-export ASAN_OPTIONS=quarantine_size_mb=32:max_malloc_fill_size=0
+# third of the robot target's time. Use-after-free within the last 16 MB is still caught.
+export ASAN_OPTIONS=quarantine_size_mb=16:max_malloc_fill_size=0
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   for bin in "$build"/fuzz/*_fuzz; do targets+=("$(basename "$bin" _fuzz)"); done
