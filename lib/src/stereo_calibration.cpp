@@ -159,6 +159,9 @@ Expected<StereoCalibration> ParseOpenCv(const std::string& text, const std::stri
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     return InvalidInput(name + ": not a readable OpenCV YAML/XML file: " + e.err);
+  } catch (const std::exception& e) {
+    // Fuzzing: the YAML parser also lets std::length_error out (fuzz/crashes/calibration_terminate.yml).
+    return InvalidInput(name + ": not a readable OpenCV YAML/XML file: " + e.what());
   }
   if (!fs.isOpened()) return InvalidInput(name + ": not a readable OpenCV YAML/XML file");
   StereoCalibration c;
@@ -249,7 +252,12 @@ Expected<StereoCalibration> ParseStereoCalibration(const std::string& text, cons
   if (first == std::string::npos) return InvalidInput(name + ": empty calibration file");
   if (text.compare(first, 5, "%YAML") == 0 || text.compare(first, 1, "<") == 0 ||
       text.find("opencv_storage") != std::string::npos || text.find("!!opencv-matrix") != std::string::npos)
-    return ParseOpenCv(text, name);
+    // cv::FileNode::operator[] asserts (throws) on a node that is not a map: fuzzing.
+    try {
+      return ParseOpenCv(text, name);
+    } catch (const std::exception& e) {
+      return InvalidInput(name + ": not a valid OpenCV calibration file: " + e.what());
+    }
   if (text.find("cam0") != std::string::npos) return ParseMiddlebury(text, name);
   return InvalidInput(name + ": not a calibration file (expected OpenCV YAML/XML or Middlebury calib.txt)");
 }
