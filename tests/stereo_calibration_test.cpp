@@ -139,6 +139,14 @@ TEST(StereoCalibration, OpenCvXml) {
   EXPECT_EQ(c->D2.size(), 4u);
   EXPECT_DOUBLE_EQ(c->T.x(), -0.06);
 
+  // A stated matrix size beyond any calibration matrix is refused before OpenCV allocates it
+  // (fuzzing found a row count that asked for 80 GB).
+  std::string huge = xml;
+  huge.replace(huge.find("<rows>3</rows>"), 14, "<rows>3000000000</rows>");
+  c = ParseStereoCalibration(huge, "calib.xml");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("line 3: matrix 'rows'"), std::string::npos) << c.status().message();
+
   std::string no_t = xml;
   no_t.erase(no_t.find("<T "), no_t.find("</T>") + 5 - no_t.find("<T "));
   c = ParseStereoCalibration(no_t, "calib.xml");
@@ -227,6 +235,20 @@ TEST(StereoCalibrationHostile, ControlBytesAreRefusedBeforeOpenCvParses) {
   ASSERT_FALSE(c.ok());
   EXPECT_EQ(c.status().code(), StatusCode::kInvalidInput);
   EXPECT_NE(c.status().message().find("hostile.xml"), std::string::npos);
+}
+
+// Every input that once crashed the calibration fuzzer (fuzz/crashes/calibration_*) is now a clean
+// invalid-input error naming the file, not an abort or an unbounded allocation.
+TEST(StereoCalibration, FuzzCrashInputsAreCleanErrors) {
+  const std::string dir = std::string(SQ_SOURCE_DIR) + "/fuzz/crashes/";
+  for (const char* file : {"calibration_huge_alloc.yml", "calibration_not_a_map.yml", "calibration_terminate.yml"}) {
+    const std::string text = test::ReadText(dir + file);
+    ASSERT_FALSE(text.empty()) << file;
+    Expected<StereoCalibration> c = ParseStereoCalibration(text, file);
+    ASSERT_FALSE(c.ok()) << file;
+    EXPECT_EQ(c.status().code(), StatusCode::kInvalidInput) << file;
+    EXPECT_NE(c.status().message().find(file), std::string::npos) << c.status().message();
+  }
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "sq/stereo_calibration.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <map>
 #include <sstream>
@@ -144,6 +146,37 @@ Expected<std::vector<double>> DistortionField(const cv::FileStorage& fs, const c
   return d;
 }
 
+// cv::FileStorage allocates an "!!opencv-matrix" (YAML), <rows>/<cols> (XML) or "rows": (JSON) of
+// whatever size the file states before reading its data: fuzzing found a file whose mangled row
+// count asked for 80 GB (fuzz/crashes/calibration_huge_alloc.yml). Calibration matrices are at most
+// 4 x 4, so every stated dimension must be a plain decimal integer up to kMaxMatrixDimension.
+constexpr long kMaxMatrixDimension = 1024;
+
+Status CheckMatrixDimensions(const std::string& text, const std::string& name) {
+  for (const char* key : {"rows", "cols"}) {
+    const std::string k(key);
+    for (std::size_t at = text.find(k); at != std::string::npos; at = text.find(k, at + k.size())) {
+      if (at > 0 && text[at - 1] == '/') continue;  // an XML closing tag </rows>
+      std::size_t i = at + k.size();
+      while (i < text.size() && (text[i] == '"' || text[i] == ' ' || text[i] == '\t')) ++i;
+      if (i >= text.size() || (text[i] != ':' && text[i] != '>')) continue;  // not a key
+      ++i;
+      while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+      long value = 0;
+      std::size_t digits = 0;
+      for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) && digits < 8; ++i, ++digits)
+        value = value * 10 + (text[i] - '0');
+      const bool ends = i >= text.size() || std::string(" \t\r\n,<}").find(text[i]) != std::string::npos;
+      if (digits == 0 || !ends || value > kMaxMatrixDimension) {
+        const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+        return InvalidInput(name + ": line " + std::to_string(line) + ": matrix '" + k +
+                            "' must be a whole number from 0 to " + std::to_string(kMaxMatrixDimension));
+      }
+    }
+  }
+  return Status::Ok();
+}
+
 Expected<StereoCalibration> ParseOpenCv(const std::string& text, const std::string& name) {
   // cv::FileStorage's parsers were not written for hostile input: fuzzing found a SEGV in
   // libopencv_core on an XML file with NUL bytes inside a tag within about 1,000 inputs. A
@@ -154,6 +187,7 @@ Expected<StereoCalibration> ParseOpenCv(const std::string& text, const std::stri
     if (c < 0x20 && c != '\t' && c != '\n' && c != '\r')
       return InvalidInput(name + ": byte " + std::to_string(i) + " is a control character: not a text calibration file");
   }
+  SQ_RETURN_IF_ERROR(CheckMatrixDimensions(text, name));
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
