@@ -28,7 +28,6 @@ namespace {
 //     A = [ values (NZ) | ... | L and D of LDL^T (N x N, column-major) | pivots (N) ].
 long FactorLength(int n) { return static_cast<long>(n) * n + n; }
 double* Factors(double* a, long la, int n) { return a + la - FactorLength(n); }
-const double* Factors(const double* a, long la, int n) { return a + la - FactorLength(n); }
 
 void DenseAnalyse(ipfint* n, ipfint* nz, const ipfint*, const ipfint*, ipfint*, ipfint*, ipfint*, ipfint*,
                   ipfint* nsteps, ipfint* iflag, ipfint*, double*, ipfint* info, double* ops) {
