@@ -241,7 +241,8 @@ TEST(StereoCalibrationHostile, ControlBytesAreRefusedBeforeOpenCvParses) {
 // invalid-input error naming the file, not an abort or an unbounded allocation.
 TEST(StereoCalibration, FuzzCrashInputsAreCleanErrors) {
   const std::string dir = std::string(SQ_SOURCE_DIR) + "/fuzz/crashes/";
-  for (const char* file : {"calibration_huge_alloc.yml", "calibration_not_a_map.yml", "calibration_terminate.yml"}) {
+  for (const char* file : {"calibration_huge_alloc.yml", "calibration_not_a_map.yml", "calibration_terminate.yml",
+                           "calibration_xml_truncated_declaration.xml"}) {
     const std::string text = test::ReadText(dir + file);
     ASSERT_FALSE(text.empty()) << file;
     Expected<StereoCalibration> c = ParseStereoCalibration(text, file);

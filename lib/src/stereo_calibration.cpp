@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <sstream>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -177,6 +179,65 @@ Status CheckMatrixDimensions(const std::string& text, const std::string& name) {
   return Status::Ok();
 }
 
+// cv::FileStorage's XML parser crashes (SEGV in libopencv_core) on truncated markup: fuzzing found
+// a 16-byte file ending inside the <?xml ...?> declaration (fuzz/crashes/
+// calibration_xml_truncated_declaration.xml). An XML calibration is refused unless its markup is
+// well formed at the level of tags: every declaration, comment and tag closed, attribute values
+// quoted, and elements properly nested. (No library here checks XML without also building a
+// document; this is the structural subset OpenCV's own files use.)
+Status CheckXmlStructure(const std::string& text, const std::string& name) {
+  std::vector<std::string> open_elements;
+  std::size_t elements = 0;
+  auto fail = [&](std::size_t at, const std::string& what) {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+    return InvalidInput(name + ": line " + std::to_string(line) + ": malformed XML: " + what);
+  };
+  for (std::size_t i = text.find('<'); i != std::string::npos; i = text.find('<', i)) {
+    if (text.compare(i, 2, "<?") == 0 || text.compare(i, 4, "<!--") == 0) {
+      const bool declaration = text[i + 1] == '?';
+      const std::size_t end = text.find(declaration ? "?>" : "-->", i + 2);
+      if (end == std::string::npos) return fail(i, declaration ? "unterminated <? ... ?>" : "unterminated comment");
+      i = end + 2;
+      continue;
+    }
+    std::size_t j = i + 1;
+    const bool closing = j < text.size() && text[j] == '/';
+    if (closing) ++j;
+    const std::size_t name_begin = j;
+    while (j < text.size() && (std::isalnum(static_cast<unsigned char>(text[j])) || std::strchr("_.:-", text[j]) != nullptr))
+      ++j;
+    if (j == name_begin || std::isdigit(static_cast<unsigned char>(text[name_begin])) || text[name_begin] == '-')
+      return fail(i, "a tag without a name");
+    const std::string tag = text.substr(name_begin, j - name_begin);
+    char quote = 0;
+    for (; j < text.size(); ++j) {
+      if (quote != 0) {
+        if (text[j] == quote) quote = 0;
+      } else if (text[j] == '"' || text[j] == '\'') {
+        quote = text[j];
+      } else if (text[j] == '<') {
+        return fail(j, "'<' inside the tag <" + tag + ">");
+      } else if (text[j] == '>') {
+        break;
+      }
+    }
+    if (j >= text.size()) return fail(i, "unterminated tag <" + tag);
+    const bool self_closing = text[j - 1] == '/' && !closing;
+    if (closing) {
+      if (open_elements.empty() || open_elements.back() != tag) return fail(i, "</" + tag + "> closes nothing open");
+      open_elements.pop_back();
+    } else if (!self_closing) {
+      if (open_elements.size() >= 64) return fail(i, "elements nested deeper than 64");
+      open_elements.push_back(tag);
+      ++elements;
+    }
+    i = j + 1;
+  }
+  if (!open_elements.empty()) return fail(text.size(), "<" + open_elements.back() + "> is never closed");
+  if (elements == 0) return fail(0, "no element");
+  return Status::Ok();
+}
+
 Expected<StereoCalibration> ParseOpenCv(const std::string& text, const std::string& name) {
   // cv::FileStorage's parsers were not written for hostile input: fuzzing found a SEGV in
   // libopencv_core on an XML file with NUL bytes inside a tag within about 1,000 inputs. A
@@ -188,6 +249,8 @@ Expected<StereoCalibration> ParseOpenCv(const std::string& text, const std::stri
       return InvalidInput(name + ": byte " + std::to_string(i) + " is a control character: not a text calibration file");
   }
   SQ_RETURN_IF_ERROR(CheckMatrixDimensions(text, name));
+  if (const std::size_t first = text.find_first_not_of(" \t\r\n"); first != std::string::npos && text[first] == '<')
+    SQ_RETURN_IF_ERROR(CheckXmlStructure(text, name));
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
