@@ -242,7 +242,7 @@ TEST(StereoCalibrationHostile, ControlBytesAreRefusedBeforeOpenCvParses) {
 TEST(StereoCalibration, FuzzCrashInputsAreCleanErrors) {
   const std::string dir = std::string(SQ_SOURCE_DIR) + "/fuzz/crashes/";
   for (const char* file : {"calibration_huge_alloc.yml", "calibration_not_a_map.yml", "calibration_terminate.yml",
-                           "calibration_xml_truncated_declaration.xml"}) {
+                           "calibration_xml_truncated_declaration.xml", "calibration_rows_sequence.xml"}) {
     const std::string text = test::ReadText(dir + file);
     ASSERT_FALSE(text.empty()) << file;
     Expected<StereoCalibration> c = ParseStereoCalibration(text, file);

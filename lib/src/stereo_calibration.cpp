@@ -168,7 +168,9 @@ Status CheckMatrixDimensions(const std::string& text, const std::string& name) {
       std::size_t digits = 0;
       for (; i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) && digits < 8; ++i, ++digits)
         value = value * 10 + (text[i] - '0');
-      const bool ends = i >= text.size() || std::string(" \t\r\n,<}").find(text[i]) != std::string::npos;
+      // Only the number: OpenCV reads "<rows>3 32</rows>" as a sequence and allocates from it.
+      while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
+      const bool ends = i >= text.size() || std::string("\r\n,<}#").find(text[i]) != std::string::npos;
       if (digits == 0 || !ends || value > kMaxMatrixDimension) {
         const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
         return InvalidInput(name + ": line " + std::to_string(line) + ": matrix '" + k +
