@@ -17,17 +17,8 @@
 namespace sq {
 namespace {
 
+using test::Entries;
 using test::ToolPath;
-
-std::vector<std::string> Entries(const std::string& dir) {
-  std::vector<std::string> names;
-  if (DIR* d = opendir(dir.c_str())) {
-    while (dirent* e = readdir(d))
-      if (std::string(e->d_name) != "." && std::string(e->d_name) != "..") names.push_back(e->d_name);
-    closedir(d);
-  }
-  return names;
-}
 
 bool IsCharDevice(const std::string& path) {
   struct stat st {};

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace sq::test {
 
@@ -21,6 +22,8 @@ struct RunResult {
 RunResult Run(const std::string& command_line);
 
 bool FileExists(const std::string& path);
+// The names in a directory, without "." and ".." (empty when it cannot be read).
+std::vector<std::string> Entries(const std::string& dir);
 std::string ReadText(const std::string& path);
 void WriteText(const std::string& path, const std::string& text);
 

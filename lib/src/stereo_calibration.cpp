@@ -148,6 +148,11 @@ Expected<std::vector<double>> DistortionField(const cv::FileStorage& fs, const c
   return d;
 }
 
+// The 1-based line of byte `at`, for messages.
+long LineOf(const std::string& text, std::size_t at) {
+  return 1 + static_cast<long>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n'));
+}
+
 // cv::FileStorage allocates an "!!opencv-matrix" (YAML), <rows>/<cols> (XML) or "rows": (JSON) of
 // whatever size the file states before reading its data: fuzzing found a file whose mangled row
 // count asked for 80 GB (fuzz/crashes/calibration_huge_alloc.yml). Calibration matrices are at most
@@ -172,8 +177,7 @@ Status CheckMatrixDimensions(const std::string& text, const std::string& name) {
       while (i < text.size() && (text[i] == ' ' || text[i] == '\t')) ++i;
       const bool ends = i >= text.size() || std::string("\r\n,<}#").find(text[i]) != std::string::npos;
       if (digits == 0 || !ends || value > kMaxMatrixDimension) {
-        const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
-        return InvalidInput(name + ": line " + std::to_string(line) + ": matrix '" + k +
+        return InvalidInput(name + ": line " + std::to_string(LineOf(text, at)) + ": matrix '" + k +
                             "' must be a whole number from 0 to " + std::to_string(kMaxMatrixDimension));
       }
     }
@@ -191,8 +195,7 @@ Status CheckXmlStructure(const std::string& text, const std::string& name) {
   std::vector<std::string> open_elements;
   std::size_t elements = 0;
   auto fail = [&](std::size_t at, const std::string& what) {
-    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(at), '\n');
-    return InvalidInput(name + ": line " + std::to_string(line) + ": malformed XML: " + what);
+    return InvalidInput(name + ": line " + std::to_string(LineOf(text, at)) + ": malformed XML: " + what);
   };
   for (std::size_t i = text.find('<'); i != std::string::npos; i = text.find('<', i)) {
     if (text.compare(i, 2, "<?") == 0 || text.compare(i, 4, "<!--") == 0) {
