@@ -70,6 +70,10 @@ TEST(MeshIo, StlAsciiBinaryAndPlyAgree) {
   EXPECT_FALSE(ParseMesh(bad_index, "bad.ply").ok());
   // A truncated binary STL is not mistaken for anything else.
   EXPECT_FALSE(ParseMesh(binary.substr(0, binary.size() - 10), "cut.stl").ok());
+  // A non-finite ASCII STL vertex is refused with the file and line, like an OBJ one.
+  const auto nan_stl = ParseMesh("solid t\nfacet normal 0 0 1\nouter loop\nvertex nan 0 0\n", "nan.stl");
+  ASSERT_FALSE(nan_stl.ok());
+  EXPECT_NE(nan_stl.status().message().find("nan.stl:4: "), std::string::npos) << nan_stl.status().message();
 }
 
 TEST(MeshInside, BoxVolumeCentroidAndContainment) {

@@ -12,22 +12,31 @@
 namespace sq {
 namespace {
 
-// OBJ and STL are parsed by hand: both are a few lines of grammar, and PCL reads OBJ through VTK
-// with its texture machinery (slow for a 16k-triangle YCB mesh) and has no STL reader of its own.
-Expected<TriangleMesh> ParseObj(const std::string& bytes, const std::string& name) {
-  TriangleMesh mesh;
+// Calls `parse_line(line, where)` for every line of `bytes`, `where` the "name:line: " prefix of
+// a message; stops at the first error.
+template <typename ParseLine>
+Status ForEachLine(const std::string& bytes, const std::string& name, ParseLine parse_line) {
   std::istringstream in(bytes);
   std::string line;
   std::size_t line_no = 0;
   while (std::getline(in, line)) {
     ++line_no;
-    const auto where = [&] { return name + ":" + std::to_string(line_no) + ": "; };
-    if (line.size() < 2) continue;
+    SQ_RETURN_IF_ERROR(parse_line(line, name + ":" + std::to_string(line_no) + ": "));
+  }
+  return Status::Ok();
+}
+
+// OBJ and STL are parsed by hand: both are a few lines of grammar, and PCL reads OBJ through VTK
+// with its texture machinery (slow for a 16k-triangle YCB mesh) and has no STL reader of its own.
+Expected<TriangleMesh> ParseObj(const std::string& bytes, const std::string& name) {
+  TriangleMesh mesh;
+  SQ_RETURN_IF_ERROR(ForEachLine(bytes, name, [&mesh](const std::string& line, const std::string& where) -> Status {
+    if (line.size() < 2) return Status::Ok();
     if (line[0] == 'v' && line[1] == ' ') {
       double x, y, z;
       if (std::sscanf(line.c_str() + 2, "%lf %lf %lf", &x, &y, &z) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
           !std::isfinite(z))
-        return InvalidInput(where() + "expected 'v x y z' with three finite numbers");
+        return InvalidInput(where + "expected 'v x y z' with three finite numbers");
       mesh.vertices.emplace_back(x, y, z);
     } else if (line[0] == 'f' && line[1] == ' ') {
       std::istringstream f(line.substr(2));
@@ -37,34 +46,33 @@ Expected<TriangleMesh> ParseObj(const std::string& bytes, const std::string& nam
         // "i", "i/t", "i//n" or "i/t/n"; negative indices count back from the last vertex.
         char* end = nullptr;
         const long idx = std::strtol(corner.c_str(), &end, 10);
-        if (end == corner.c_str() || idx == 0) return InvalidInput(where() + "bad face corner '" + corner + "'");
+        if (end == corner.c_str() || idx == 0) return InvalidInput(where + "bad face corner '" + corner + "'");
         const long resolved = idx > 0 ? idx - 1 : static_cast<long>(mesh.vertices.size()) + idx;
         if (resolved < 0 || resolved >= static_cast<long>(mesh.vertices.size()))
-          return InvalidInput(where() + "face refers to vertex " + std::to_string(idx) + " of " +
+          return InvalidInput(where + "face refers to vertex " + std::to_string(idx) + " of " +
                               std::to_string(mesh.vertices.size()));
         ids.push_back(static_cast<int>(resolved));
       }
-      if (ids.size() < 3) return InvalidInput(where() + "a face needs at least 3 corners");
+      if (ids.size() < 3) return InvalidInput(where + "a face needs at least 3 corners");
       for (std::size_t k = 1; k + 1 < ids.size(); ++k) mesh.triangles.push_back({ids[0], ids[k], ids[k + 1]});
     }
-  }
+    return Status::Ok();
+  }));
   return mesh;
 }
 
 Expected<TriangleMesh> ParseStlAscii(const std::string& bytes, const std::string& name) {
   TriangleMesh mesh;
-  std::istringstream in(bytes);
-  std::string line;
-  std::size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
+  SQ_RETURN_IF_ERROR(ForEachLine(bytes, name, [&mesh](const std::string& line, const std::string& where) -> Status {
     const auto pos = line.find("vertex");
-    if (pos == std::string::npos) continue;
+    if (pos == std::string::npos) return Status::Ok();
     double x, y, z;
-    if (std::sscanf(line.c_str() + pos + 6, "%lf %lf %lf", &x, &y, &z) != 3)
-      return InvalidInput(name + ":" + std::to_string(line_no) + ": expected 'vertex x y z'");
+    if (std::sscanf(line.c_str() + pos + 6, "%lf %lf %lf", &x, &y, &z) != 3 || !std::isfinite(x) ||
+        !std::isfinite(y) || !std::isfinite(z))
+      return InvalidInput(where + "expected 'vertex x y z' with three finite numbers");
     mesh.vertices.emplace_back(x, y, z);
-  }
+    return Status::Ok();
+  }));
   if (mesh.vertices.size() % 3 != 0) return InvalidInput(name + ": vertex count is not a multiple of 3");
   for (int i = 0; i + 2 < static_cast<int>(mesh.vertices.size()); i += 3) mesh.triangles.push_back({i, i + 1, i + 2});
   return mesh;
