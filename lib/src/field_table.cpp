@@ -26,6 +26,24 @@ double ReadScalar(const unsigned char* p, ScalarType t, bool swap) {
   return std::nan("");
 }
 
+AsciiToken NextAsciiNumber(const char** cursor, const char* end, std::string* token, double* value) {
+  const auto blank = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\n'; };
+  const char* s = *cursor;
+  while (s < end && blank(*s)) ++s;
+  if (s == end) {
+    *cursor = s;
+    return AsciiToken::kEnd;
+  }
+  const char* t = s;
+  while (s < end && !blank(*s)) ++s;
+  *cursor = s;
+  // The token is copied so that strtod stops at its end: the data need not be NUL-terminated.
+  token->assign(t, s);
+  char* stop = nullptr;
+  *value = std::strtod(token->c_str(), &stop);
+  return stop != token->c_str() && *stop == '\0' ? AsciiToken::kNumber : AsciiToken::kNotANumber;
+}
+
 std::vector<std::string> SplitWords(const std::string& line) {
   std::vector<std::string> words;
   std::size_t i = 0;

@@ -43,6 +43,13 @@ struct FieldColumn {
 // Builds the cloud from the columns; kInvalidInput when x, y or z is missing.
 Expected<PointCloud> CloudFromColumns(std::vector<FieldColumn>& columns, std::size_t count, const std::string& name);
 
+// Reads the next whitespace-separated token of ASCII point data in [*cursor, end) (the data
+// sections of ascii PCD and PLY) into `token` and advances *cursor past it. kEnd when only
+// whitespace is left, kNotANumber when the token is not a number in full (strtod), kNumber with
+// the value in *value otherwise.
+enum class AsciiToken { kNumber, kNotANumber, kEnd };
+AsciiToken NextAsciiNumber(const char** cursor, const char* end, std::string* token, double* value);
+
 // Splits a header line into words (spaces and tabs).
 std::vector<std::string> SplitWords(const std::string& line);
 // Parses a non-negative decimal integer in full; false if it is not one or exceeds `max`.

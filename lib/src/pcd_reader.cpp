@@ -150,16 +150,12 @@ Expected<ParsedCloud> ParsePcd(const std::string& bytes, const std::string& name
       std::size_t col = 0;
       for (std::size_t f = 0; f < fields.size(); ++f) {
         for (std::size_t k = 0; k < fields[f].count; ++k) {
-          while (s < end && (*s == ' ' || *s == '\t' || *s == '\r' || *s == '\n')) ++s;
-          if (s == end)
+          double v = 0.0;
+          const AsciiToken got = NextAsciiNumber(&s, end, &token, &v);
+          if (got == AsciiToken::kEnd)
             return InvalidInput(name + ": truncated PCD: the header declares " + std::to_string(n) +
                                 " points but the data ends in point " + std::to_string(p + 1));
-          const char* t = s;
-          while (s < end && *s != ' ' && *s != '\t' && *s != '\r' && *s != '\n') ++s;
-          token.assign(t, s);
-          char* stop = nullptr;
-          const double v = std::strtod(token.c_str(), &stop);
-          if (stop == token.c_str() || *stop != '\0')
+          if (got == AsciiToken::kNotANumber)
             return InvalidInput(name + ": PCD data, point " + std::to_string(p + 1) + ": '" + token.substr(0, 40) +
                                 "' is not a number");
           if (fields[f].count == 1 && k == 0) {

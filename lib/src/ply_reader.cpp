@@ -49,14 +49,11 @@ class ValueReader {
       : p_(data), end_(data + size), ascii_(ascii), swap_(swap) {}
   bool Next(ScalarType type, double* out) {
     if (ascii_) {
-      while (p_ < end_ && (*p_ == ' ' || *p_ == '\t' || *p_ == '\r' || *p_ == '\n')) ++p_;
-      if (p_ == end_) return false;
-      const unsigned char* t = p_;
-      while (p_ < end_ && *p_ != ' ' && *p_ != '\t' && *p_ != '\r' && *p_ != '\n') ++p_;
-      token_.assign(reinterpret_cast<const char*>(t), p_ - t);
-      char* stop = nullptr;
-      *out = std::strtod(token_.c_str(), &stop);
-      return stop != token_.c_str() && *stop == '\0';
+      const char* cursor = reinterpret_cast<const char*>(p_);
+      const bool number =
+          NextAsciiNumber(&cursor, reinterpret_cast<const char*>(end_), &token_, out) == AsciiToken::kNumber;
+      p_ = reinterpret_cast<const unsigned char*>(cursor);
+      return number;
     }
     const std::size_t n = ScalarSize(type);
     if (static_cast<std::size_t>(end_ - p_) < n) return false;
