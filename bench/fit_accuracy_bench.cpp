@@ -12,6 +12,7 @@
 //        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
+//        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
 //        [screen=12] [keep=1] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
 // and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
@@ -163,6 +164,11 @@ int main(int argc, char** argv) {
   if (args.count("robust")) options.robust = args["robust"] == "1";
   if (args.count("robust_rounds")) options.robust_rounds = std::atoi(args["robust_rounds"].c_str());
   if (args.count("robust_iterations")) options.robust_iterations = std::atoi(args["robust_iterations"].c_str());
+  if (args.count("core_factor")) options.robust_core_factor = std::atof(args["core_factor"].c_str());
+  if (args.count("core_k")) options.robust_core_neighbours = std::atoi(args["core_k"].c_str());
+  if (args.count("core_min")) options.robust_core_min_share = std::atof(args["core_min"].c_str());
+  if (args.count("keep_loss")) options.robust_keep_loss = args["keep_loss"] == "1";
+  if (args.count("switch")) options.robust_switch_candidates = std::atoi(args["switch"].c_str());
   if (args.count("keep")) options.candidate_keep = std::atoi(args["keep"].c_str());
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views).

@@ -262,8 +262,40 @@ TEST(FitRobust, FortyPercentOutliers) {
     EXPECT_TRUE(j["fit"].contains("inlier_weight_share") && j["fit"].contains("mixture_sigma_m"));
   }
   std::sort(mm.begin(), mm.end());
-  EXPECT_LT(0.5 * (mm[1] + mm[2]), 2.0) << mm[0] << " " << mm[1] << " " << mm[2] << " " << mm[3];
-  EXPECT_LT(mm[3], 12.0);
+  EXPECT_LT(0.5 * (mm[1] + mm[2]), 1.0) << mm[0] << " " << mm[1] << " " << mm[2] << " " << mm[3];
+  // The box was 8.8 mm before the dense-core start (FitOptions::robust_core_factor).
+  EXPECT_LT(mm[3], 2.0) << mm[0] << " " << mm[1] << " " << mm[2] << " " << mm[3];
+}
+
+// Views where the start from all the points left by the sparse rejection led every candidate
+// into a wrong basin (box 8.8 mm, cylinder 15.7 mm with robust_core_factor = 0): the start from
+// the dense core reaches the true shape, and the core was used (not the fallback below its share).
+TEST(FitRobust, DenseCoreStartEscapesTheOutliersBasin) {
+  const std::pair<int, std::uint64_t> views[] = {{0, 5}, {1, 6}};  // kCases index, view seed
+  for (const auto& [k, seed] : views) {
+    const Case& c = kCases[k];
+    FitOptions o;
+    o.robust = true;
+    auto fit = FitSuperquadric(View(c, 1000, 0.0, 0.4, seed), o);
+    ASSERT_TRUE(fit.ok()) << c.name << ": " << fit.status().message();
+    EXPECT_LT(ChamferMm(fit->superquadric, Truth(c)), 1.5) << c.name;
+    const Vector3d sizes = SizesAlongTruthAxes(fit->superquadric, Truth(c));
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(sizes[a], c.size[a], 0.002) << c.name << " axis " << a;
+  }
+}
+
+TEST(FitRobust, RejectsBadCoreOptions) {
+  FitOptions o;
+  o.robust_core_factor = 1.0;
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  o = FitOptions{};
+  o.robust_core_min_share = 1.0;
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  o = FitOptions{};
+  o.robust_core_neighbours = 0;
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  o.robust_core_factor = 0.0;  // off: the neighbour count is then unused, but still checked
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
 }
 
 }  // namespace

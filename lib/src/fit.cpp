@@ -99,6 +99,11 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("robust: not available with the euclidean cost (both weight the residuals)");
   if (o.robust_rounds < 1) return InvalidArgument("robust_rounds: expected >= 1");
   if (o.robust_iterations < 1) return InvalidArgument("robust_iterations: expected >= 1");
+  if (o.robust_core_neighbours < 1) return InvalidArgument("robust_core_neighbours: expected >= 1");
+  if (!(o.robust_core_factor == 0.0 || o.robust_core_factor > 1.0))
+    return InvalidArgument("robust_core_factor: expected 0 (off) or > 1");
+  if (!(o.robust_core_min_share >= 0.0 && o.robust_core_min_share < 1.0))
+    return InvalidArgument("robust_core_min_share: expected a value in [0, 1)");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
   if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
   if (!(o.support_weight > 0.0)) return InvalidArgument("support_weight: expected > 0");
@@ -248,15 +253,27 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   }
   result.points_used = used.size();
 
+  // With the outlier model, the initial frame, extents and candidates come from the dense core
+  // (FitOptions::robust_core_factor); the mixture then weighs all the used points.
+  std::vector<Vector3d> core;
+  if (o.robust && o.robust_core_factor > 0.0) {
+    core = internal::DenseCore(used, o.robust_core_neighbours, o.robust_core_factor);
+    if (core.size() < 11 || !ValidateFitCloud(core).ok() ||
+        static_cast<double>(used.size() - core.size()) < o.robust_core_min_share * static_cast<double>(used.size()))
+      core.clear();
+  }
+  const std::vector<Vector3d>& init = core.empty() ? used : core;
+
   // 2. Normalisation: principal frame, and the scale s = largest robust half-extent.
-  const PrincipalAxes pa = ComputePrincipalAxes(used);
-  std::vector<Vector3d> q(used.size());
+  const PrincipalAxes pa = ComputePrincipalAxes(init);
+  std::vector<Vector3d> q(used.size()), q_init(init.size());
   for (std::size_t i = 0; i < used.size(); ++i) q[i] = pa.axes.transpose() * (used[i] - pa.centroid);
+  for (std::size_t i = 0; i < init.size(); ++i) q_init[i] = pa.axes.transpose() * (init[i] - pa.centroid);
   Vector3d half, mid;
   {
-    std::vector<double> c(q.size());
+    std::vector<double> c(q_init.size());
     for (int k = 0; k < 3; ++k) {
-      for (std::size_t i = 0; i < q.size(); ++i) c[i] = q[i][k];
+      for (std::size_t i = 0; i < q_init.size(); ++i) c[i] = q_init[i][k];
       // 2 % / 98 % quantiles: the extents of the object, not of a few stray points.
       const double lo = Quantile(c, 0.02), hi = Quantile(c, 0.98);
       half[k] = 0.5 * (hi - lo);
@@ -267,6 +284,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   if (!(scale > 0.0)) return InvalidInput("the points have no extent");
   result.scale_m = scale;
   for (Vector3d& p : q) p /= scale;
+  for (Vector3d& p : q_init) p /= scale;
   half /= scale;
   mid /= scale;
 
@@ -326,8 +344,8 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   std::vector<Candidate> candidates;
   if (o.restarts) {
     std::vector<Vector3d> q_small;
-    for (std::size_t i : RandomSubset(q.size(), std::min(o.candidate_points, q.size()), o.seed + 1))
-      q_small.push_back(q[i]);
+    for (std::size_t i : RandomSubset(q_init.size(), std::min(o.candidate_points, q_init.size()), o.seed + 1))
+      q_small.push_back(q_init[i]);
     problem.points = &q_small;
     problem.max_iterations = o.candidate_iterations;
     problem.tolerance = o.candidate_tolerance;
@@ -377,7 +395,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     // candidate, then candidate switching (EMS): the symmetric alternatives of the EM solution
     // and the runner-up candidate each get the same EM rounds, and the one whose points are
     // likeliest under the mixture wins.
-    problem.loss = FitLoss::kNone;  // the mixture's weights replace the fixed robust loss
+    if (!o.robust_keep_loss) problem.loss = FitLoss::kNone;
     problem.max_iterations = o.robust_iterations;
     problem.tolerance = o.candidate_tolerance;
     auto em = [&](const FitVector& start, internal::MixtureState* state, double* log_likelihood) {

@@ -37,4 +37,13 @@ std::vector<bool> SparsePoints(const std::vector<Vector3d>& points, int k, doubl
   return sparse;
 }
 
+std::vector<Vector3d> DenseCore(const std::vector<Vector3d>& points, int k, double factor) {
+  const std::vector<bool> sparse = SparsePoints(points, k, factor);
+  std::vector<Vector3d> core;
+  core.reserve(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (!sparse[i]) core.push_back(points[i]);
+  return core;
+}
+
 }  // namespace sq::internal

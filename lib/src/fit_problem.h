@@ -57,6 +57,8 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
 // Points whose distance to their k-th nearest neighbour exceeds `factor` x the median of that
 // distance (k >= 1; none marked when there are too few points).
 std::vector<bool> SparsePoints(const std::vector<Vector3d>& points, int k, double factor);
+// The points SparsePoints does not mark, in their order.
+std::vector<Vector3d> DenseCore(const std::vector<Vector3d>& points, int k, double factor);
 
 SolveOutcome SolveWithIpopt(const FitProblem& problem);
 SolveOutcome SolveWithCeres(const FitProblem& problem);

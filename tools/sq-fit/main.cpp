@@ -36,8 +36,8 @@ int main(int argc, char** argv) {
              "euclidean = radial x cos(ray, normal)",
              {"fe1", "eq2", "radial", "euclidean"}, &cost);
     t.Flag("robust", 0,
-           "outlier model: Gaussian-plus-uniform mixture fitted by EM, with candidate switching (replaces --loss "
-           "after the candidate stage)",
+           "outlier model: Gaussian-plus-uniform mixture fitted by EM, with candidate switching and a start from "
+           "the densest points (--loss stays on top of the mixture's weights)",
            &o.robust);
     t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &loss);
     t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss_scale,

@@ -97,12 +97,31 @@ struct FitOptions {
   // every point weighted by its posterior probability of lying on the surface, the noise sigma
   // and the outlier share estimated from the data; then candidate switching (the 45 degree
   // symmetric alternative and the runner-up candidate, each refined the same way, the likeliest
-  // under the mixture wins). The final solve keeps the last weights, without `loss`.
+  // under the mixture wins). The final solve keeps the last weights (and `loss`, see
+  // robust_keep_loss).
   bool robust = false;
   int robust_rounds = 3;       // EM rounds per start (>= 1)
   int robust_iterations = 15;  // iteration limit of each weighted solve (>= 1)
   // Runners-up of the candidate stage that also get the EM rounds in candidate switching (>= 0).
   int robust_switch_candidates = 1;
+  // Robust initialisation: the principal frame, the extents and the candidates' points come from
+  // the dense core, the points whose distance to their k-th nearest neighbour is at most
+  // `robust_core_factor` x the median one (the sparse-point test again, stricter), when it drops
+  // at least `robust_core_min_share` of the points left by the sparse rejection. That rejection
+  // keeps about 28 % outliers in a view with 40 % (a uniform cloud around a small object is not
+  // much sparser than its surface): their centroid and covariance pull the principal frame and
+  // the extents, and every candidate starts in a wrong basin although the true shape is far
+  // likelier under the mixture. The core at 1.5 keeps about 6 % and drops 0.3 % of the surface
+  // points (tune seeds). It drops 1-5 % of clean or noisy views and 4-8 % with 10-20 % outliers
+  // but 16-30 % with 40 %: below the share the start is the old one, which the core made worse
+  // on one clean view (README). k >= 1; factor 0 (off) or > 1; share in [0, 1).
+  int robust_core_neighbours = 8;
+  double robust_core_factor = 1.5;
+  double robust_core_min_share = 0.1;
+  // Keep the robust loss `loss` in the weighted solves on top of the mixture's weights (true), or
+  // weigh by the mixture alone (false). With 2 mm noise the mixture alone fits plain least squares
+  // (every weight near 1) and the hidden side grows (tune seeds: p90 27 mm against 23 mm).
+  bool robust_keep_loss = true;
   FitPrior prior = FitPrior::kNone;
   // Exponent bounds without a prior, in (0, 2): default [0.1, 1.9] (superquadric-model).
   double min_epsilon = 0.1;
