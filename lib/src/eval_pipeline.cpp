@@ -5,6 +5,7 @@
 #include <ctime>
 
 #include "sq/json_io.h"
+#include "sq/parts_model.h"
 
 namespace sq {
 
@@ -28,6 +29,81 @@ nlohmann::json StageTimes::ToJson() const {
   return {{"scene_cpu_ms", scene_ms}, {"filter_cpu_ms", filter_ms}, {"fit_cpu_ms", fit_ms},
           {"grasp_cpu_ms", grasp_ms}, {"score_cpu_ms", score_ms},   {"wall_ms", wall_ms}};
 }
+
+namespace {
+
+// The multi-superquadric line of one solver (ScenePipelineOptions::parts): FitParts on the cloud
+// the single fit saw, each part fitted with the same options; grasped and scored as sq-grasp and
+// sq-eval score do a parts model. `single` is that solver's single fit, `single_fit_ms` its CPU
+// time (the parts model's fit time includes it, as `sq-eval score` counts it).
+nlohmann::json PartsLine(const Scene& scene, const std::string& object, const std::string& scene_name,
+                         const PointCloud* cloud, const std::optional<Plane>& plane, const Expected<FitResult>& single,
+                         const FitOptions& fit_options, double single_fit_ms, const ScenePipelineOptions& o,
+                         const std::vector<Vector3d>& truth_samples, const std::vector<Vector3d>& grasp_samples,
+                         SceneEvaluation* ev) {
+  StageTimes st;
+  double t = ThreadCpuMs();
+  auto lap = [&t]() {
+    const double now = ThreadCpuMs(), d = now - t;
+    t = now;
+    return d;
+  };
+  const std::string solver = std::string(FitSolverName(fit_options.solver)) + "+parts";
+  Expected<PartsResult> split = single.ok() ? Expected<PartsResult>(Infeasible("no parts")) : single.status();
+  if (single.ok()) {
+    const PartFitter fitter = [&fit_options](const PointCloud& c) -> Expected<Superquadric> {
+      auto f = FitSuperquadric(c, fit_options);
+      if (!f.ok()) return f.status();
+      return f->superquadric;
+    };
+    split = FitParts(*cloud, fitter, o.parts_options);
+  }
+  std::vector<Superquadric> models;
+  if (split.ok())
+    for (const auto& part : split->parts) models.push_back(part.model);
+  st.fit_ms = single_fit_ms + lap();
+
+  nlohmann::json grasp_doc = {{"best", -1}, {"grasps", nlohmann::json::array()}};
+  if (o.robot != nullptr) {
+    if (!models.empty()) {
+      const PartsGraspResult grasps = ComputePartsGrasps(models, plane, *o.robot, o.hands, o.grasp, o.parts_grasp);
+      grasp_doc = PartsGraspResultToJson(grasps, models, plane, Isometry3d::Identity());
+    }
+    st.grasp_ms = lap();
+  }
+
+  nlohmann::json fit_score = {{"status", "failed"}, {"chamfer_m", nullptr}, {"iou", 0.0}};
+  if (!models.empty()) {
+    fit_score = (models.size() == 1 ? ScoreFit(scene.truth, models[0], o.fit_score, &truth_samples)
+                                    : ScoreFitParts(scene.truth, models, o.fit_score))
+                    .ToJson();
+    const nlohmann::json info = single->ToJson()["fit"];
+    for (const auto& [key, value] : info.items()) fit_score[key] = value;
+    fit_score["solver"] = solver;
+    fit_score["time_ms"] = single->time_ms + split->time_ms;
+    fit_score["parts"] = models.size();
+    fit_score["parts_stats"] = split->ToJson();
+  } else {
+    ++ev->failed_fits;
+    fit_score["solver"] = solver;
+    fit_score["message"] = split.status().message();
+  }
+  nlohmann::json line = {{"scene", scene_name}, {"object", object}, {"solver", solver}, {"fit", fit_score}};
+  if (o.robot != nullptr) {
+    Expected<GraspScore> gs =
+        ScorePartsGraspDocument(scene.truth, scene.table, grasp_doc, o.grasp_score, scene_name, &grasp_samples);
+    line["grasp"] = gs.ok() ? gs->ToJson() : nlohmann::json({{"best", -1}, {"passed", false}, {"error", gs.status().message()}});
+  }
+  st.score_ms = lap();
+  line["cpu_ms"] = st.ToJson();
+  line["cpu_ms"].erase("wall_ms");
+  ev->times.fit_ms += st.fit_ms - single_fit_ms;
+  ev->times.grasp_ms += st.grasp_ms;
+  ev->times.score_ms += st.score_ms;
+  return line;
+}
+
+}  // namespace
 
 Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::string& scene_name,
                                         const ScenePipelineOptions& o) {
@@ -115,7 +191,7 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
                            {"solver", FitSolverName(o.solvers[k])},
                            {"fit", fit_score}};
     if (o.robot != nullptr) {
-      Expected<GraspScore> gs = ScoreGraspDocument(scene->truth, scene->table, grasp_doc, o.grasp_score, scene_name, &grasp_samples);
+      Expected<GraspScore> gs = ScorePartsGraspDocument(scene->truth, scene->table, grasp_doc, o.grasp_score, scene_name, &grasp_samples);
       if (!gs.ok()) return gs.status();
       line["grasp"] = gs->ToJson();
     }
@@ -132,6 +208,11 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
     ev.times.grasp_ms += st.grasp_ms;
     ev.times.score_ms += st.score_ms - (k == 0 ? shared_score_ms : 0.0);
     ev.lines.push_back(std::move(line));
+    if (o.parts) {
+      lap();
+      ev.lines.push_back(PartsLine(*scene, shape.name, scene_name, object_cloud, plane, fit, fit_options, st.fit_ms, o,
+                                   truth_samples, grasp_samples, &ev));
+    }
   }
   ev.times.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
   return ev;

@@ -221,19 +221,24 @@ nlohmann::json GraspCandidateScore::ToJson() const {
     checks_json[c.name] = {{"passed", c.passed}, {"value", c.value}, {"limit", c.limit}};
     if (!c.passed) reasons.push_back(c.name + ": " + c.reason);
   }
-  return {{"hand", hand},
-          {"feasible", feasible},
-          {"time_ms", time_ms},
-          {"passed", passed},
-          {"reasons", reasons},
-          {"checks", checks_json},
-          {"table_clearance_m", table_clearance_m},
-          {"whole_ellipsoid_clearance_m", whole_ellipsoid_clearance_m},
-          {"palm_inside", palm_inside},
-          {"palm_surface_distance_m", palm_surface_distance_m},
-          {"offset_m", offset_m},
-          {"offset_along_normal_m", offset_along_normal_m},
-          {"width_m", width_m}};
+  nlohmann::json j = {{"hand", hand},
+                       {"feasible", feasible},
+                       {"time_ms", time_ms},
+                       {"passed", passed},
+                       {"reasons", reasons},
+                       {"checks", checks_json},
+                       {"table_clearance_m", table_clearance_m},
+                       {"whole_ellipsoid_clearance_m", whole_ellipsoid_clearance_m},
+                       {"palm_inside", palm_inside},
+                       {"palm_surface_distance_m", palm_surface_distance_m},
+                       {"offset_m", offset_m},
+                       {"offset_along_normal_m", offset_along_normal_m},
+                       {"width_m", width_m}};
+  if (part >= 0) {
+    j["part"] = part;
+    j["part_region_samples"] = part_region_samples;
+  }
+  return j;
 }
 
 nlohmann::json GraspScore::ToJson() const {

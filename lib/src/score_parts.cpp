@@ -1,11 +1,14 @@
-// ScoreFitParts (score.h): the fit scores of a multi-superquadric model, as the union of its parts.
+// ScoreFitParts and ScorePartsGraspDocument (score.h): the fit of a multi-superquadric model
+// scored as the union of its parts, and a grasp on one part judged on that part's true region.
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <string>
 
 #include "sq/metrics.h"
 #include "sq/parts_model.h"
 #include "sq/score.h"
+#include "sq/json_io.h"
 
 namespace sq {
 namespace {
@@ -59,6 +62,93 @@ FitScore ScoreFitParts(const TrueShape& truth, const std::vector<Superquadric>& 
   s.center_error_m = (rt * (0.5 * (phi + plo)) - truth.box_center()).norm();
   s.centroid_error_m = nan;
   s.axis_error_rad = nan;
+  return s;
+}
+
+std::vector<int> AssignToNearestPart(const std::vector<Superquadric>& parts, const std::vector<Vector3d>& points,
+                                     std::size_t part_samples, std::uint64_t seed) {
+  std::vector<int> label(points.size(), 0);
+  std::vector<double> best(points.size(), std::numeric_limits<double>::infinity());
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const auto d = NearestNeighbourDistances(SampleSurfaceUniform(parts[k], part_samples, seed + 7919 * k), points);
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (d[i] < best[i]) {
+        best[i] = d[i];
+        label[i] = static_cast<int>(k);
+      }
+  }
+  return label;
+}
+
+namespace {
+
+// Replaces the check `name` of a candidate score (value, limit and verdict).
+void SetCheck(GraspCandidateScore& s, const std::string& name, bool passed, double value, const std::string& reason) {
+  for (auto& c : s.checks)
+    if (c.name == name) {
+      c.passed = passed;
+      c.value = value;
+      c.reason = passed ? std::string() : reason;
+    }
+}
+
+}  // namespace
+
+Expected<GraspScore> ScorePartsGraspDocument(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,
+                                             const GraspScoreOptions& o, const std::string& context,
+                                             const std::vector<Vector3d>* surface_samples) {
+  std::vector<Vector3d> drawn;
+  if (surface_samples == nullptr) drawn = truth.SampleSurface(o.surface_samples, o.seed + 1);
+  const std::vector<Vector3d>& surface = surface_samples ? *surface_samples : drawn;
+  Expected<GraspScore> scored = ScoreGraspDocument(truth, table, doc, o, context, &surface);
+  if (!scored.ok() || !doc.contains("parts") || !doc["parts"].is_array() || doc["parts"].size() < 2) return scored;
+  auto parts = ModelPartsFromJson(doc, context);
+  if (!parts.ok()) return parts.status();
+  GraspScore s = *scored;
+  const std::vector<int> label = AssignToNearestPart(*parts, surface, 4000, o.seed + 2);
+  const nlohmann::json& grasps = doc["grasps"];
+  for (std::size_t i = 0; i < s.candidates.size(); ++i) {
+    const nlohmann::json& c = grasps[i];
+    if (!c.is_object() || !c.contains("part") || !c["part"].is_number_integer()) continue;
+    const int part = c["part"].get<int>();
+    const std::string where = context + ".grasps[" + std::to_string(i) + "].part";
+    if (part < 0 || part >= static_cast<int>(parts->size()))
+      return InvalidInput(where + ": no such part (the model has " + std::to_string(parts->size()) + ")");
+    GraspCandidateScore& k = s.candidates[i];
+    k.part = part;
+    Expected<HandPose> hand = HandPoseFromJson(c, context + ".grasps[" + std::to_string(i) + "]");
+    if (!hand.ok()) continue;  // an infeasible candidate without a pose: already failed
+    // The palm normal as ScoreHand takes it: from the palm to the hand ellipsoid's centre.
+    Vector3d normal = hand->ellipsoid.center - hand->position;
+    normal = normal.norm() > 1e-6 ? Vector3d(normal.normalized()) : Vector3d(hand->rotation.col(2));
+    Vector3d sum = Vector3d::Zero();
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t j = 0; j < surface.size(); ++j) {
+      if (label[j] != part) continue;
+      ++k.part_region_samples;
+      sum += surface[j];
+      lo = std::min(lo, normal.dot(surface[j]));
+      hi = std::max(hi, normal.dot(surface[j]));
+    }
+    if (k.part_region_samples == 0) {
+      k.offset_m = k.width_m = std::numeric_limits<double>::infinity();
+      SetCheck(k, "centred", false, k.offset_m, "part " + std::to_string(part) + " models no true surface");
+      SetCheck(k, "width", false, k.width_m, "part " + std::to_string(part) + " models no true surface");
+    } else {
+      const Vector3d delta = hand->ellipsoid.center - sum / static_cast<double>(k.part_region_samples);
+      k.offset_along_normal_m = delta.dot(normal);
+      k.offset_m = (delta - k.offset_along_normal_m * normal).norm();
+      k.width_m = hi - lo;
+      SetCheck(k, "centred", k.offset_m <= o.max_offset_m, k.offset_m,
+               "hand centre is " + std::to_string(k.offset_m * 1000.0) + " mm off the centroid of part " +
+                   std::to_string(part) + "'s true region across the palm");
+      SetCheck(k, "width", k.width_m <= o.aperture_m, k.width_m,
+               "part " + std::to_string(part) + "'s true region is " + std::to_string(k.width_m * 1000.0) +
+                   " mm wide along the palm normal, aperture " + std::to_string(o.aperture_m * 1000.0) + " mm");
+    }
+    k.passed = std::all_of(k.checks.begin(), k.checks.end(), [](const ScoreCheck& x) { return x.passed; });
+  }
+  s.passed = s.best >= 0 && s.candidates[s.best].passed;
   return s;
 }
 

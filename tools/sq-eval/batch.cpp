@@ -148,6 +148,10 @@ int RunBatch(int argc, char** argv) {
   t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance",
          &po.fit_score.chamfer_reference_samples, 1, 10'000'000);
   t.Size("iou-samples", 0, "N", "Monte Carlo points for the IoU", &po.fit_score.iou_samples, 1, 100'000'000);
+  t.Flag("parts", 0,
+         "also fit each scene with sq-fit --parts (a multi-superquadric model per solver), grasp and score it: one "
+         "more line per solver, labelled SOLVER+parts",
+         &po.parts);
   t.String("robot", 0, "FILE", "also compute grasps for both hands with this robot file (e.g. robot/icub.yaml)",
            &robot_path);
   t.Size("workers", 'j', "N", "worker processes (e.g. the number of cores)", &workers, 1, 256);
@@ -228,7 +232,7 @@ int RunBatch(int argc, char** argv) {
       pool.push_back({pid, fdopen(fds[0], "r")});
     }
   }
-  const std::size_t lines_per_scene = po.solvers.size();
+  const std::size_t lines_per_scene = po.solvers.size() * (po.parts ? 2 : 1);
   char* buf = nullptr;
   std::size_t cap = 0;
   for (std::size_t i = plan.first; i < plan.first + plan.count; ++i) {

@@ -207,7 +207,7 @@ int RunScore(int argc, char** argv) {
   if (!grasp_path.empty()) {
     auto grasp_doc = ReadJsonFile(grasp_path);
     if (!grasp_doc.ok()) return Fail(grasp_doc.status());
-    auto grasp = ScoreGraspDocument(truth->truth, truth->table, *grasp_doc, go, DisplayName(grasp_path));
+    auto grasp = ScorePartsGraspDocument(truth->truth, truth->table, *grasp_doc, go, DisplayName(grasp_path));
     if (!grasp.ok()) return Fail(grasp.status());
     score["grasp"] = grasp->ToJson();
   }

@@ -14,6 +14,8 @@
 #include "sq/filter.h"
 #include "sq/fit.h"
 #include "sq/grasp.h"
+#include "sq/grasp_parts.h"
+#include "sq/parts.h"
 #include "sq/robot.h"
 #include "sq/scene.h"
 #include "sq/score.h"
@@ -36,6 +38,14 @@ struct ScenePipelineOptions {
   // One fit (and its grasps and scores) per solver, in this order; at least one.
   std::vector<FitSolver> solvers = {FitSolver::kCeres};
   FitOptions fit;  // `solver` and `support_plane` are set per run
+  // Also fit a multi-superquadric model per solver (FitParts, each part with that solver's
+  // options, as `sq-fit --parts`), grasp it with ComputePartsGrasps and score it with
+  // ScoreFitParts / ScorePartsGraspDocument: one more line per solver, right after its single-fit
+  // line, labelled "SOLVER+parts" (as `sq-eval score` labels a parts model), its fit time the
+  // single fit's plus the parts'. Default off.
+  bool parts = false;
+  PartsOptions parts_options;
+  PartsGraspOptions parts_grasp;
   // Grasps for `hands` with this robot when set (not owned; must outlive the call).
   const RobotDescription* robot = nullptr;
   std::vector<std::string> hands = {"right", "left"};
@@ -53,7 +63,7 @@ struct StageTimes {
 };
 
 struct SceneEvaluation {
-  // One document per solver: the score document of `sq-eval score` ({"scene", "object", "solver",
+  // One document per solver (two with `parts`): the score document of `sq-eval score` ({"scene", "object", "solver",
   // "fit": {...}, "grasp": {...}}) plus "filter" (counts, plane) and "cpu_ms" (this solver's fit,
   // grasp and score; the scene and filter stages, shared by the solvers, are on the first line).
   std::vector<nlohmann::json> lines;

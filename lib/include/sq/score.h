@@ -124,6 +124,10 @@ struct GraspCandidateScore {
   double offset_m = 0.0;                   // perpendicular to the palm normal
   double offset_along_normal_m = 0.0;      // along it (reported only)
   double width_m = 0.0;                    // object width along the palm normal
+  // A grasp on one part of a multi-superquadric model (ScorePartsGraspDocument): that part's index
+  // and how many true surface samples its region holds; -1 and 0 for a single-model grasp.
+  int part = -1;
+  std::size_t part_region_samples = 0;
   nlohmann::json ToJson() const;
 };
 
@@ -146,5 +150,23 @@ Expected<HandPose> HandPoseFromJson(const nlohmann::json& candidate, const std::
 Expected<GraspScore> ScoreGraspDocument(const TrueShape& truth, const Plane& table, const nlohmann::json& grasp_doc,
                                         const GraspScoreOptions& options, const std::string& context,
                                         const std::vector<Vector3d>* surface = nullptr);
+
+// The true surface region each part of a multi-superquadric model stands for: the label of the
+// part whose surface is nearest (Euclidean, against `part_samples` uniform samples of each part's
+// surface, seed) to each point. One label per point, in [0, parts.size()).
+std::vector<int> AssignToNearestPart(const std::vector<Superquadric>& parts, const std::vector<Vector3d>& points,
+                                     std::size_t part_samples = 4000, std::uint64_t seed = 3);
+
+// ScoreGraspDocument for a grasp document of sq-grasp on a multi-part model (a "parts" list of
+// two or more, a "part" index per candidate). A hand that takes one part is judged on what it
+// closes on: "centred" measures its centre, across the palm, against the centroid (mean of the
+// uniform surface samples) of that part's TRUE region, the true surface samples nearest to the
+// part (AssignToNearestPart), and "width" is that region's width along the palm normal. The
+// safety checks, palm outside the true solid, the palm-side half above the table, feasible and
+// reachable, stay against the whole true shape. A part whose region is empty fails both. A
+// document without parts, or with one, is scored exactly as ScoreGraspDocument does.
+Expected<GraspScore> ScorePartsGraspDocument(const TrueShape& truth, const Plane& table, const nlohmann::json& grasp_doc,
+                                             const GraspScoreOptions& options, const std::string& context,
+                                             const std::vector<Vector3d>* surface = nullptr);
 
 }  // namespace sq
