@@ -1,7 +1,9 @@
 #include "sq/grasp_parts.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <tuple>
 
 #include "sq/json_io.h"
@@ -59,6 +61,7 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
         r.message = st.message();
         r.grasps.clear();
         out.candidate_part.clear();
+        out.candidate_width_m.clear();
         return finish();
       }
       if (first_rejection.ok()) first_rejection = st;
@@ -66,7 +69,17 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
       continue;
     }
     offered.push_back(p);
+    const std::vector<Vector3d> surface = SampleSurfaceUniform(parts[p], 2000, 1);
     for (auto& g : one.grasps) {
+      // The part's extent along the palm normal, from the palm towards H's centre.
+      Vector3d n = g.hand_ellipsoid.center - g.root_from_hand.translation();
+      n = n.norm() > 1e-9 ? Vector3d(n.normalized()) : Vector3d(g.root_from_hand.linear().col(2));
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const Vector3d& q : surface) {
+        lo = std::min(lo, n.dot(q));
+        hi = std::max(hi, n.dot(q));
+      }
+      out.candidate_width_m.push_back(hi - lo);
       r.grasps.push_back(std::move(g));
       out.candidate_part.push_back(p);
     }
@@ -80,7 +93,8 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
   auto rank = [&](int i) {
     const auto& g = r.grasps[i];
     const bool reachable = (g.reach && g.reach->reachable) || !options.check_reachability;
-    return std::make_tuple(g.feasible ? 0 : 1, reachable ? 0 : 1, g.objective);
+    const bool fits = out.candidate_width_m[i] <= po.aperture_m;
+    return std::make_tuple(g.feasible ? 0 : 1, reachable ? 0 : 1, fits ? 0 : 1, g.objective);
   };
   for (int i = 0; i < static_cast<int>(r.grasps.size()); ++i)
     if (r.grasps[i].feasible && (r.best < 0 || rank(i) < rank(r.best))) r.best = i;
@@ -99,7 +113,10 @@ nlohmann::json PartsGraspResultToJson(const PartsGraspResult& r, const std::vect
                                       const std::optional<Plane>& table_input, const Isometry3d& root_from_input) {
   int shown = r.result.best >= 0 ? r.candidate_part[r.result.best] : (r.graspable.empty() ? 0 : r.graspable[0]);
   nlohmann::json doc = GraspResultToJson(r.result, parts_input.at(shown), table_input, root_from_input);
-  for (std::size_t i = 0; i < r.candidate_part.size(); ++i) doc["grasps"][i]["part"] = r.candidate_part[i];
+  for (std::size_t i = 0; i < r.candidate_part.size(); ++i) {
+    doc["grasps"][i]["part"] = r.candidate_part[i];
+    if (i < r.candidate_width_m.size()) doc["grasps"][i]["part_width_m"] = r.candidate_width_m[i];
+  }
   nlohmann::json list = nlohmann::json::array();
   for (std::size_t p = 0; p < parts_input.size(); ++p) {
     bool graspable = false;
