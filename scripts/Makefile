@@ -10,6 +10,7 @@
 #   make -C scripts report                    # aggregate whatever scores exist
 #   make -C scripts golden                    # regenerate tests/golden/expected (review the diff!)
 #   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
+#   make -C scripts parts-batch               # the same in one program (sq-eval batch --parts)
 #
 # Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
@@ -73,11 +74,11 @@ trial = $(word 2,$(subst /, ,$*))
 shape_args = $(if $(filter $(PAPER_OBJECTS),$(obj)),--object $(obj),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
 progress = printf '[eval %s] %s\n' "$$(date +%T)"
 
-.PHONY: eval scores report golden clean help parts
+.PHONY: eval scores report golden clean help parts parts-batch
 eval: $(OUT)/report.md
 scores: $(scores)
 help:
-	@sed -n '2,12p' $(lastword $(MAKEFILE_LIST))
+	@sed -n '2,13p' $(lastword $(MAKEFILE_LIST))
 
 # Scene: cloud, truth and table plane; the seed is the trial number, so each trial has fresh
 # noise, pose and camera jitter.
@@ -166,6 +167,19 @@ parts:
 	  $(FIT) -q $$([ $$m = parts ] && echo --parts) $(SHARED)/superquadric-lib/example-drill -o $$d/fit-$$m.json && \
 	  $(EVAL) render -q --cloud $(SHARED)/superquadric-lib/example-drill --fit $$d/fit-$$m.json -o $$d/$$m.png; done
 	@$(progress) "parts: $(PARTS_OUT)/report.md, pictures/*-parts.png, example-drill/"
+
+# The same comparison in one program (sq-eval batch --parts: a ceres and a ceres+parts line per
+# scene, in process, the meshes in turn, scene i with seed i + 1): PARTS_BATCH scenes.
+PARTS_BATCH ?= 40
+parts-batch:
+	@$(if $(wildcard $(SHARED)/ycb),,$(error parts-batch: $(SHARED)/ycb is absent))
+	@mkdir -p $(PARTS_OUT)/batch
+	@$(EVAL) batch -q --objects mesh --mesh $$(echo $(foreach o,$(PARTS_OBJECTS),$(SHARED)/ycb/$(o)/textured_simple_reoriented.obj) | tr ' ' ,) \
+	  --count $(PARTS_BATCH) --noise $(NOISE) --table-radius $(TABLE_RADIUS) --voxel $(VOXEL) --robot $(ROBOT) --parts \
+	  --workers 2 -o $(PARTS_OUT)/batch/scores.jsonl
+	@$(EVAL) aggregate -q $(PARTS_OUT)/batch/scores.jsonl --csv $(PARTS_OUT)/batch/results.csv \
+	  --title "sq-eval batch --parts: single vs multi-superquadric fits" -o $(PARTS_OUT)/batch/report.md
+	@$(progress) "parts-batch: $(PARTS_OUT)/batch/report.md"
 
 golden: $(EVAL)
 	rm -rf $(ROOT)/tests/golden/expected.new

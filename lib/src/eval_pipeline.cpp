@@ -35,10 +35,13 @@ namespace {
 // The multi-superquadric line of one solver (ScenePipelineOptions::parts): FitParts on the cloud
 // the single fit saw, each part fitted with the same options; grasped and scored as sq-grasp and
 // sq-eval score do a parts model. `single` is that solver's single fit, `single_fit_ms` its CPU
-// time (the parts model's fit time includes it, as `sq-eval score` counts it).
+// time (the parts model's fit time includes it, as `sq-eval score` counts it). A model of one
+// part is grasped as sq-grasp grasps it, through the single fit: `single_grasp_doc` (computed in
+// `single_grasp_ms`) is that solver's grasp document.
 nlohmann::json PartsLine(const Scene& scene, const std::string& object, const std::string& scene_name,
                          const PointCloud* cloud, const std::optional<Plane>& plane, const Expected<FitResult>& single,
-                         const FitOptions& fit_options, double single_fit_ms, const ScenePipelineOptions& o,
+                         const FitOptions& fit_options, double single_fit_ms, const nlohmann::json& single_grasp_doc,
+                         double single_grasp_ms, const ScenePipelineOptions& o,
                          const std::vector<Vector3d>& truth_samples, const std::vector<Vector3d>& grasp_samples,
                          SceneEvaluation* ev) {
   StageTimes st;
@@ -65,11 +68,14 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
 
   nlohmann::json grasp_doc = {{"best", -1}, {"grasps", nlohmann::json::array()}};
   if (o.robot != nullptr) {
-    if (!models.empty()) {
+    if (models.size() == 1) {
+      grasp_doc = single_grasp_doc;
+      st.grasp_ms = single_grasp_ms;
+    } else if (!models.empty()) {
       const PartsGraspResult grasps = ComputePartsGrasps(models, plane, *o.robot, o.hands, o.grasp, o.parts_grasp);
       grasp_doc = PartsGraspResultToJson(grasps, models, plane, Isometry3d::Identity());
     }
-    st.grasp_ms = lap();
+    st.grasp_ms += lap();
   }
 
   nlohmann::json fit_score = {{"status", "failed"}, {"chamfer_m", nullptr}, {"iou", 0.0}};
@@ -98,7 +104,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
   line["cpu_ms"] = st.ToJson();
   line["cpu_ms"].erase("wall_ms");
   ev->times.fit_ms += st.fit_ms - single_fit_ms;
-  ev->times.grasp_ms += st.grasp_ms;
+  ev->times.grasp_ms += st.grasp_ms - (models.size() == 1 ? single_grasp_ms : 0.0);
   ev->times.score_ms += st.score_ms;
   return line;
 }
@@ -210,8 +216,8 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
     ev.lines.push_back(std::move(line));
     if (o.parts) {
       lap();
-      ev.lines.push_back(PartsLine(*scene, shape.name, scene_name, object_cloud, plane, fit, fit_options, st.fit_ms, o,
-                                   truth_samples, grasp_samples, &ev));
+      ev.lines.push_back(PartsLine(*scene, shape.name, scene_name, object_cloud, plane, fit, fit_options, st.fit_ms,
+                                   grasp_doc, st.grasp_ms, o, truth_samples, grasp_samples, &ev));
     }
   }
   ev.times.wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - wall0).count();
