@@ -9,6 +9,7 @@
 //   build/bench/grasp_bench --solver-rows   # noise 0/1/2 with the solver alternatives
 //   build/bench/grasp_bench --fitted        # grasps on sq-fit models of generated views (+ YCB)
 //   build/bench/grasp_bench --fitted-variants  # the same with other grasp options
+//   build/bench/grasp_bench --fitted-view   # the viewpoint option's cone angle and starts
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -150,11 +151,13 @@ std::vector<ShapeSpec> FitShapes(const std::string& set) {
   return shapes;
 }
 
+// `viewpoint`: GraspOptions::viewpoint_root = the scene's camera position (as sq-grasp --viewpoint).
 // Grasps on models FITTED by sq-fit's library (defaults, with the scene's table as the support
 // plane, as `sq-fit --table`) to generated partial views (scene.h: the iCub's eye camera, exact ray
 // casting, Gaussian noise), judged against the TRUE shape. Failures go to stderr with the checks
 // that failed.
-void FitSweep(const char* label, const GraspOptions& o, const std::string& set, int trials, double noise_m) {
+void FitSweep(const char* label, const GraspOptions& o, const std::string& set, int trials, double noise_m,
+              bool viewpoint = false) {
   const std::vector<ShapeSpec> shapes = FitShapes(set);
   if (shapes.empty()) {
     std::printf("%-34s (no shapes: ../shared/data/ycb absent)\n", label);
@@ -182,6 +185,7 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
         continue;
       }
       GraspOptions go = o;
+      if (viewpoint) go.viewpoint_root = scene->camera.position();  // as sq-grasp --viewpoint
       const double c0 = CpuMs();
       const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, Icub(), {"right", "left"}, go);
       cpu_per_hand.push_back((CpuMs() - c0) / 2.0);
@@ -203,12 +207,13 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
         const Superquadric& m = fit->superquadric;
         const Vector3d tb = scene->truth.box_size();
         std::fprintf(stderr,
-                     "  %s %s/%d: %s%s%s%s(hand %s, palm F %.3f, table %.4f m, offset %.4f m on truth, %.4f on model; "
+                     "  %s %s/%d: %s%s%s%s(hand %s, view %s %.0f deg, palm F %.3f, table %.4f m, offset %.4f m on truth, %.4f on model; "
                      "fit rms %.4f m, model centre - true centroid (%.3f %.3f %.3f), model size (%.3f %.3f %.3f), "
                      "true box (%.3f %.3f %.3f))\n",
                      label, shape.name.c_str(), trial, c.palm_outside ? "" : "palm-inside ",
                      c.above_table ? "" : "below-table ", c.centred ? "" : "off-centre ", c.reachable ? "" : "unreachable ",
-                     g.hand.c_str(), c.palm_inside_outside, c.table_clearance_m, c.centre_offset_m, g.centre_offset_m,
+                     g.hand.c_str(), g.view_aligned ? "aligned" : "free", g.view_angle_rad.value_or(0.0) * 180 / M_PI,
+                     c.palm_inside_outside, c.table_clearance_m, c.centre_offset_m, g.centre_offset_m,
                      fit->rms_distance, dc.x(), dc.y(), dc.z(), m.size.x(), m.size.y(), m.size.z(), tb.x(), tb.y(), tb.z());
       }
     }
@@ -242,7 +247,7 @@ BENCHMARK(BM_GraspPerHand)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Itera
 }  // namespace
 
 int main(int argc, char** argv) {
-  bool tables = true, fit_only = false, defaults_only = false, solver_rows = false, fitted_rows = false, fitted_variants = false;
+  bool tables = true, fit_only = false, defaults_only = false, solver_rows = false, fitted_rows = false, fitted_variants = false, fitted_view = false;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--no-tables") tables = false;
     if (std::string(argv[i]) == "--fit-rows-only") fit_only = true;
@@ -250,6 +255,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--solver-rows") solver_rows = true;
     if (std::string(argv[i]) == "--fitted") fitted_rows = true;
     if (std::string(argv[i]) == "--fitted-variants") fitted_variants = true;
+    if (std::string(argv[i]) == "--fitted-view") fitted_view = true;
   }
   benchmark::Initialize(&argc, argv);
   if (fit_only) {
@@ -264,6 +270,26 @@ int main(int argc, char** argv) {
   if (fitted_rows) {
     for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted: paper objects + others", GraspOptions{}, "sq", 3, noise);
     for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted: YCB meshes", GraspOptions{}, "ycb", 3, noise);
+    for (double noise : {0.0, 0.001, 0.002})
+      FitSweep("fitted, viewpoint: paper + others", GraspOptions{}, "sq", 3, noise, true);
+    for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted, viewpoint: YCB meshes", GraspOptions{}, "ycb", 3, noise, true);
+    return 0;
+  }
+  if (fitted_view) {
+    struct Variant {
+      const char* label;
+      double cone_deg;
+      int view_starts;
+    };
+    for (const Variant& v : {Variant{"fitted, view cone 30 deg", 30, 2}, Variant{"fitted, view cone 60 deg", 60, 2},
+                             Variant{"fitted, view cone 45 deg, 1 start", 45, 1},
+                             Variant{"fitted, view cone 45 deg, 8 starts", 45, 8}}) {
+      GraspOptions o;
+      o.view_half_angle_rad = v.cone_deg * M_PI / 180.0;
+      o.view_starts = v.view_starts;
+      for (const char* set : {"sq", "ycb"})
+        for (double noise : {0.0, 0.001, 0.002}) FitSweep((std::string(v.label) + " " + set).c_str(), o, set, 3, noise, true);
+    }
     return 0;
   }
   if (fitted_variants) {

@@ -187,6 +187,78 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   EXPECT_GE(ok, 5);
 }
 
+// GraspOptions::viewpoint_root: a box whose model has the error a fit of a partial view makes (the
+// side the camera does not see grown by 5 cm, so the model's centre is 2.5 cm too far from the
+// camera). With the camera position the palm faces the box along the viewing direction and the
+// grasp passes the checks against the TRUE box; the palm normal is within the view cone.
+TEST(Grasp, ViewpointMakesTheGraspRobustToTheHiddenDepth) {
+  const RobotDescription robot = Icub();
+  const Plane table = IcubTable();
+  const Vector3d camera(-0.05, 0.0, 0.33);
+  int aligned = 0;
+  for (const double y : {-0.03, 0.0, 0.03}) {
+    Superquadric truth;
+    truth.size = Vector3d(0.035, 0.05, 0.08);
+    truth.epsilon = Eigen::Vector2d(0.1, 0.1);
+    truth.center = Vector3d(-0.30, y, -0.19 + 0.08);
+    Superquadric model = truth;
+    Vector3d d = truth.center - camera;
+    d.z() = 0.0;
+    d.normalize();
+    model.center += 0.025 * d;  // the hidden side grown by 5 cm: the centre 2.5 cm farther
+    model.size.x() += 0.025;
+    GraspOptions o;
+    o.viewpoint_root = camera;
+    const GraspResult r = ComputeGrasps(model, table, robot, {"right", "left"}, o);
+    ASSERT_GE(r.best, 0) << r.message;
+    const GraspCandidate& g = r.grasps[r.best];
+    const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), truth, table);
+    ASSERT_TRUE(g.view_angle_rad.has_value());
+    if (g.view_aligned) {
+      ++aligned;
+      EXPECT_LE(*g.view_angle_rad, o.view_half_angle_rad + 1e-3);
+    }
+    EXPECT_TRUE(c.ok) << y << ": palm outside " << c.palm_outside << ", above table " << c.above_table
+                      << ", centre offset " << c.centre_offset_m << ", reachable " << c.reachable;
+    EXPECT_LT(c.centre_offset_m, 0.01) << y;  // measured 1-2 mm
+    // Without the viewpoint the same model gives a side grasp centred on the model, 2.5 cm off the
+    // true centre across the palm: the case the option is for.
+    const GraspResult plain = ComputeGrasps(model, table, robot, {"right", "left"}, GraspOptions{});
+    ASSERT_GE(plain.best, 0);
+    const GraspCandidate& gp = plain.grasps[plain.best];
+    EXPECT_FALSE(CheckGrasp(gp, *robot.FindHand(gp.hand), truth, table).centred) << y;
+    EXPECT_FALSE(gp.view_angle_rad.has_value());
+  }
+  EXPECT_EQ(aligned, 3);
+}
+
+// A viewing direction no hand can meet (the right hand's palm must face the body's centre line,
+// -y, within 85 deg; here d = +y): the view cone is dropped and the grasp is the usual one.
+TEST(Grasp, ViewpointThatNoHandCanFaceFallsBackToTheFreeGrasp) {
+  const RobotDescription robot = Icub();
+  Superquadric obj;
+  obj.size = Vector3d(0.03, 0.03, 0.06);
+  obj.epsilon = Eigen::Vector2d(0.2, 1.0);
+  obj.center = Vector3d(-0.3, 0.1, -0.13);
+  GraspOptions o;
+  o.viewpoint_root = Vector3d(-0.3, -0.5, 0.3);
+  const GraspResult r = ComputeGrasps(obj, IcubTable(), robot, {"right"}, o);
+  ASSERT_EQ(r.best, 0) << r.message;
+  const GraspCandidate& g = r.grasps[0];
+  EXPECT_FALSE(g.view_aligned);
+  ASSERT_TRUE(g.view_angle_rad.has_value());
+  EXPECT_GT(*g.view_angle_rad, o.view_half_angle_rad);
+  EXPECT_TRUE(g.feasible);
+  EXPECT_TRUE(CheckGrasp(g, *robot.FindHand("right"), obj, IcubTable()).ok);
+  // Bad option values are refused with the field's name.
+  o.view_half_angle_rad = 0.0;
+  EXPECT_NE(ComputeGrasps(obj, IcubTable(), robot, {"right"}, o).status.message().find("view_half_angle_rad"),
+            std::string::npos);
+  o.view_half_angle_rad = 0.5;
+  o.viewpoint_root = Vector3d(std::nan(""), 0.0, 0.0);
+  EXPECT_EQ(ComputeGrasps(obj, IcubTable(), robot, {"right"}, o).status.code(), StatusCode::kInvalidArgument);
+}
+
 TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
   const RobotDescription robot = Icub();
   Superquadric tall;

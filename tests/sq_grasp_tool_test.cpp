@@ -100,6 +100,25 @@ TEST(SqGraspTool, DeterministicAndFrameAware) {
                          in_doc["grasps"][0]["position"][2]);
   const Vector3d p_back = root_from_input * p_input;
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(p_back[i], pin[i].get<double>(), 1e-6);
+
+  // --viewpoint is in the input frame too: the same camera given in either frame, the same grasp.
+  const Vector3d eye_root(-0.05, 0.0, 0.33), eye_in = input_from_root * eye_root;
+  char eye[200];
+  std::snprintf(eye, sizeof eye, "%.12g,%.12g,%.12g", eye_in.x(), eye_in.y(), eye_in.z());
+  const auto vr = test::Run(cmd + " --viewpoint -0.05,0,0.33");
+  const auto vi = test::Run(test::ToolPath("sq-grasp") + " -q --robot " + Robot() + " --hand right --root-from-input " +
+                            m + " --plane " + plane + " --viewpoint " + eye + " " + model_in);
+  ASSERT_EQ(vr.exit_code, 0) << vr.err;
+  ASSERT_EQ(vi.exit_code, 0) << vi.err;
+  const auto vr_doc = nlohmann::json::parse(vr.out), vi_doc = nlohmann::json::parse(vi.out);
+  ASSERT_TRUE(vr_doc["grasps"][0].contains("viewpoint"));
+  EXPECT_FALSE(root_doc["grasps"][0].contains("viewpoint"));
+  EXPECT_NEAR(vr_doc["grasps"][0]["viewpoint"]["palm_normal_angle_rad"].get<double>(),
+              vi_doc["grasps"][0]["viewpoint"]["palm_normal_angle_rad"].get<double>(), 1e-3);
+  EXPECT_EQ(vr_doc["grasps"][0]["viewpoint"]["aligned"], vi_doc["grasps"][0]["viewpoint"]["aligned"]);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(vi_doc["grasps"][0]["root"]["position"][i].get<double>(),
+                vr_doc["grasps"][0]["position"][i].get<double>(), 2e-3);
 }
 
 TEST(SqGraspTool, BadInputsGiveExitCodesAndMessages) {
@@ -109,6 +128,14 @@ TEST(SqGraspTool, BadInputsGiveExitCodesAndMessages) {
   // No --robot: usage.
   EXPECT_EQ(test::Run(tool + " " + model).exit_code, 2);
   EXPECT_EQ(test::Run(tool + " --robot " + Robot() + " --bogus " + model).exit_code, 2);
+  {
+    const auto v = test::Run(tool + " --robot " + Robot() + " --viewpoint 1,2 " + model);
+    EXPECT_EQ(v.exit_code, 2);
+    EXPECT_NE(v.err.find("--viewpoint"), std::string::npos) << v.err;
+    const auto c = test::Run(tool + " --robot " + Robot() + " --viewpoint -0.05,0,0.33 --view-cone 0 " + model);
+    EXPECT_EQ(c.exit_code, 2);
+    EXPECT_NE(c.err.find("--view-cone"), std::string::npos) << c.err;
+  }
   // Zero-normal plane.
   auto r = test::Run(tool + " --robot " + Robot() + " --plane 0,0,0,1 " + model);
   EXPECT_EQ(r.exit_code, 3);

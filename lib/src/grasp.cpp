@@ -431,7 +431,8 @@ const char* SolverReturnName(Ipopt::SolverReturn s) {
 // Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
 // normal along another, ranked by the smallest cone slack (the start nearest to violating a cone
 // comes last); the cones' own preferred frame first when it can be built.
-std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const Superquadric& object, int count) {
+std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
+                                        const Superquadric& object, int count) {
   struct Scored {
     Matrix3d r;
     double score;
@@ -439,8 +440,8 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const Super
   std::vector<Scored> all;
   auto score = [&](const Matrix3d& r) {
     double s = kInf;
-    for (const auto& c : hand.cones) s = std::min(s, (r * c.axis_hand).dot(c.direction_root) - std::cos(c.half_angle_rad));
-    return hand.cones.empty() ? 0.0 : s;
+    for (const auto& c : cones) s = std::min(s, (r * c.axis_hand).dot(c.direction_root) - std::cos(c.half_angle_rad));
+    return cones.empty() ? 0.0 : s;
   };
   // Hand-frame axes: the stretch axis and the palm normal.
   const Matrix3d e = hand.hand_from_ellipsoid;
@@ -513,6 +514,18 @@ double Violation(const HandProblem& p, const Matrix3d& r_start, const double* x)
   return v;
 }
 
+// GraspOptions::viewpoint_root's direction d: from the viewpoint to the model's centre, in the
+// support plane when there is one; none without a viewpoint or when d is degenerate (the camera
+// straight above the object).
+std::optional<Vector3d> ViewDirection(const Superquadric& object, const std::optional<Plane>& table,
+                                      const GraspOptions& o) {
+  if (!o.viewpoint_root) return std::nullopt;
+  Vector3d d = object.center - *o.viewpoint_root;
+  if (table) d -= d.dot(table->normal) * table->normal;
+  if (d.norm() < 1e-6) return std::nullopt;
+  return d.normalized();
+}
+
 HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
                          const HandDescription& hand, const GraspOptions& o, bool* stretched, Vector3d* size) {
   // H, stretched for lifting (paper III-C-3).
@@ -547,6 +560,8 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   p.towards_palm_unit = towards_palm.normalized();
   p.palm_clearance_m = o.palm_clearance_m;
   p.cones = hand.cones;
+  if (const auto d = ViewDirection(object, table, o))
+    p.cones.push_back({"palm_normal (viewpoint)", hand.palm_normal_hand, *d, o.view_half_angle_rad});
   p.obstacles = o.obstacles;
   p.ws_min = hand.workspace_min_root;
   p.ws_max = hand.workspace_max_root;
@@ -573,7 +588,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Vector3d c_hand = hand.ellipsoid_center_hand;
   const Matrix3d e = hand.hand_from_ellipsoid;
 
-  const std::vector<Matrix3d> starts = StartOrientations(hand, object, o.num_starts);
+  const std::vector<Matrix3d> starts = StartOrientations(hand, p.cones, object, o.num_starts);
   std::vector<StartOutcome> outcomes;
   int best = -1;
   auto better = [&](const StartOutcome& a, const StartOutcome& b) {
@@ -639,6 +654,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     const Vector3d d = b.t + b.r * c_hand - object.center;
     c.centre_offset_m = (d - d.dot(n) * n).norm();
   }
+  c.view_aligned = p.cones.size() > hand.cones.size();
   c.reach = b.reach;
 
   c.hand_ellipsoid.size = h_size;
@@ -696,6 +712,10 @@ Status ValidateGraspOptions(const GraspOptions& o) {
     return InvalidArgument("tolerances must be > 0");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
   if (o.stop_after_reachable < 0) return InvalidArgument("stop_after_reachable: expected >= 0");
+  if (o.viewpoint_root && !o.viewpoint_root->allFinite()) return InvalidArgument("viewpoint_root: expected finite numbers");
+  if (o.view_starts < 1 || o.view_starts > 24) return InvalidArgument("view_starts: expected 1..24");
+  if (!(o.view_half_angle_rad > 0.0 && o.view_half_angle_rad <= kPi))
+    return InvalidArgument("view_half_angle_rad: expected (0, pi]");
   for (std::size_t i = 0; i < o.obstacles.size(); ++i)
     SQ_RETURN_IF_ERROR(ValidateSuperquadric(o.obstacles[i]).WithContext("obstacles[" + std::to_string(i) + "]"));
   return Status::Ok();
@@ -771,11 +791,36 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   if (o.dense_kkt_solver && RegisterIpoptDenseSolver()) app->Options()->SetStringValue("linear_solver", "ma27");
   if (app->Initialize("") != Ipopt::Solve_Succeeded) return fail(Internal("Ipopt could not be initialised"));
 
-  for (const auto* h : chosen) result.grasps.push_back(SolveHand(object, table_root, robot, *h, o, *app));
+  const std::optional<Vector3d> view = ViewDirection(object, table_root, o);
+  auto good = [&](const GraspCandidate& g) {
+    return g.feasible && (!o.check_reachability || (g.reach && g.reach->reachable));
+  };
+  GraspOptions with_view = o;
+  with_view.num_starts = std::min(o.num_starts, o.view_starts);
+  GraspOptions without_view = o;
+  without_view.viewpoint_root.reset();
+  bool any_good = false;
+  for (const auto* h : chosen) {
+    result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, *app));
+    any_good = any_good || good(result.grasps.back());
+  }
+  // The view cone left no hand a feasible, reachable grasp: every hand again without it. (Again
+  // only the hands that failed was measured slower at the same rate of good grasps: the other
+  // hand's view-aligned grasp is chosen anyway; README.)
+  for (std::size_t i = 0; view && i < chosen.size(); ++i) {
+    GraspCandidate& g = result.grasps[i];
+    if (!any_good) {
+      const double spent_ms = g.time_ms;
+      g = SolveHand(object, table_root, robot, *chosen[i], without_view, *app);
+      g.time_ms += spent_ms;
+    }
+    g.view_angle_rad = std::acos(std::clamp((g.root_from_hand.linear() * chosen[i]->palm_normal_hand).dot(*view), -1.0, 1.0));
+  }
 
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
-    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.check_reachability ? 0 : 1, g.cost);
+    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.check_reachability ? 0 : 1,
+                           view && !g.view_aligned ? 1 : 0, g.cost);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -821,6 +866,8 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     g["cost_form"] = c.cost_form;
     g["objective"] = Finite(c.objective);
     g["centre_offset_m"] = c.centre_offset_m;
+    if (c.view_angle_rad)
+      g["viewpoint"] = {{"aligned", c.view_aligned}, {"palm_normal_angle_rad", *c.view_angle_rad}};
     g["status"] = c.status;
     g["time_ms"] = c.time_ms;
     g["solve_time_ms"] = c.solve_time_ms;

@@ -1,5 +1,6 @@
 // sq-grasp: the hand pose for a fitted superquadric (paper Eq. 3), per hand of a robot file; on a
 // multi-part model (sq-fit --parts), per part within the hand's aperture (sq/grasp_parts.h).
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -57,7 +58,8 @@ Plane ToRoot(const Plane& p_input, const Isometry3d& root_from_input) {
 
 int Run(int argc, char** argv) {
   std::string robot_path, hand = "both", table_path, cost = "e1", mesh_path, obstacles_path, output = "-";
-  std::vector<double> plane, root_from_input;
+  std::vector<double> plane, root_from_input, viewpoint;
+  double view_cone_deg = 45.0;
   GraspOptions options;
   bool no_stretch = false, no_ik = false, no_parts = false;
   PartsGraspOptions parts_options;
@@ -82,6 +84,11 @@ int Run(int argc, char** argv) {
   t.Int("starts", 0, "N", "Ipopt starts per hand", &options.num_starts, 1, 24);
   t.Double("table-margin", 0, "M", "clearance of the sampled points above the table [m] (negative: robot file)",
            &options.table_margin_m);
+  t.Doubles("viewpoint", 0, "x,y,z", "position of the camera that saw the object (input frame) [m]: prefer the palm "
+            "facing the object along the viewing direction, robust to the fit's error on the hidden side (README)",
+            3, &viewpoint);
+  t.Double("view-cone", 0, "DEG", "with --viewpoint: the palm normal within DEG of the viewing direction when a hand "
+           "can reach it", &view_cone_deg, 1.0, 180.0);
   t.String("obstacles", 0, "FILE", "JSON list of superquadric obstacles (input frame)", &obstacles_path);
   t.Double("aperture", 0, "M", "multi-part model: grasp the parts whose smallest width is at most M [m]; the others "
            "are obstacles", &parts_options.aperture_m, 1e-3, 1.0);
@@ -109,6 +116,8 @@ int Run(int argc, char** argv) {
     root_from.matrix() = m;
     root_from.linear() = NearestRotation(m.topLeftCorner<3, 3>());
   }
+  if (!viewpoint.empty()) options.viewpoint_root = root_from * Vector3d(viewpoint[0], viewpoint[1], viewpoint[2]);
+  options.view_half_angle_rad = view_cone_deg * M_PI / 180.0;
   auto model = LoadModel(input);
   if (!model.ok()) return cli::Fail(model.status());
 

@@ -80,6 +80,26 @@ struct GraspOptions {
   // (off-centre by 3-7 cm on tall boxes, README). Default 0.01 (the check allows 0.02 against the
   // true shape; the rest is room for the fit's error).
   double centring_tolerance_m = 0.01;
+  // The camera that saw the object (root frame [m]), when known: the approach is then chosen
+  // robust to the fit's error on the side the camera did not see. A fit of a partial view gets
+  // the visible surface right but not the hidden depth (measured: boxes grow by 2-6 cm behind),
+  // which moves the model's centre along the viewing direction d. With the palm normal n along d
+  // (the hand approaching from the seen side), that error lies along n, which neither the
+  // across-palm centring (P = I - n n^T) nor the palm on the seen surface depends on.
+  // d is the direction from the viewpoint to the model's centre, projected onto the support
+  // plane when there is one (the plane pins the model's bottom, so the hidden-depth error lies
+  // in it). Unset (the default): no preference.
+  std::optional<Vector3d> viewpoint_root;
+  // With a viewpoint: the palm normal within this angle of d [rad], (0, pi], as one more
+  // approach cone (the starts are ranked by it too). When it leaves no hand a feasible, reachable
+  // grasp (the iCub's arm cannot turn its palm away from its own eyes for every object), every
+  // hand is solved again without it; `best` prefers view-aligned candidates. Default 0.785
+  // (45 deg; 30 and 60 deg were measured no better, README).
+  double view_half_angle_rad = 0.7853981633974483;
+  // With a viewpoint: the starts tried with the view cone (the best-ranked num_starts) before
+  // giving up on it (1..24). Default 2 (as good as 8 on the fitted-model rows, at a fraction of
+  // the time the unreachable ones cost; README).
+  int view_starts = 2;
   // Extra obstacles, root frame: every sampled point and the palm keep F^e1 >= 1 for each.
   std::vector<Superquadric> obstacles;
   // Ipopt: tolerance on the scaled NLP error, constraint violation tolerance, iteration cap.
@@ -120,6 +140,10 @@ struct GraspCandidate {
   double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
+  // With GraspOptions::viewpoint_root: whether the view cone was applied (false: dropped for this
+  // hand because it left no feasible, reachable grasp), and the palm normal's angle from d [rad].
+  bool view_aligned = false;
+  std::optional<double> view_angle_rad;  // set only with a viewpoint
   std::string cost_form;
   std::string status;          // Ipopt's return status of the chosen start
   bool feasible = false;       // all constraints and bounds hold (feasibility_tolerance)
@@ -150,7 +174,8 @@ struct GraspResult {
 };
 
 // Grasps for `hands` (names in the robot file) on `object` (root frame) standing on `table_root`
-// (required when robot.table_required). `best`: feasible and reachable first, then lowest cost.
+// (required when robot.table_required). `best`: feasible and reachable first, then (with a
+// viewpoint) view-aligned, then lowest cost.
 GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
                           const RobotDescription& robot, const std::vector<std::string>& hands,
                           const GraspOptions& options);
