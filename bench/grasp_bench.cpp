@@ -207,12 +207,13 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
         const Superquadric& m = fit->superquadric;
         const Vector3d tb = scene->truth.box_size();
         std::fprintf(stderr,
-                     "  %s %s/%d: %s%s%s%s(hand %s, view %s %.0f deg, palm F %.3f, table %.4f m, offset %.4f m on truth, %.4f on model; "
+                     "  %s %s/%d: %s%s%s%s(hand %s, view %s %.0f deg from d, palm F %.3f, table %.4f m, offset %.4f m on truth, %.4f on model; "
                      "fit rms %.4f m, model centre - true centroid (%.3f %.3f %.3f), model size (%.3f %.3f %.3f), "
                      "true box (%.3f %.3f %.3f))\n",
                      label, shape.name.c_str(), trial, c.palm_outside ? "" : "palm-inside ",
                      c.above_table ? "" : "below-table ", c.centred ? "" : "off-centre ", c.reachable ? "" : "unreachable ",
-                     g.hand.c_str(), g.view_aligned ? "aligned" : "free", g.view_angle_rad.value_or(0.0) * 180 / M_PI,
+                     g.hand.c_str(), !g.view_angle_rad ? "none" : g.view_aligned ? "aligned" : "dropped",
+                     g.view_angle_rad.value_or(0.0) * 180 / M_PI,
                      c.palm_inside_outside, c.table_clearance_m, c.centre_offset_m, g.centre_offset_m,
                      fit->rms_distance, dc.x(), dc.y(), dc.z(), m.size.x(), m.size.y(), m.size.z(), tb.x(), tb.y(), tb.z());
       }

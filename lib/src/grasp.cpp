@@ -804,9 +804,9 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, *app));
     any_good = any_good || good(result.grasps.back());
   }
-  // The view cone left no hand a feasible, reachable grasp: every hand again without it. (Again
-  // only the hands that failed was measured slower at the same rate of good grasps: the other
-  // hand's view-aligned grasp is chosen anyway; README.)
+  // The view cone left no hand a feasible, reachable grasp: every hand again without it.
+  // (Re-solving only the hands that failed was measured 1.5x slower at the same pass rate: when
+  // another hand has a view-aligned grasp, that one is chosen anyway; README.)
   for (std::size_t i = 0; view && i < chosen.size(); ++i) {
     GraspCandidate& g = result.grasps[i];
     if (!any_good) {
