@@ -157,7 +157,7 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
 // set, the six paper objects at 1 mm noise.
 TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   const RobotDescription robot = Icub();
-  int total = 0, ok = 0;
+  int total = 0, ok = 0, ok_view = 0;
   for (const ShapeSpec& shape : PaperObjects()) {
     SceneOptions so;
     so.noise_sigma_m = 0.001;
@@ -169,6 +169,17 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
     auto fit = FitSuperquadric(scene->cloud, fo);
     ASSERT_TRUE(fit.ok()) << shape.name << ": " << fit.status().message();
     const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, robot, {"right", "left"}, GraspOptions{});
+    {
+      // The same with the scene's camera as the viewpoint (GraspOptions::viewpoint_root).
+      GraspOptions vo;
+      vo.viewpoint_root = scene->camera.position();
+      const GraspResult rv = ComputeGrasps(fit->superquadric, scene->table, robot, {"right", "left"}, vo);
+      ASSERT_GE(rv.best, 0) << shape.name << ": " << rv.message;
+      const GraspCandidate& gv = rv.grasps[rv.best];
+      const GraspCheck cv = CheckGrasp(gv, *robot.FindHand(gv.hand), scene->truth, scene->table);
+      EXPECT_TRUE(cv.above_table) << shape.name;
+      if (cv.ok) ++ok_view;
+    }
     ++total;
     ASSERT_GE(r.best, 0) << shape.name << ": " << r.message;
     const GraspCandidate& g = r.grasps[r.best];
@@ -183,8 +194,10 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   }
   EXPECT_EQ(total, 6);
   // 5 of 6: the cereal box's fit grows its hidden depth (model centre 4 cm behind the true one), so
-  // a grasp centred on the model is 5 cm off the true centroid (README, sq-grasp).
+  // a grasp centred on the model is 5 cm off the true centroid (README, sq-grasp); with the
+  // viewpoint too (the cereal box fails with it as well: measured 5.5 cm off).
   EXPECT_GE(ok, 5);
+  EXPECT_GE(ok_view, 5);
 }
 
 // GraspOptions::viewpoint_root: a box whose model has the error a fit of a partial view makes (the
