@@ -9,7 +9,7 @@
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
 // Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
-//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [screen=12] [keep=1] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
@@ -153,6 +153,8 @@ int main(int argc, char** argv) {
   if (args.count("candidate_iterations"))
     options.candidate_iterations = std::atoi(args["candidate_iterations"].c_str());
   if (args.count("size_penalty")) options.size_penalty = std::atof(args["size_penalty"].c_str());
+  if (args.count("viewpoint_size_penalty"))
+    options.viewpoint_size_penalty = std::atof(args["viewpoint_size_penalty"].c_str());
   if (args.count("sparse_k")) options.sparse_neighbours = std::atoi(args["sparse_k"].c_str());
   if (args.count("sparse_factor")) options.sparse_factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
@@ -164,6 +166,12 @@ int main(int argc, char** argv) {
   if (args.count("robust_rounds")) options.robust_rounds = std::atoi(args["robust_rounds"].c_str());
   if (args.count("robust_iterations")) options.robust_iterations = std::atoi(args["robust_iterations"].c_str());
   if (args.count("keep")) options.candidate_keep = std::atoi(args["keep"].c_str());
+  // viewpoint=1 (default): every fit gets its scene's camera (FitOptions::viewpoint).
+  const bool use_viewpoint = !args.count("viewpoint") || args["viewpoint"] == "1";
+  if (args.count("coverage_weight")) options.coverage_weight = std::atof(args["coverage_weight"].c_str());
+  if (args.count("coverage_samples")) options.coverage_samples = std::atoi(args["coverage_samples"].c_str());
+  if (args.count("coverage_dead_zone")) options.coverage_dead_zone = std::atof(args["coverage_dead_zone"].c_str());
+  if (args.count("coverage_cap")) options.coverage_cap = std::atof(args["coverage_cap"].c_str());
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views).
   const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;
@@ -172,10 +180,10 @@ int main(int argc, char** argv) {
   const std::vector<Scene> scenes = table ? MakeTableScenes(base_seed) : MakeScenes(base_seed);
   if (args["plane"] == "1") options.support_plane = sq::Plane{};  // z = 0, normal +z
   std::printf("# scenes=%s plane=%s\n", table ? "table" : "random", args["plane"].c_str());
-  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d\n",
+  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d viewpoint=%d\n",
               scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
               sq::FitLossName(options.loss), options.loss_scale, options.size_penalty, options.restarts ? 1 : 0, options.max_points,
-              sq::FitHessianName(options.ipopt_hessian), options.robust ? 1 : 0);
+              sq::FitHessianName(options.ipopt_hessian), options.robust ? 1 : 0, use_viewpoint ? 1 : 0);
   const bool per_shape = args["shapes"] == "1";
   // quick=1: 4,000 / 20,000 Chamfer samples (as the tests) instead of 20,000 / 100,000, for
   // tuning runs; reported figures use the default.
@@ -196,6 +204,7 @@ int main(int argc, char** argv) {
         view.outlier_fraction = OutlierFraction(cond);
         view.seed = base_seed * 100 + k;
         const sq::PartialView pv = sq::MakePartialView(sc.truth, view);
+        if (use_viewpoint) options.viewpoint = sc.camera;
         const double cpu_start = ThreadCpuMs();
         auto fit = sq::FitSuperquadric(pv.cloud, options);
         const double cpu = ThreadCpuMs() - cpu_start;

@@ -1,7 +1,8 @@
 // Speed and peak memory of FitSuperquadric (README, "sq-fit"), single thread, on partial views of
 // a posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise) with 200 / 1,000 / 5,000 / 50,000
 // points, for both solvers, with or without restarts, and with the mixture outlier model
-// (`FitOptions::robust`).
+// (`FitOptions::robust`), and with the camera known (`FitOptions::viewpoint`, the visible-coverage
+// term).
 //
 // Counters: peak_heap_kB is the high-water mark of live heap bytes allocated through operator new
 // during one fit (counted by the replacement operators below; Ipopt's and Ceres' C++ allocations
@@ -49,6 +50,8 @@ void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
 
 namespace {
 
+const sq::Vector3d kCamera(0.1, 0.1, -0.4);
+
 sq::PointCloud MakeCloud(std::size_t points) {
   sq::Superquadric truth;
   truth.size = sq::Vector3d(0.06, 0.04, 0.03);
@@ -56,19 +59,21 @@ sq::PointCloud MakeCloud(std::size_t points) {
   truth.rotation = sq::RotationFromRpy(sq::Vector3d(0.3, -0.5, 0.9));
   truth.center = sq::Vector3d(0.02, -0.01, 0.0);
   sq::PartialViewOptions view;
-  view.camera_position = sq::Vector3d(0.1, 0.1, -0.4);
+  view.camera_position = kCamera;
   view.num_points = points;
   view.noise_sigma_m = 0.002;
   view.seed = 3;
   return sq::MakePartialView(truth, view).cloud;
 }
 
-void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool robust = false) {
+void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool robust = false,
+            bool viewpoint = false) {
   const sq::PointCloud cloud = MakeCloud(static_cast<std::size_t>(state.range(0)));
   sq::FitOptions options;
   options.solver = solver;
   options.restarts = restarts;
   options.robust = robust;
+  if (viewpoint) options.viewpoint = kCamera;
   std::size_t peak_heap = 0;
   int iterations = 0;
   for (auto _ : state) {
@@ -93,6 +98,7 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool r
 void BM_FitIpopt(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, true); }
 void BM_FitCeres(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true); }
 void BM_FitCeresRobust(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true, true); }
+void BM_FitCeresViewpoint(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true, false, true); }
 void BM_FitIpoptNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, false); }
 void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, false); }
 
@@ -101,6 +107,7 @@ void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCere
 BENCHMARK(BM_FitIpopt)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeres)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresRobust)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitCeresViewpoint)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitIpoptNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
 

@@ -5,6 +5,7 @@ namespace sq {
 PointCloud PointCloud::Select(const std::vector<std::size_t>& indices) const {
   PointCloud out;
   out.frame = frame;
+  out.sensor_origin = sensor_origin;
   out.extra_names = extra_names;
   const std::size_t k = extra_names.size();
   out.points.reserve(indices.size());

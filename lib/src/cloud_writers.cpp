@@ -1,6 +1,7 @@
 #include "cloud_writers.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <lzf.h>
@@ -47,6 +48,18 @@ Expected<std::string> EncodePcd(const PointCloud& c, CloudFormat format) {
   const FlatCloud f = Flatten(c);
   const bool organized = c.organized() && std::size_t(c.width) * c.height == c.size();
   const std::size_t width = organized ? c.width : c.size(), height = organized ? c.height : 1;
+  // The sensor origin (PointCloud::sensor_origin, 0 0 0 without one), as decimals that read back exactly.
+  std::string origin = "0 0 0";
+  if (c.sensor_origin.has_value()) {
+    origin.clear();
+    for (int k = 0; k < 3; ++k) {
+      const double v = (*c.sensor_origin)[k];
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.15g", v);
+      if (std::strtod(buf, nullptr) != v) std::snprintf(buf, sizeof buf, "%.17g", v);
+      origin += (k ? " " : "") + std::string(buf);
+    }
+  }
   std::string out = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS";
   for (const auto& n : f.names) out += " " + n;
   out += "\nSIZE";
@@ -56,7 +69,7 @@ Expected<std::string> EncodePcd(const PointCloud& c, CloudFormat format) {
   out += "\nCOUNT";
   for (std::size_t i = 0; i < f.fields; ++i) out += " 1";
   out += "\nWIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) +
-         "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(c.size()) + "\nDATA ";
+         "\nVIEWPOINT " + origin + " 1 0 0 0\nPOINTS " + std::to_string(c.size()) + "\nDATA ";
   const std::size_t bytes = f.values.size() * sizeof(float);
   switch (format) {
     case CloudFormat::kPcdAscii: {

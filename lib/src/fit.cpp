@@ -4,12 +4,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cmath>
 #include <numeric>
 #include <random>
 
 #include <Eigen/Eigenvalues>
 
+#include "fit_coverage.h"
 #include "fit_mixture.h"
 #include "fit_problem.h"
 #include "sq/fit_support.h"
@@ -106,6 +108,12 @@ Status ValidateFitOptions(const FitOptions& o) {
       !(o.support_plane->normal.allFinite() && std::isfinite(o.support_plane->offset) &&
         std::abs(o.support_plane->normal.norm() - 1.0) < 1e-6))
     return InvalidArgument("support_plane: expected a unit normal and a finite offset");
+  if (o.viewpoint.has_value() && !o.viewpoint->allFinite()) return InvalidArgument("viewpoint: expected a finite point");
+  if (!(o.viewpoint_size_penalty >= 0.0)) return InvalidArgument("viewpoint_size_penalty: expected >= 0");
+  if (!(o.coverage_weight > 0.0)) return InvalidArgument("coverage_weight: expected > 0");
+  if (o.coverage_samples < 1 || o.coverage_samples > 32) return InvalidArgument("coverage_samples: expected 1 to 32");
+  if (!(o.coverage_dead_zone >= 0.0)) return InvalidArgument("coverage_dead_zone: expected >= 0");
+  if (!(o.coverage_cap > 0.0 && o.coverage_cap <= 1.0)) return InvalidArgument("coverage_cap: expected a value in (0, 1]");
   return Status::Ok();
 }
 
@@ -283,6 +291,14 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     problem.plane = Plane{pa.axes.transpose() * plane.normal, (plane.SignedDistance(pa.centroid)) / scale};
     problem.plane_weight = o.support_weight;
   }
+  // The visible-coverage term (fit_coverage.h) over all the used points. The candidates are solved
+  // without it (from the crude starts, frozen visible samples led them into worse basins: README)
+  // but ranked with it; the final solve has it.
+  std::unique_ptr<internal::CoverageTerm> coverage;
+  if (o.viewpoint.has_value())
+    coverage = std::make_unique<internal::CoverageTerm>(q, pa.axes.transpose() * (*o.viewpoint - pa.centroid) / scale,
+                                                        o.coverage_samples, o.coverage_dead_zone, o.coverage_cap,
+                                                        o.coverage_weight);
   Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
   EpsilonBounds(o, &eps_lo, &eps_hi);
   // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
@@ -299,6 +315,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     int iterations = 0;
     for (int round = 0; round < (o.cost == FitCost::kEuclidean ? rounds : 1); ++round) {
       if (o.cost == FitCost::kEuclidean) problem.weights = internal::EuclideanWeights(*problem.points, problem.start);
+      if (problem.coverage != nullptr) coverage->Refresh(problem.start);
       s = o.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
       iterations += s.iterations;
       if (!s.usable) break;
@@ -361,6 +378,17 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
       std::stable_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(n_keep),
                        [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
     }
+    // With a viewpoint: rank by data plus coverage, each candidate with its own visible samples.
+    if (coverage != nullptr) {
+      problem.coverage = coverage.get();
+      for (Candidate& c : candidates) {
+        coverage->Refresh(c.outcome.x);
+        c.outcome.cost = internal::EvaluateFit(problem, c.outcome.x, nullptr, nullptr);
+      }
+      problem.coverage = nullptr;
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
+    }
     if (!candidates.empty()) {
       best = candidates.front().outcome.x;
       result.best_candidate = candidates.front().index;
@@ -371,6 +399,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
 
   // 4. The final solve on all the used points.
   problem.points = &q;
+  problem.coverage = coverage.get();
   internal::MixtureState mixture;
   if (o.robust) {
     // The Gaussian-plus-uniform outlier model (fit_mixture.cpp): EM rounds from the best
@@ -426,15 +455,16 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     result.mixture_outlier_share = mixture.outlier_share;
     for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(mixture.weights[i]);
   }
-  if (o.size_penalty > 0.0 && o.robust) {
-    problem.size_penalty = o.size_penalty * mixture.sigma * mixture.sigma;
-  } else if (o.size_penalty > 0.0) {
+  const double size_penalty = o.viewpoint.has_value() ? o.viewpoint_size_penalty : o.size_penalty;
+  if (size_penalty > 0.0 && o.robust) {
+    problem.size_penalty = size_penalty * mixture.sigma * mixture.sigma;
+  } else if (size_penalty > 0.0) {
     std::vector<double> distance(q.size());
     const FitFrame frame(best);
     for (std::size_t i = 0; i < q.size(); ++i)
       distance[i] = std::abs(FitResidual(FitCost::kRadial, frame, q[i], nullptr));
     const double sigma = 1.4826 * Quantile(distance, 0.5);
-    problem.size_penalty = o.size_penalty * sigma * sigma;
+    problem.size_penalty = size_penalty * sigma * sigma;
   }
   problem.max_iterations = o.max_iterations;
   problem.tolerance = o.tolerance;

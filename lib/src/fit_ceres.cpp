@@ -11,7 +11,7 @@ namespace {
 class FitCostFunction : public ceres::CostFunction {
  public:
   explicit FitCostFunction(const FitProblem& problem) : problem_(problem) {
-    set_num_residuals(static_cast<int>(problem.points->size()) + 2);
+    set_num_residuals(static_cast<int>(FitResidualCount(problem)));
     mutable_parameter_block_sizes()->push_back(kFitParameterCount);
   }
 

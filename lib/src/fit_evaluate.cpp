@@ -1,10 +1,16 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fit_coverage.h"
 #include "fit_problem.h"
 #include "sq/fit_support.h"
 
 namespace sq::internal {
+
+Eigen::Index FitResidualCount(const FitProblem& problem) {
+  return static_cast<Eigen::Index>(problem.points->size()) + 2 +
+         (problem.coverage != nullptr ? static_cast<Eigen::Index>(problem.coverage->active_count()) : 0);
+}
 
 double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorXd* residuals,
                    FitJacobian* jacobian) {
@@ -12,8 +18,9 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   const Eigen::Index n = static_cast<Eigen::Index>(q.size());
   const double weight = 1.0 / std::sqrt(static_cast<double>(n));
   problem.point_evaluations += q.size();
-  if (residuals != nullptr) residuals->resize(n + 2);
-  if (jacobian != nullptr) jacobian->resize(n + 2, kFitParameterCount);
+  const Eigen::Index rows = FitResidualCount(problem);
+  if (residuals != nullptr) residuals->resize(rows);
+  if (jacobian != nullptr) jacobian->resize(rows, kFitParameterCount);
   double sum = 0.0;
   FitJacobianRow row;
   const FitFrame frame(x);
@@ -56,6 +63,7 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   sum += plane_r * plane_r;
   if (residuals != nullptr) (*residuals)[n + 1] = plane_r;
   if (jacobian != nullptr) jacobian->row(n + 1) = plane_row;
+  if (problem.coverage != nullptr) sum += problem.coverage->Evaluate(frame, n + 2, residuals, jacobian);
   return sum;
 }
 

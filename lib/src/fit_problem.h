@@ -13,6 +13,7 @@
 
 namespace sq::internal {
 
+class CoverageTerm;  // fit_coverage.h
 using FitJacobian = Eigen::Matrix<double, Eigen::Dynamic, kFitParameterCount, Eigen::RowMajor>;
 
 // Minimise (1/N) sum_i rho(r_i(x)^2) over points q_i in the normalised frame, lower <= x <= upper.
@@ -33,6 +34,9 @@ struct FitProblem {
   // (sq/fit_support.h); zero when there is no plane.
   std::optional<Plane> plane;
   double plane_weight = 0.0;
+  // The visible-coverage term of FitOptions::viewpoint (fit_coverage.h): one extra residual per
+  // active sample after the plane's; null = none.
+  const CoverageTerm* coverage = nullptr;
   // Points evaluated so far (residual and Jacobian of one point = 1), the fit's unit of work.
   mutable std::size_t point_evaluations = 0;
 };
@@ -48,6 +52,9 @@ struct SolveOutcome {
   bool usable = false;  // x is finite and the solver ended without an error
   std::string status;
 };
+
+// Rows of the residual vector: the points, the size prior, the plane, the coverage samples.
+Eigen::Index FitResidualCount(const FitProblem& problem);
 
 // The objective at x; fills the robustified residuals r~_i / sqrt(N) (so that their squared sum
 // is the objective), plus the size-prior residual and the support-plane residual as the last rows, and their Jacobian when asked.

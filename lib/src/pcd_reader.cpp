@@ -47,6 +47,7 @@ Expected<ParsedCloud> ParsePcd(const std::string& bytes, const std::string& name
   std::uint64_t width = 0, height = 1, points = 0;
   bool have_width = false, have_points = false;
   std::string data_kind;
+  std::optional<Eigen::Vector3d> sensor_origin;
   std::size_t pos = 0, line_no = 0;
   auto bad = [&](const std::string& what) {
     return InvalidInput(name + ": PCD header line " + std::to_string(line_no) + ": " + what);
@@ -62,7 +63,20 @@ Expected<ParsedCloud> ParsePcd(const std::string& bytes, const std::string& name
     if (words.empty() || words[0][0] == '#') continue;
     const std::string& key = words[0];
     const std::vector<std::string> args(words.begin() + 1, words.end());
-    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "VERSION") continue;
+    if (key == "VIEWPOINT") {
+      // tx ty tz qw qx qy qz: the sensor's pose in the cloud's frame; the translation is kept.
+      double v[7];
+      bool ok = args.size() == 7;
+      for (std::size_t i = 0; ok && i < 7; ++i) {
+        char* end = nullptr;
+        v[i] = std::strtod(args[i].c_str(), &end);
+        ok = end != args[i].c_str() && *end == '\0' && std::isfinite(v[i]);
+      }
+      if (!ok) return bad("VIEWPOINT: expected 7 finite numbers (tx ty tz qw qx qy qz)");
+      sensor_origin = Eigen::Vector3d(v[0], v[1], v[2]);
+      continue;
+    }
     if (key == "FIELDS" || key == "COLUMNS") {
       if (args.empty() || args.size() > kMaxFields) return bad("FIELDS: expected 1 to 1024 names");
       fields.clear();
@@ -216,6 +230,7 @@ Expected<ParsedCloud> ParsePcd(const std::string& bytes, const std::string& name
   auto cloud = CloudFromColumns(columns, n, name);
   if (!cloud.ok()) return cloud.status();
   out.cloud = std::move(cloud).value();
+  out.cloud.sensor_origin = sensor_origin;
   out.cloud.width = static_cast<std::uint32_t>(width);
   out.cloud.height = static_cast<std::uint32_t>(height);
   return out;

@@ -1,6 +1,8 @@
 // sq-fit: fit one superquadric to a single-view point cloud (paper Eq. 2) and write the
 // fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface. With --parts,
 // also a multi-superquadric model (sq/parts.h): the "parts" list beside the single fit.
+#include <cmath>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,27 @@
 #include "sq/plane.h"
 #include "tool_io.h"
 
+namespace {
+
+// "X,Y,Z": three finite numbers separated by commas.
+sq::Expected<Eigen::Vector3d> ParseViewpoint(const std::string& text) {
+  Eigen::Vector3d v;
+  std::size_t pos = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t comma = k < 2 ? text.find(',', pos) : text.size();
+    if (comma == std::string::npos) break;
+    const std::string item = text.substr(pos, comma - pos);
+    char* end = nullptr;
+    v[k] = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v[k])) break;
+    if (k == 2) return v;
+    pos = comma + 1;
+  }
+  return sq::InvalidArgument("expected X,Y,Z (three finite numbers) or 'pcd', got '" + text.substr(0, 60) + "'");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   return sq::cli::RunTool("sq-fit", [&]() -> int {
     using namespace sq;
@@ -22,7 +45,7 @@ int main(int argc, char** argv) {
                 loss = FitLossName(o.loss), prior = FitPriorName(o.prior), hessian = FitHessianName(o.ipopt_hessian);
     bool no_restarts = false, parts = false;
     PartsOptions po;
-    std::string table_path;
+    std::string table_path, viewpoint;
     std::vector<double> plane;
     cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
                         "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
@@ -60,6 +83,10 @@ int main(int argc, char** argv) {
              "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",
              &table_path);
     t.Doubles("plane", 0, "a,b,c,d", "support plane in the cloud's frame, normal towards the object", 4, &plane);
+    t.String("viewpoint", 0, "X,Y,Z|pcd",
+             "camera centre in the cloud's frame and units ('pcd': the input PCD's VIEWPOINT translation): the "
+             "model's surface facing it must be covered by points",
+             &viewpoint);
     t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support_weight, 1e-6, 1e12);
     t.Flag("parts", 0,
            "also split the cloud into parts, one superquadric each, merging parts one superquadric explains: "
@@ -94,11 +121,21 @@ int main(int argc, char** argv) {
       if (!p.ok()) return cli::Fail(p.status());
       o.support_plane = *p;
     }
+    if (!viewpoint.empty() && viewpoint != "pcd") {
+      auto v = ParseViewpoint(viewpoint);
+      if (!v.ok()) return cli::Fail(v.status().WithContext("--viewpoint"));
+      o.viewpoint = *v;
+    }
     if (const Status s = ValidateFitOptions(o); !s.ok()) return cli::Fail(s);
 
     const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
     auto cloud = cli::LoadCloud(input);
     if (!cloud.ok()) return cli::Fail(cloud.status());
+    if (viewpoint == "pcd") {
+      if (!cloud->sensor_origin.has_value())
+        return cli::Fail(InvalidInput(DisplayName(input) + ": --viewpoint pcd: the input has no PCD VIEWPOINT line"));
+      o.viewpoint = *cloud->sensor_origin;
+    }
     auto fit = FitSuperquadric(*cloud, o);
     if (!fit.ok()) return cli::Fail(fit.status().WithContext(DisplayName(input)));
     const FitResult& r = *fit;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,10 @@ struct PointCloud {
   std::uint32_t width = 0;
   std::uint32_t height = 1;
   std::string frame;
+  // Where the sensor was, in the cloud's frame and units: the translation of a PCD file's
+  // VIEWPOINT line when the file has one (written back by the PCD writer; other formats have
+  // none). Nothing uses it implicitly: `sq-fit --viewpoint pcd` passes it to the fit.
+  std::optional<Eigen::Vector3d> sensor_origin;
 
   std::size_t size() const { return points.size(); }
   bool empty() const { return points.empty(); }

@@ -143,6 +143,34 @@ struct FitOptions {
   // mu of that penalty (> 0), against a data term of order sigma^2; default 1e4 leaves violations
   // well below 1 mm on 5 cm objects (tests/fit_support_test.cpp).
   double support_weight = 1e4;
+  // The camera centre (sensor origin) the cloud was seen from, in the cloud's frame and units.
+  // With it every solve adds the visible-coverage term (lib/src/fit_coverage.h): the model's
+  // surface that faces the camera must have observed points near it, which pins the far edges of
+  // the visible faces and, through the silhouette, the hidden depth that the data term leaves
+  // free. The candidates are ranked with it and the final solve has it. Unset = no such term (the
+  // fit is then exactly as without this option). Measured (README, sq-fit): at 1,000 points with
+  // 2 mm noise the 90th percentile Chamfer drops from 10.9 to about 6 mm.
+  std::optional<Vector3d> viewpoint;
+  // The size prior's weight k (as `size_penalty`) when a viewpoint is given; it replaces
+  // `size_penalty` then. >= 0; default 0: with the coverage term the prior made noisy fits worse
+  // (README).
+  double viewpoint_size_penalty = 0.0;
+  // Weight w of the coverage term (> 0), against the data term's mean robust loss: the term is w
+  // times the area-weighted mean, over the visible surface, of the bounded loss below. Default 1
+  // (3 measured the same).
+  double coverage_weight = 1.0;
+  // Surface samples: an n x n grid per face of the unit cube projected radially onto the
+  // surface, 6 n^2 in all, about half of them facing the camera. n in [1, 32]; default 6 (4 was
+  // worse, 8 no better).
+  int coverage_samples = 6;
+  // Dead zone d0 of a sample's distance to its nearest observed point, as a multiple (>= 0) of the
+  // median nearest-neighbour distance between the observed points: a sample between points of a
+  // well-fitted surface costs nothing. Default 3: at 1.5 the edges of clean fits were pulled in
+  // (median Chamfer 0.68 -> 0.94 mm, tuning seeds, quick metric).
+  double coverage_dead_zone = 3.0;
+  // Cap c of the per-sample loss rho(s) = c^2 s / (s + c^2) (Geman-McClure, bounded by c^2), as a
+  // share of the object scale, in (0, 1]: a hole in the data costs a bounded amount.
+  double coverage_cap = 0.05;
 };
 
 // Ok when every field is in its documented range (kInvalidArgument naming the field otherwise).

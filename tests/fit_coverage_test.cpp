@@ -1,0 +1,236 @@
+// The visible-coverage term of FitOptions::viewpoint (lib/src/fit_coverage.h): exact derivatives
+// of the samples and residuals, the term at the truth and off it, noisy views that the viewpoint
+// rescues, the PCD VIEWPOINT round trip and sq-fit's --viewpoint.
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "../lib/src/fit_coverage.h"
+#include "sq/cloud_io.h"
+#include "sq/fit.h"
+#include "sq/metrics.h"
+#include "sq/synthetic_view.h"
+#include "test_support.h"
+
+namespace sq {
+namespace {
+
+FitVector SomeParameters() {
+  FitVector x;
+  x << 0.8, 0.5, 1.2, 0.3, 0.7, 0.1, -0.2, 0.3, 0.4, -0.3, 0.2;
+  return x;
+}
+
+TEST(FitCoverage, SampleDerivativesMatchFiniteDifferences) {
+  for (const Vector3d& u : {Vector3d(1.0, -0.3, 0.6), Vector3d(-0.9, 1.0, -0.1), Vector3d(0.2, 0.7, -1.0)}) {
+    for (double e1 : {0.1, 0.3, 1.0, 1.8}) {
+      FitVector x = SomeParameters();
+      x[kFitEpsilon] = e1;
+      internal::CoverageJacobian j;
+      internal::CoverageSample(FitFrame(x), u, &j);
+      for (int k = 0; k < kFitParameterCount; ++k) {
+        const double h = 1e-6;
+        FitVector xp = x, xm = x;
+        xp[k] += h;
+        xm[k] -= h;
+        const Vector3d fd = (internal::CoverageSample(FitFrame(xp), u, nullptr) -
+                             internal::CoverageSample(FitFrame(xm), u, nullptr)) / (2 * h);
+        EXPECT_LT((fd - j.col(k)).norm(), 1e-6 * std::max(1.0, fd.norm())) << "parameter " << k << " e1 " << e1;
+      }
+    }
+  }
+}
+
+TEST(FitCoverage, SampleLiesOnTheSurface) {
+  const FitVector x = SomeParameters();
+  const Superquadric s = SuperquadricFromFitVector(x);
+  for (const Vector3d& u : {Vector3d(1.0, -0.3, 0.6), Vector3d(-0.9, 1.0, -0.1)})
+    EXPECT_NEAR(InsideOutside(s, internal::CoverageSample(FitFrame(x), u, nullptr)), 1.0, 1e-9);
+}
+
+TEST(FitCoverage, ResidualDerivativesMatchFiniteDifferences) {
+  const FitVector x = SomeParameters();
+  const Vector3d u(1.0, -0.3, 0.6), target(0.9, 0.4, -0.2);
+  const double dead_zone = 0.05, cap = 0.3, share = 0.7;
+  FitJacobianRow j;
+  const double r = internal::CoverageResidual(FitFrame(x), u, target, dead_zone, cap, share, &j);
+  ASSERT_GT(r, 0.0);
+  // Beyond the dead zone and under the cap: r = sqrt(share) c d / sqrt(d^2 + c^2), d = |X - q| - d0.
+  const double d = (internal::CoverageSample(FitFrame(x), u, nullptr) - target).norm() - dead_zone;
+  EXPECT_NEAR(r, std::sqrt(share) * cap * d / std::sqrt(d * d + cap * cap), 1e-12);
+  for (int k = 0; k < kFitParameterCount; ++k) {
+    const double h = 1e-6;
+    FitVector xp = x, xm = x;
+    xp[k] += h;
+    xm[k] -= h;
+    const double fd = (internal::CoverageResidual(FitFrame(xp), u, target, dead_zone, cap, share, nullptr) -
+                       internal::CoverageResidual(FitFrame(xm), u, target, dead_zone, cap, share, nullptr)) / (2 * h);
+    EXPECT_NEAR(fd, j(k), 1e-6) << "parameter " << k;
+  }
+  // Inside the dead zone: no residual, no gradient.
+  const Vector3d near = internal::CoverageSample(FitFrame(x), u, nullptr) + Vector3d(0.01, 0.0, 0.0);
+  EXPECT_EQ(internal::CoverageResidual(FitFrame(x), u, near, dead_zone, cap, share, &j), 0.0);
+  EXPECT_EQ(j.norm(), 0.0);
+}
+
+// The term in EvaluateFit: zero-ish at the truth of a clean view, growing when the model grows or
+// shrinks, bounded by w c^2 however far off the model is.
+TEST(FitCoverage, TermIsSmallestNearTheTruthAndBounded) {
+  Superquadric truth;
+  truth.size = Vector3d(0.8, 0.5, 1.2);
+  truth.epsilon = Eigen::Vector2d(0.3, 0.7);
+  PartialViewOptions view;
+  view.camera_position = Vector3d(0.5, 1.0, -8.0);
+  view.num_points = 1000;
+  const PartialView pv = MakePartialView(truth, view);
+  const double cap = 0.05, weight = 1.0;
+  internal::CoverageTerm term(pv.cloud.points, view.camera_position, 6, 3.0, cap, weight);
+  internal::FitProblem problem;
+  problem.points = &pv.cloud.points;
+  problem.coverage = &term;
+  FitVector x;
+  x << truth.size, truth.epsilon, Vector3d::Zero(), Vector3d::Zero();
+  term.Refresh(x);
+  EXPECT_GT(term.active_count(), 50u);
+  EXPECT_LT(term.active_count(), 150u);  // about half of the 216 samples face the camera
+  auto coverage_at = [&](double s) {
+    FitVector y = x;
+    y.segment<3>(kFitSize) *= s;
+    Eigen::VectorXd r;
+    internal::EvaluateFit(problem, y, &r, nullptr);
+    return r.tail(static_cast<Eigen::Index>(term.active_count())).squaredNorm();
+  };
+  const double at_truth = coverage_at(1.0);
+  EXPECT_LT(at_truth, 0.02 * weight * cap * cap);
+  EXPECT_GT(coverage_at(1.1), 5.0 * at_truth);
+  EXPECT_GT(coverage_at(0.9), 5.0 * at_truth);
+  EXPECT_LE(coverage_at(10.0), weight * cap * cap);
+}
+
+// Noisy views (2 mm, 1,000 points) of three of fit_accuracy_bench's tuning shapes (seeds=tune:
+// box_3, cylinder_3, cylinder_5, the same scene generator) whose hidden side the data term alone
+// gets wrong by 17-61 mm: with the camera known they come within a few millimetres.
+TEST(FitCoverage, ViewpointRescuesNoisyViews) {
+  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
+                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
+  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int k = 0;
+  for (int si = 0; si < 6; ++si) {
+    for (int ei = 0; ei < 4; ++ei, ++k) {
+      Superquadric truth;
+      truth.size = Vector3d(sizes[si][0], sizes[si][1], sizes[si][2]);
+      truth.epsilon = Eigen::Vector2d(eps[ei][0], eps[ei][1]);
+      Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
+      truth.rotation = qr.normalized().toRotationMatrix();
+      truth.center = Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
+      const Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
+      const Vector3d camera = truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
+      if (k != 12 && k != 13 && k != 21) continue;
+      PartialViewOptions view;
+      view.camera_position = camera;
+      view.num_points = 1000;
+      view.noise_sigma_m = 0.002;
+      view.seed = 100 + k;
+      const PartialView pv = MakePartialView(truth, view);
+      FitOptions o;
+      auto plain = FitSuperquadric(pv.cloud, o);
+      o.viewpoint = camera;
+      auto seen = FitSuperquadric(pv.cloud, o);
+      ASSERT_TRUE(plain.ok() && seen.ok());
+      const double without = 1e3 * SuperquadricChamfer(plain->superquadric, truth, 4000, 20000).symmetric;
+      const double with = 1e3 * SuperquadricChamfer(seen->superquadric, truth, 4000, 20000).symmetric;
+      SCOPED_TRACE("shape " + std::to_string(k) + ": " + std::to_string(without) + " -> " + std::to_string(with) + " mm");
+      EXPECT_GT(without, 15.0);
+      EXPECT_LT(with, 6.0);
+    }
+  }
+}
+
+TEST(FitCoverage, OptionsAreValidated) {
+  FitOptions o;
+  o.viewpoint = Vector3d(0.0, std::nan(""), 0.0);
+  EXPECT_FALSE(ValidateFitOptions(o).ok());
+  o.viewpoint = Vector3d::Zero();
+  EXPECT_TRUE(ValidateFitOptions(o).ok());
+  o.coverage_cap = 0.0;
+  EXPECT_FALSE(ValidateFitOptions(o).ok());
+  o.coverage_cap = 0.05;
+  o.coverage_samples = 0;
+  EXPECT_FALSE(ValidateFitOptions(o).ok());
+}
+
+TEST(PcdViewpoint, SensorOriginRoundTrips) {
+  PointCloud c;
+  c.points = {Vector3d(0.1, 0.2, 0.3), Vector3d(0.4, 0.5, 0.6)};
+  c.sensor_origin = Vector3d(0.25, -1.5, 3.0e-3);
+  const std::string dir = test::ScratchDir();
+  for (const char* name : {"/a.pcd", "/b.ply"}) {
+    ASSERT_TRUE(WriteCloud(c, dir + name).ok());
+    auto back = ReadCloud(dir + name);
+    ASSERT_TRUE(back.ok());
+    if (std::string(name) == "/a.pcd") {
+      ASSERT_TRUE(back->cloud.sensor_origin.has_value());
+      EXPECT_EQ(*back->cloud.sensor_origin, *c.sensor_origin);
+    } else {
+      EXPECT_FALSE(back->cloud.sensor_origin.has_value());  // PLY has no viewpoint
+    }
+  }
+  test::WriteText(dir + "/bad.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\n"
+                                    "VIEWPOINT 0 0 nan 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  auto bad = ReadCloud(dir + "/bad.pcd");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("VIEWPOINT"), std::string::npos) << bad.status().message();
+}
+
+std::string Quote(const std::string& s) { return "'" + s + "'"; }
+
+TEST(SqFitViewpoint, ParsesTheOptionAndUsesThePcdViewpoint) {
+  const std::string dir = test::ScratchDir();
+  Superquadric truth;
+  truth.size = Vector3d(0.05, 0.04, 0.03);
+  truth.epsilon = Eigen::Vector2d(0.5, 0.5);
+  PartialViewOptions view;
+  view.camera_position = Vector3d(0.1, -0.2, -0.35);
+  view.num_points = 500;
+  PartialView pv = MakePartialView(truth, view);
+  pv.cloud.sensor_origin = view.camera_position;
+  ASSERT_TRUE(WriteCloud(pv.cloud, dir + "/view.pcd").ok());
+  pv.cloud.sensor_origin.reset();
+  ASSERT_TRUE(WriteCloud(pv.cloud, dir + "/view.txt").ok());
+  const std::string fit = Quote(test::ToolPath("sq-fit"));
+  for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "1,,3", "1,2,inf"}) {
+    const auto r = test::Run(fit + " " + Quote(dir + "/view.pcd") + " --viewpoint=" + Quote(bad) + " -o " +
+                             Quote(dir + "/bad.json"));
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--viewpoint"), std::string::npos) << r.err;
+    EXPECT_FALSE(test::FileExists(dir + "/bad.json"));
+  }
+  // No VIEWPOINT in a text cloud: exit 3.
+  const auto none = test::Run(fit + " " + Quote(dir + "/view.txt") + " --viewpoint pcd -o " + Quote(dir + "/n.json"));
+  EXPECT_EQ(none.exit_code, 3) << none.err;
+  EXPECT_NE(none.err.find("VIEWPOINT"), std::string::npos) << none.err;
+  // The PCD's viewpoint and the same point given explicitly: the same model.
+  const auto a = test::Run(fit + " " + Quote(dir + "/view.pcd") + " --viewpoint pcd -o " + Quote(dir + "/a.json"));
+  const auto b = test::Run(fit + " " + Quote(dir + "/view.pcd") + " --viewpoint 0.1,-0.2,-0.35 -o " +
+                           Quote(dir + "/b.json"));
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  auto ja = nlohmann::json::parse(test::ReadText(dir + "/a.json"));
+  auto jb = nlohmann::json::parse(test::ReadText(dir + "/b.json"));
+  EXPECT_EQ(ja["superquadric"], jb["superquadric"]);
+  std::vector<double> size;
+  for (int k = 0; k < 3; ++k) size.push_back(ja["superquadric"]["size"][k].get<double>());
+  std::sort(size.rbegin(), size.rend());
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(size[k], truth.size[k], 0.002);
+}
+
+}  // namespace
+}  // namespace sq
