@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../lib/src/fit_coverage.h"
+#include "../lib/src/fit_grid.h"
 #include "sq/cloud_io.h"
 #include "sq/fit.h"
 #include "sq/metrics.h"
@@ -151,6 +152,28 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
       EXPECT_GT(without, 15.0);
       EXPECT_LT(with, 6.0);
     }
+  }
+}
+
+// The grid's nearest and k nearest points against brute force, for queries inside and far
+// outside the points' box.
+TEST(FitCoverage, GridSearchIsExact) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::vector<Vector3d> points;
+  for (int i = 0; i < 500; ++i) points.push_back(Vector3d(unit(rng), 0.3 * unit(rng), 0.05 * unit(rng)));
+  internal::PointGrid grid;
+  grid.Build(points);
+  std::vector<std::pair<double, int>> got;
+  for (int t = 0; t < 300; ++t) {
+    const Vector3d q = Vector3d(unit(rng), unit(rng), unit(rng)) * (t % 3 == 0 ? 5.0 : 1.0);
+    std::vector<std::pair<double, int>> all;
+    for (int i = 0; i < 500; ++i) all.emplace_back((points[static_cast<std::size_t>(i)] - q).squaredNorm(), i);
+    std::sort(all.begin(), all.end());
+    EXPECT_EQ(grid.Nearest(q, -1), all[0].second);
+    grid.KNearest(q, 8, all[0].second, &got);  // skipping the nearest one
+    ASSERT_EQ(got.size(), 8u);
+    for (int k = 0; k < 8; ++k) EXPECT_EQ(got[static_cast<std::size_t>(k)].second, all[static_cast<std::size_t>(k) + 1].second);
   }
 }
 
