@@ -10,6 +10,7 @@
 //   build/bench/grasp_bench --fitted        # grasps on sq-fit models of generated views (+ YCB)
 //   build/bench/grasp_bench --fitted-variants  # the same with other grasp options
 //   build/bench/grasp_bench --fitted-view   # the viewpoint option's cone angle and starts
+//   build/bench/grasp_bench --fitted-camera # the fit given the camera too (sq-fit --viewpoint)
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -151,13 +152,14 @@ std::vector<ShapeSpec> FitShapes(const std::string& set) {
   return shapes;
 }
 
-// `viewpoint`: GraspOptions::viewpoint_root = the scene's camera position (as sq-grasp --viewpoint).
+// `viewpoint`: GraspOptions::viewpoint_root = the scene's camera position (as sq-grasp --viewpoint);
+// `fit_viewpoint`: FitOptions::viewpoint = the same camera (as sq-fit --viewpoint).
 // Grasps on models FITTED by sq-fit's library (defaults, with the scene's table as the support
 // plane, as `sq-fit --table`) to generated partial views (scene.h: the iCub's eye camera, exact ray
 // casting, Gaussian noise), judged against the TRUE shape. Failures go to stderr with the checks
 // that failed.
 void FitSweep(const char* label, const GraspOptions& o, const std::string& set, int trials, double noise_m,
-              bool viewpoint = false) {
+              bool viewpoint = false, bool fit_viewpoint = false) {
   const std::vector<ShapeSpec> shapes = FitShapes(set);
   if (shapes.empty()) {
     std::printf("%-34s (no shapes: ../shared/data/ycb absent)\n", label);
@@ -178,6 +180,7 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
       }
       FitOptions fo;
       fo.support_plane = scene->table;
+      if (fit_viewpoint) fo.viewpoint = scene->camera.position();
       auto fit = FitSuperquadric(scene->cloud, fo);
       if (!fit.ok()) {
         ++no_fit;
@@ -248,6 +251,7 @@ BENCHMARK(BM_GraspPerHand)->Arg(1)->Arg(8)->Unit(benchmark::kMillisecond)->Itera
 }  // namespace
 
 int main(int argc, char** argv) {
+  bool fitted_camera = false;
   bool tables = true, fit_only = false, defaults_only = false, solver_rows = false, fitted_rows = false, fitted_variants = false, fitted_view = false;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--no-tables") tables = false;
@@ -257,6 +261,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--fitted") fitted_rows = true;
     if (std::string(argv[i]) == "--fitted-variants") fitted_variants = true;
     if (std::string(argv[i]) == "--fitted-view") fitted_view = true;
+    if (std::string(argv[i]) == "--fitted-camera") fitted_camera = true;
   }
   benchmark::Initialize(&argc, argv);
   if (fit_only) {
@@ -274,6 +279,16 @@ int main(int argc, char** argv) {
     for (double noise : {0.0, 0.001, 0.002})
       FitSweep("fitted, viewpoint: paper + others", GraspOptions{}, "sq", 3, noise, true);
     for (double noise : {0.0, 0.001, 0.002}) FitSweep("fitted, viewpoint: YCB meshes", GraspOptions{}, "ycb", 3, noise, true);
+    return 0;
+  }
+  if (fitted_camera) {  // the fit also knows the camera (sq-fit --viewpoint), without and with sq-grasp's
+    for (double noise : {0.0, 0.001, 0.002})
+      FitSweep("fit viewpoint: paper + others", GraspOptions{}, "sq", 3, noise, false, true);
+    for (double noise : {0.0, 0.001, 0.002}) FitSweep("fit viewpoint: YCB meshes", GraspOptions{}, "ycb", 3, noise, false, true);
+    for (double noise : {0.0, 0.001, 0.002})
+      FitSweep("fit+grasp viewpoint: paper + others", GraspOptions{}, "sq", 3, noise, true, true);
+    for (double noise : {0.0, 0.001, 0.002})
+      FitSweep("fit+grasp viewpoint: YCB meshes", GraspOptions{}, "ycb", 3, noise, true, true);
     return 0;
   }
   if (fitted_view) {
