@@ -167,6 +167,7 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
     FitOptions fit_options = o.fit;
     fit_options.solver = o.solvers[k];
     fit_options.support_plane = o.fit_above_table ? plane : std::nullopt;
+    if (o.fit_viewpoint) fit_options.viewpoint = scene->camera.position();
     Expected<FitResult> fit = filter_failure.empty()
                                   ? FitSuperquadric(*object_cloud, fit_options)
                                   : Expected<FitResult>(Infeasible("sq-filter: " + filter_failure));

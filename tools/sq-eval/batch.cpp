@@ -143,6 +143,7 @@ int RunBatch(int argc, char** argv) {
   t.Double("voxel", 0, "M", "sq-filter's downsampling voxel [m] (with --table-radius; 0 = off)",
            &po.filter_options.voxel_size_m, 0.0, 1.0);
   t.Flag("no-support", 0, "do not give the fit the table plane (the model may reach through the table)", &no_above_table);
+  t.Flag("fit-viewpoint", 0, "give the fit the scene's camera position (as sq-fit --viewpoint)", &po.fit_viewpoint);
   t.Size("chamfer-samples", 0, "N", "surface points queried per Chamfer direction (fewer than 'score': speed)",
          &po.fit_score.chamfer_query_samples, 1, 10'000'000);
   t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance",

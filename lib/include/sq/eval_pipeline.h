@@ -35,6 +35,9 @@ struct ScenePipelineOptions {
   // plane sq-filter would estimate), so that the model stays above the table (FitOptions::
   // support_plane). Default true.
   bool fit_above_table = true;
+  // Give the fit the scene's camera position (FitOptions::viewpoint, as `sq-fit --viewpoint`): its
+  // visible-coverage term. Default off.
+  bool fit_viewpoint = false;
   // One fit (and its grasps and scores) per solver, in this order; at least one.
   std::vector<FitSolver> solvers = {FitSolver::kCeres};
   FitOptions fit;  // `solver` and `support_plane` are set per run
