@@ -5,7 +5,7 @@
 //   build/bench/grasp_bench                 # the sweep tables, then the timing benchmark
 //   build/bench/grasp_bench --no-tables     # the timing benchmark only
 //   build/bench/grasp_bench --fit-rows-only # only the rows fitting partial views with sq-fit
-//   build/bench/grasp_bench --defaults-only # only the noise 0/1/2 rows with the defaults
+//   build/bench/grasp_bench --defaults-only # only the noise 0/1/2 rows with the defaults (and aperture_m 0)
 //   build/bench/grasp_bench --solver-rows   # noise 0/1/2 with the solver alternatives
 //   build/bench/grasp_bench --fitted        # grasps on sq-fit models of generated views (+ YCB)
 //   build/bench/grasp_bench --fitted-variants  # the same with other grasp options
@@ -266,6 +266,9 @@ int main(int argc, char** argv) {
   }
   if (defaults_only) {
     for (int noise : {0, 1, 2}) Sweep("defaults", GraspOptions{}, 4, noise);
+    GraspOptions no_aperture;  // no width preference: the starts and `best` as before aperture_m
+    no_aperture.aperture_m = 0.0;
+    for (int noise : {0, 1, 2}) Sweep("defaults, aperture_m 0", no_aperture, 4, noise);
     return 0;
   }
   if (fitted_rows) {

@@ -292,6 +292,46 @@ TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
   EXPECT_NEAR(r.grasps[0].hand_ellipsoid.size.y(), 0.06, 1e-12);
 }
 
+TEST(Grasp, SuperquadricWidthIsTwiceTheSupportFunction) {
+  Superquadric e;
+  e.size = Vector3d(0.02, 0.05, 0.03);
+  e.rotation = RotationFromRpy(Vector3d(0.3, -0.4, 1.1));
+  const Vector3d u = Vector3d(1.0, -2.0, 0.5).normalized();
+  // An ellipsoid's support along u: |diag(a) R^T u|.
+  EXPECT_NEAR(SuperquadricWidth(e, e.rotation * u), 2.0 * e.size.cwiseProduct(u).norm(), 1e-12);
+  // A near-box along an axis: its full side; along a diagonal the spread of its surface samples.
+  e.epsilon = Eigen::Vector2d(0.1, 0.6);
+  EXPECT_NEAR(SuperquadricWidth(e, e.rotation.col(1)), 0.10, 1e-12);
+  const Vector3d d = e.rotation * u;
+  double lo = 1e9, hi = -1e9;
+  for (const Vector3d& p : SampleSurfaceUniform(e, 20000, 5)) lo = std::min(lo, d.dot(p)), hi = std::max(hi, d.dot(p));
+  EXPECT_GE(SuperquadricWidth(e, d), hi - lo - 1e-9);
+  EXPECT_NEAR(SuperquadricWidth(e, d), hi - lo, 0.001);
+}
+
+// A cereal box (4 x 19 x 12 cm) standing on the table: only its 4 cm side fits the hand, and the
+// chosen grasp closes across it (the palm normal along the thin axis), measured on the model's
+// surface, whichever way the box is turned.
+TEST(Grasp, ClosesAcrossAWidthWithinTheAperture) {
+  const RobotDescription robot = Icub();
+  for (double yaw : {0.0, 0.6, -0.5, 1.57}) {
+    Superquadric box;
+    box.size = Vector3d(0.02, 0.095, 0.06);
+    box.epsilon = Eigen::Vector2d(0.1, 0.1);
+    box.rotation = RotationFromRpy(Vector3d(0.0, 0.0, yaw));
+    box.center = Vector3d(-0.3, 0.05, -0.19 + 0.06);
+    const GraspResult r = ComputeGrasps(box, IcubTable(), robot, {"right", "left"}, GraspOptions{});
+    ASSERT_GE(r.best, 0) << yaw << ": " << r.message;
+    const GraspCandidate& g = r.grasps[r.best];
+    ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable) << yaw;
+    const Vector3d n = g.root_from_hand.linear() * robot.FindHand(g.hand)->palm_normal_hand;
+    double lo = 1e9, hi = -1e9;
+    for (const Vector3d& p : SampleSurfaceUniform(box, 4000, 3)) lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
+    EXPECT_LE(hi - lo, 0.09) << yaw;
+    EXPECT_NEAR(g.width_m, hi - lo, 0.003) << yaw;
+  }
+}
+
 TEST(Grasp, TiltedTableIsClearedAtEverySampledPoint) {
   const RobotDescription robot = Icub();
   Plane tilted{Vector3d(0.25, -0.2, 1.0).normalized(), 0.0};

@@ -429,13 +429,15 @@ const char* SolverReturnName(Ipopt::SolverReturn s) {
 }
 
 // Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
-// normal along another, ranked by the smallest cone slack (the start nearest to violating a cone
-// comes last); the cones' own preferred frame first when it can be built.
+// normal along another, ranked first by whether the object's width along the palm normal (twice
+// that semi-axis) fits the aperture (aperture_m > 0), then by the smallest cone slack (the start
+// nearest to violating a cone comes last).
 std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
-                                        const Superquadric& object, int count) {
+                                        const Superquadric& object, int count, double aperture_m) {
   struct Scored {
     Matrix3d r;
     double score;
+    bool fits;
   };
   std::vector<Scored> all;
   auto score = [&](const Matrix3d& r) {
@@ -460,12 +462,15 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
           Matrix3d root_triad;
           root_triad << u, v, u.cross(v);
           const Matrix3d r = root_triad * hand_triad.transpose();
-          all.push_back({r, score(r)});
+          all.push_back({r, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m});
         }
       }
     }
   }
-  std::stable_sort(all.begin(), all.end(), [](const Scored& a, const Scored& b) { return a.score > b.score; });
+  std::stable_sort(all.begin(), all.end(), [](const Scored& a, const Scored& b) {
+    if (a.fits != b.fits) return a.fits;
+    return a.score > b.score;
+  });
   std::vector<Matrix3d> out;
   for (const auto& s : all) {
     if (static_cast<int>(out.size()) >= count) break;
@@ -588,16 +593,21 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Vector3d c_hand = hand.ellipsoid_center_hand;
   const Matrix3d e = hand.hand_from_ellipsoid;
 
-  const std::vector<Matrix3d> starts = StartOrientations(hand, p.cones, object, o.num_starts);
+  const std::vector<Matrix3d> starts = StartOrientations(hand, p.cones, object, o.num_starts, o.aperture_m);
   std::vector<StartOutcome> outcomes;
   int best = -1;
+  auto fits = [&](const StartOutcome& a) {
+    return o.aperture_m <= 0.0 || SuperquadricWidth(object, a.r * hand.palm_normal_hand) <= o.aperture_m;
+  };
   auto better = [&](const StartOutcome& a, const StartOutcome& b) {
-    // Feasible first, then reachable, then lower cost.
+    // Feasible first, then reachable, then within the aperture, then lower cost.
     const bool fa = a.violation <= o.feasibility_tolerance, fb = b.violation <= o.feasibility_tolerance;
     if (fa != fb) return fa;
     if (!fa) return a.violation < b.violation;
     const bool ra = a.reach && a.reach->reachable, rb = b.reach && b.reach->reachable;
     if (ra != rb) return ra;
+    const bool wa = fits(a), wb = fits(b);
+    if (wa != wb) return wa;
     return a.cost < b.cost;
   };
   std::vector<int> iterations;
@@ -653,6 +663,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     const Vector3d n = b.r * hand.palm_normal_hand;
     const Vector3d d = b.t + b.r * c_hand - object.center;
     c.centre_offset_m = (d - d.dot(n) * n).norm();
+    c.width_m = SuperquadricWidth(object, n);
   }
   c.view_aligned = p.cones.size() > hand.cones.size();
   c.reach = b.reach;
@@ -706,6 +717,7 @@ Status ValidateGraspOptions(const GraspOptions& o) {
     return InvalidArgument("num_points: expected 0 (robot file) or 3..10000");
   if (o.num_starts < 1 || o.num_starts > 24) return InvalidArgument("num_starts: expected 1..24");
   if (!(o.palm_clearance_m >= 0.0)) return InvalidArgument("palm_clearance_m: expected >= 0");
+  if (!(o.aperture_m >= 0.0) || !std::isfinite(o.aperture_m)) return InvalidArgument("aperture_m: expected >= 0");
   if (!(o.centring_weight >= 0.0)) return InvalidArgument("centring_weight: expected >= 0");
   if (!(o.centring_tolerance_m >= 0.0)) return InvalidArgument("centring_tolerance_m: expected >= 0");
   if (!(o.tolerance > 0.0) || !(o.constraint_tolerance > 0.0) || !(o.feasibility_tolerance > 0.0))
@@ -719,6 +731,23 @@ Status ValidateGraspOptions(const GraspOptions& o) {
   for (std::size_t i = 0; i < o.obstacles.size(); ++i)
     SQ_RETURN_IF_ERROR(ValidateSuperquadric(o.obstacles[i]).WithContext("obstacles[" + std::to_string(i) + "]"));
   return Status::Ok();
+}
+
+// The superquadric is the unit ball of the nested norm N(y) = (|(y1, y2)|_p2^p1 + |y3|^p1)^(1/p1)
+// of y = x / a (p1 = 2/e1, p2 = 2/e2, both > 1 for exponents in (0, 2)), so its support function
+// along u (object frame) is the dual norm at a u: (|(a1 u1, a2 u2)|_q2^q1 + |a3 u3|^q1)^(1/q1),
+// q = p / (p - 1) = 2 / (2 - e). Each q-norm is taken with its largest term factored out (q is
+// large for exponents near 2).
+double SuperquadricWidth(const Superquadric& object, const Vector3d& direction_root) {
+  auto qnorm = [](double x, double y, double q) {
+    x = std::abs(x), y = std::abs(y);
+    const double m = std::max(x, y);
+    if (m == 0.0) return 0.0;
+    return m * std::pow(std::pow(x / m, q) + std::pow(y / m, q), 1.0 / q);
+  };
+  const Vector3d u = object.size.cwiseProduct(object.rotation.transpose() * direction_root.normalized());
+  const double q1 = 2.0 / (2.0 - object.epsilon(0)), q2 = 2.0 / (2.0 - object.epsilon(1));
+  return 2.0 * qnorm(qnorm(u.x(), u.y(), q2), u.z(), q1);
 }
 
 std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count) {
@@ -820,7 +849,8 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
     return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.check_reachability ? 0 : 1,
-                           view && !g.view_aligned ? 1 : 0, g.cost);
+                           view && !g.view_aligned ? 1 : 0, o.aperture_m > 0.0 && g.width_m > o.aperture_m ? 1 : 0,
+                           g.cost);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;

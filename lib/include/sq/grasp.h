@@ -49,6 +49,13 @@ struct GraspOptions {
   // Ipopt starts per hand (>= 1): orientations aligning H's stretch axis and the palm normal with
   // the object's axes, ranked by how well they meet the approach cones. Default 8.
   int num_starts = 8;
+  // The hand's aperture [m]: the fingers close along the palm normal, so a grasp is only useful
+  // when the model's width along the palm normal (twice its support function there) is at most
+  // this. Starts with the palm normal along an object axis that fits are tried first (then by the
+  // cones), and within a hand and for `best` a fitting candidate wins over a non-fitting one of
+  // the same feasibility and reachability; when nothing fits, the choice is as without it.
+  // 0 turns the preference off. Default 0.09 (the iCub aperture sq-eval score assumes).
+  double aperture_m = 0.09;
   // Stop trying starts once this many gave feasible, reachable candidates (0: try them all).
   // Default 1: with the centring constraint the first reachable start passes as often as the
   // better of two, at about half the time (README).
@@ -140,6 +147,7 @@ struct GraspCandidate {
   double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
+  double width_m = 0.0;          // the model's width along the palm normal (what the hand closes on) [m]
   // With GraspOptions::viewpoint_root: whether the view cone was applied (false: dropped for this
   // hand because it left no feasible, reachable grasp), and the palm normal's angle from d [rad].
   bool view_aligned = false;
@@ -179,6 +187,10 @@ struct GraspResult {
 GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
                           const RobotDescription& robot, const std::vector<std::string>& hands,
                           const GraspOptions& options);
+
+// The width of `object` along the unit direction `direction_root` [m]: twice its support function,
+// max over the surface of direction . (p - centre), in closed form (see grasp.cpp).
+double SuperquadricWidth(const Superquadric& object, const Vector3d& direction_root);
 
 // The points L on the palm-side half of H, in H's own frame, scaled by `size`: a Fibonacci spiral
 // on the unit hemisphere around `towards_palm` (uniform in area on the sphere, distinct), mapped by
