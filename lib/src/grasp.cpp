@@ -430,8 +430,8 @@ const char* SolverReturnName(Ipopt::SolverReturn s) {
 
 // Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
 // normal along another, ranked first by whether the object's width along the palm normal (twice
-// that semi-axis) fits the aperture (aperture_m > 0), then by the smallest cone slack (the start
-// nearest to violating a cone comes last).
+// that semi-axis) fits the aperture (aperture_m > 0) with the start near every cone, then by the
+// smallest cone slack (the start nearest to violating a cone comes last).
 std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
                                         const Superquadric& object, int count, double aperture_m) {
   struct Scored {
@@ -468,7 +468,11 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
     }
   }
   std::stable_sort(all.begin(), all.end(), [](const Scored& a, const Scored& b) {
-    if (a.fits != b.fits) return a.fits;
+    // Only starts within 0.3 of every cone (cosine slack) are promoted for their width: promoting
+    // every fitting start cost 45 % more CPU in failed starts, promoting only those inside every
+    // cone gained a third as much (measured, README).
+    const bool pa = a.fits && a.score >= -0.3, pb = b.fits && b.score >= -0.3;
+    if (pa != pb) return pa;
     return a.score > b.score;
   });
   std::vector<Matrix3d> out;
