@@ -192,8 +192,9 @@ std::string MarkdownReport(const std::vector<GroupSummary>& groups, const Report
   m << "\n## Grasp against the true shape (geometric proxy, not a robot)\n\n"
        "A chosen grasp passes when the palm-side half of the posed hand ellipsoid clears the table, the palm is "
        "outside the true shape, the hand ellipsoid's centre is within 2 cm of the true centroid across the palm, "
-       "the object's width along the palm normal fits the aperture, the solver calls it feasible and sq-grasp "
-       "reports it reachable.\n\n"
+       "the object's width along the palm normal fits the aperture (for a grasp on one part of a multi-part "
+       "model: the centroid and width of the true surface that part models), the solver calls it feasible and "
+       "sq-grasp reports it reachable.\n\n"
        "| object | solver | grasps | passed | share | grasp time per hand median / p90 [ms] | both hands median [ms] | "
        "failed checks |\n|---|---|---|---|---|---|---|---|\n";
   if (std::none_of(groups.begin(), groups.end(), [](const GroupSummary& g) { return g.grasps > 0; }))

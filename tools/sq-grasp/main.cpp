@@ -90,8 +90,9 @@ int Run(int argc, char** argv) {
   t.Double("view-cone", 0, "DEG", "with --viewpoint: the palm normal within DEG of the viewing direction when a hand "
            "can reach it", &view_cone_deg, 1.0, 180.0);
   t.String("obstacles", 0, "FILE", "JSON list of superquadric obstacles (input frame)", &obstacles_path);
-  t.Double("aperture", 0, "M", "multi-part model: grasp the parts whose smallest width is at most M [m]; the others "
-           "are obstacles", &parts_options.aperture_m, 1e-3, 1.0);
+  t.Double("aperture", 0, "M", "the hand's aperture [m]: prefer grasps closing across a model width of at most M; a "
+           "multi-part model: grasp the parts whose smallest width is at most M, the others are obstacles",
+           &parts_options.aperture_m, 1e-3, 1.0);
   t.Flag("no-parts", 0, "grasp the single \"superquadric\" of a multi-part model, ignoring its \"parts\"", &no_parts);
   t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);
   t.Flag("no-ik", 0, "skip the reachability check", &no_ik);
@@ -105,6 +106,7 @@ int Run(int argc, char** argv) {
   options.cost = cost == "f" ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
   options.stretch_for_lifting = !no_stretch;
   options.check_reachability = !no_ik;
+  options.aperture_m = parts_options.aperture_m;
 
   auto robot = ReadRobotFile(robot_path);
   if (!robot.ok()) return cli::Fail(robot.status());
