@@ -32,6 +32,19 @@ nlohmann::json StageTimes::ToJson() const {
 
 namespace {
 
+// Thread CPU time [ms] since construction or the previous call: the per-stage times of a scene.
+class CpuLap {
+ public:
+  double operator()() {
+    const double now = ThreadCpuMs(), d = now - last_;
+    last_ = now;
+    return d;
+  }
+
+ private:
+  double last_ = ThreadCpuMs();
+};
+
 // The multi-superquadric line of one solver (ScenePipelineOptions::parts): FitParts on the cloud
 // the single fit saw, each part fitted with the same options; grasped and scored as sq-grasp and
 // sq-eval score do a parts model. `single` is that solver's single fit, `single_fit_ms` its CPU
@@ -45,12 +58,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
                          const std::vector<Vector3d>& truth_samples, const std::vector<Vector3d>& grasp_samples,
                          SceneEvaluation* ev) {
   StageTimes st;
-  double t = ThreadCpuMs();
-  auto lap = [&t]() {
-    const double now = ThreadCpuMs(), d = now - t;
-    t = now;
-    return d;
-  };
+  CpuLap lap;
   const std::string solver = std::string(FitSolverName(fit_options.solver)) + "+parts";
   Expected<PartsResult> split = single.ok() ? Expected<PartsResult>(Infeasible("no parts")) : single.status();
   if (single.ok()) {
@@ -117,12 +125,7 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
   SQ_RETURN_IF_ERROR(ValidateFitScoreOptions(o.fit_score));
   const auto wall0 = std::chrono::steady_clock::now();
   SceneEvaluation ev;
-  double t = ThreadCpuMs();
-  auto lap = [&t]() {
-    const double now = ThreadCpuMs(), d = now - t;
-    t = now;
-    return d;
-  };
+  CpuLap lap;
 
   Expected<Scene> scene = MakeScene(shape, o.scene);
   if (!scene.ok()) return scene.status().WithContext(scene_name);
