@@ -15,6 +15,7 @@
 #include "sq/cloud_io.h"
 #include "sq/fit.h"
 #include "sq/metrics.h"
+#include "sq/scene.h"
 #include "sq/synthetic_view.h"
 #include "test_support.h"
 
@@ -152,6 +153,32 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
       EXPECT_GT(without, 15.0);
       EXPECT_LT(with, 6.0);
     }
+  }
+}
+
+// A ray-cast camera returns about cos(angle) x area points from a patch, so surface seen at a
+// grazing angle is sparse. With coverage weighted by area alone these clean table-top views
+// (sq-eval batch --objects random, scenes 2053 and 2181) were fitted with sizes 7.4 and 8.4 mm
+// off; with the projected area they are exact (Chamfer at the sampling floor, centre within 1 mm).
+TEST(FitCoverage, RayCastViewsAreFittedExactly) {
+  for (std::uint64_t index : {2053u, 2181u}) {
+    ShapeSpec shape;
+    shape.superquadric = RandomSuperquadric(index + 1);
+    SceneOptions so;
+    so.noise_sigma_m = 0.0;
+    so.seed = index + 1;
+    auto scene = MakeScene(shape, so);
+    ASSERT_TRUE(scene.ok()) << scene.status().message();
+    FitOptions o;
+    o.support_plane = scene->table;
+    o.viewpoint = scene->camera.position();
+    auto fit = FitSuperquadric(scene->cloud, o);
+    ASSERT_TRUE(fit.ok()) << fit.status().message();
+    const Superquadric& truth = scene->truth.superquadric();
+    const double chamfer_mm = 1e3 * SuperquadricChamfer(fit->superquadric, truth, 4000, 20000).symmetric;
+    SCOPED_TRACE("scene " + std::to_string(index) + ": Chamfer " + std::to_string(chamfer_mm) + " mm");
+    EXPECT_LT(chamfer_mm, 1.2);  // the metric's sampling floor here is 0.5-0.9 mm; area-only weighting: 2.2 and 4.0
+    EXPECT_LT((fit->superquadric.center - truth.center).norm(), 1e-3);
   }
 }
 

@@ -137,7 +137,9 @@ void CoverageTerm::Refresh(const FitVector& x) {
     const Vector3d p = CoverageSample(frame, u, nullptr);
     const Vector3d x_obj = frame.rotation.transpose() * (p - frame.center);
     const Vector3d normal = frame.rotation * SurfaceNormal(frame.size, frame.epsilon, x_obj);
-    if (!(normal.dot(camera_ - p) > 0.0)) continue;
+    const Vector3d to_camera = camera_ - p;
+    const double facing = normal.dot(to_camera) / (normal.norm() * to_camera.norm());
+    if (!(facing > 0.0)) continue;
     // The cell's area: the cross product of its two spans on the surface.
     const Vector3d s0 = CoverageSample(frame, u + tangents_[j].col(0), nullptr) -
                         CoverageSample(frame, u - tangents_[j].col(0), nullptr);
@@ -146,8 +148,8 @@ void CoverageTerm::Refresh(const FitVector& x) {
     const double area = s0.cross(s1).norm();
     if (!(area > 0.0) || !std::isfinite(area)) continue;
     active_.push_back(static_cast<int>(j));
-    share_.push_back(area);
-    total += area;
+    share_.push_back(area * facing);
+    total += area * facing;
   }
   for (double& s : share_) s *= weight_ / total;
 }

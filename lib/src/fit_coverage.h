@@ -12,7 +12,10 @@
 //     C(x) = w sum_j (A_j / A) rho( max(0, |X_j(x) - q_nn(j)| - d0)^2 )
 //
 // sums over fixed surface samples j that face the camera (frozen within a solve, refreshed
-// between solves with their area shares A_j / A), with X_j the sample's position, q_nn(j) its
+// between solves with their shares A_j / A of the visible surface's projected area, A_j the
+// sample's area times the cosine between its normal and the ray to the camera: a camera sees
+// a patch with about that many points, so a surface seen at a grazing angle, where a real sensor
+// returns few or no points, asks for little coverage), with X_j the sample's position, q_nn(j) its
 // nearest observed point (looked up at every evaluation: the distance to a point set is
 // continuous, its gradient exact almost everywhere), d0 a dead zone of the order of the point
 // spacing (a sample between points on a well-fitted surface costs nothing) and rho the bounded
