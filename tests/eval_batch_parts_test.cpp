@@ -30,8 +30,8 @@ TEST(EvalBatchParts, ScissorsGetAPartsLineThatBeatsTheSingleFit) {
     EXPECT_EQ(single["solver"], "ceres");
     EXPECT_EQ(parts["solver"], "ceres+parts");
     EXPECT_EQ(single["scene"], parts["scene"]);
-    // Scissors split (2-4 parts measured) and the union is far closer to the true mesh (4-6.5 mm
-    // against 11-13 mm for one superquadric).
+    // Scissors split (3-4 parts measured) and the union is far closer to the true mesh (3.7-4.2 mm
+    // against 8-10 mm for one superquadric, both fitted with the scene's camera).
     EXPECT_GE(parts["fit"]["parts"].get<int>(), 2);
     EXPECT_LT(parts["fit"]["chamfer_m"].get<double>(), 0.7 * single["fit"]["chamfer_m"].get<double>());
     EXPECT_GT(parts["fit"]["time_ms"].get<double>(), single["fit"]["time_ms"].get<double>());

@@ -280,6 +280,25 @@ TEST(SqFitViewpoint, ParsesTheOptionAndUsesThePcdViewpoint) {
   for (int k = 0; k < 3; ++k) size.push_back(ja["superquadric"]["size"][k].get<double>());
   std::sort(size.rbegin(), size.rend());
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(size[k], truth.size[k], 0.002);
+  // The fit records its camera.
+  ASSERT_TRUE(ja["fit"].contains("viewpoint")) << ja.dump();
+  EXPECT_NEAR(ja["fit"]["viewpoint"][1].get<double>(), -0.2, 1e-12);
+
+  // Default (auto): a PCD VIEWPOINT away from the origin is used; a zero one, a text cloud and
+  // --viewpoint none give no camera.
+  const auto c = test::Run(fit + " " + Quote(dir + "/view.pcd") + " -o " + Quote(dir + "/c.json"));
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  auto jc = nlohmann::json::parse(test::ReadText(dir + "/c.json"));
+  EXPECT_EQ(jc["superquadric"], ja["superquadric"]);
+  EXPECT_EQ(jc["fit"]["viewpoint"], ja["fit"]["viewpoint"]);
+  pv.cloud.sensor_origin = Vector3d::Zero();
+  ASSERT_TRUE(WriteCloud(pv.cloud, dir + "/zero.pcd").ok());
+  for (const std::string& args : {Quote(dir + "/view.pcd") + " --viewpoint none", Quote(dir + "/zero.pcd"),
+                                  Quote(dir + "/view.txt")}) {
+    const auto r = test::Run(fit + " " + args + " -o " + Quote(dir + "/d.json"));
+    ASSERT_EQ(r.exit_code, 0) << args << ": " << r.err;
+    EXPECT_FALSE(nlohmann::json::parse(test::ReadText(dir + "/d.json"))["fit"].contains("viewpoint")) << args;
+  }
 }
 
 }  // namespace

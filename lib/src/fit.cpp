@@ -241,6 +241,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   result.outlier_model = FitLossName(o.loss);
   result.cost_form = o.cost;
   result.points_in = cloud.size();
+  result.viewpoint = o.viewpoint;
 
   // 1. Deterministic subsets: the points of the final solve, and the smaller candidate set.
   const std::size_t n_use = o.max_points == 0 ? cloud.size() : std::min(o.max_points, cloud.size());
@@ -539,6 +540,7 @@ nlohmann::json FitResult::ToJson() const {
       {"inlier_share", inlier_share},
       {"outlier_model", outlier_model},
   };
+  if (viewpoint.has_value()) fit["viewpoint"] = {viewpoint->x(), viewpoint->y(), viewpoint->z()};
   if (outlier_model == "mixture") {
     fit["inlier_weight_share"] = inlier_weight_share;
     fit["inlier_weight_count"] = inlier_weight_count;

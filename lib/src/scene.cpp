@@ -147,6 +147,9 @@ Expected<Scene> MakeScene(const ShapeSpec& shape, const SceneOptions& o) {
   scene.cloud.width = static_cast<std::uint32_t>(scene.cloud.points.size());
   scene.cloud.height = 1;
   scene.cloud.frame = "root";
+  // The camera centre goes into the PCD's VIEWPOINT, where sq-fit (--viewpoint, default auto)
+  // finds the sensor the cloud was seen from.
+  scene.cloud.sensor_origin = origin;
 
   scene.options_json = {{"seed", o.seed},
                         {"noise_sigma_m", o.noise_sigma_m},

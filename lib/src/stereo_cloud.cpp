@@ -101,6 +101,8 @@ PointCloud CloudFromDisparity(const DisparityMap& disparity, const RectifiedGeom
   cloud.width = std::uint32_t(w);
   cloud.height = std::uint32_t(h);
   cloud.frame = frame;
+  // The left camera's centre, where every point was seen from: the PCD's VIEWPOINT.
+  cloud.sensor_origin = output_from_left.translation();
   const double nan = std::numeric_limits<double>::quiet_NaN();
   cloud.points.assign(std::size_t(w) * h, Vector3d(nan, nan, nan));
   const bool has_colour = colour.width == w && colour.height == h && !colour.empty();

@@ -143,7 +143,9 @@ int RunBatch(int argc, char** argv) {
   t.Double("voxel", 0, "M", "sq-filter's downsampling voxel [m] (with --table-radius; 0 = off)",
            &po.filter_options.voxel_size_m, 0.0, 1.0);
   t.Flag("no-support", 0, "do not give the fit the table plane (the model may reach through the table)", &no_above_table);
-  t.Flag("fit-viewpoint", 0, "give the fit the scene's camera position (as sq-fit --viewpoint)", &po.fit_viewpoint);
+  bool no_fit_viewpoint = false;
+  t.Flag("no-fit-viewpoint", 0, "do not give the fit the scene's camera position (as sq-fit --viewpoint none)",
+         &no_fit_viewpoint);
   t.Size("chamfer-samples", 0, "N", "surface points queried per Chamfer direction (fewer than 'score': speed)",
          &po.fit_score.chamfer_query_samples, 1, 10'000'000);
   t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance",
@@ -159,6 +161,7 @@ int RunBatch(int argc, char** argv) {
   t.Output(&output, "JSON lines, '-' for stdout");
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
+  if (no_fit_viewpoint) po.fit_viewpoint = false;
   po.fit_above_table = !no_above_table;
   po.filter = po.scene.table_radius_m > 0.0;
   if (solvers != "ipopt") po.solvers = {FitSolver::kCeres};

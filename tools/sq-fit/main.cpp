@@ -32,7 +32,7 @@ sq::Expected<Eigen::Vector3d> ParseViewpoint(const std::string& text) {
     if (k == 2) return v;
     pos = comma + 1;
   }
-  return sq::InvalidArgument("expected X,Y,Z (three finite numbers) or 'pcd', got '" + text.substr(0, 60) + "'");
+  return sq::InvalidArgument("expected X,Y,Z (three finite numbers), auto, pcd or none, got '" + text.substr(0, 60) + "'");
 }
 
 }  // namespace
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
                 loss = FitLossName(o.loss), prior = FitPriorName(o.prior), hessian = FitHessianName(o.ipopt_hessian);
     bool no_restarts = false, parts = false;
     PartsOptions po;
-    std::string table_path, viewpoint;
+    std::string table_path, viewpoint = "auto";
     std::vector<double> plane;
     cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
                         "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
@@ -83,9 +83,11 @@ int main(int argc, char** argv) {
              "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",
              &table_path);
     t.Doubles("plane", 0, "a,b,c,d", "support plane in the cloud's frame, normal towards the object", 4, &plane);
-    t.String("viewpoint", 0, "X,Y,Z|pcd",
-             "camera centre in the cloud's frame and units ('pcd': the input PCD's VIEWPOINT translation): the "
-             "model's surface facing it must be covered by points",
+    t.String("viewpoint", 0, "auto|X,Y,Z|pcd|none",
+             "camera centre in the cloud's frame and units: the model's surface facing it must be covered by "
+             "points. 'pcd': the input PCD's VIEWPOINT translation (required); 'auto': that translation when the "
+             "input is a PCD whose VIEWPOINT is not at the origin (a zero VIEWPOINT is what tools write that do "
+             "not know the sensor; for a cloud in the camera frame give 0,0,0); 'none': no camera",
              &viewpoint);
     t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support_weight, 1e-6, 1e12);
     t.Flag("parts", 0,
@@ -121,7 +123,7 @@ int main(int argc, char** argv) {
       if (!p.ok()) return cli::Fail(p.status());
       o.support_plane = *p;
     }
-    if (!viewpoint.empty() && viewpoint != "pcd") {
+    if (viewpoint != "auto" && viewpoint != "pcd" && viewpoint != "none") {
       auto v = ParseViewpoint(viewpoint);
       if (!v.ok()) return cli::Fail(v.status().WithContext("--viewpoint"));
       o.viewpoint = *v;
@@ -134,6 +136,8 @@ int main(int argc, char** argv) {
     if (viewpoint == "pcd") {
       if (!cloud->sensor_origin.has_value())
         return cli::Fail(InvalidInput(DisplayName(input) + ": --viewpoint pcd: the input has no PCD VIEWPOINT line"));
+      o.viewpoint = *cloud->sensor_origin;
+    } else if (viewpoint == "auto" && cloud->sensor_origin.has_value() && !cloud->sensor_origin->isZero()) {
       o.viewpoint = *cloud->sensor_origin;
     }
     auto fit = FitSuperquadric(*cloud, o);

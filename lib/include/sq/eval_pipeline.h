@@ -35,9 +35,10 @@ struct ScenePipelineOptions {
   // plane sq-filter would estimate), so that the model stays above the table (FitOptions::
   // support_plane). Default true.
   bool fit_above_table = true;
-  // Give the fit the scene's camera position (FitOptions::viewpoint, as `sq-fit --viewpoint`): its
-  // visible-coverage term. Default off.
-  bool fit_viewpoint = false;
+  // Give the fit the scene's camera position (FitOptions::viewpoint, as `sq-fit --viewpoint`
+  // auto on the scene's PCD): its visible-coverage term. Default on (session 4: on 300 random
+  // scenes at 2 mm noise Chamfer 3.86 / 8.67 -> 2.38 / 6.14 mm; the same at 0 and 1 mm; README).
+  bool fit_viewpoint = true;
   // One fit (and its grasps and scores) per solver, in this order; at least one.
   std::vector<FitSolver> solvers = {FitSolver::kCeres};
   FitOptions fit;  // `solver` and `support_plane` are set per run

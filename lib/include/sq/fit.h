@@ -213,6 +213,7 @@ struct FitResult {
   std::size_t point_evaluations = 0;
   int best_candidate = 0;       // index of the candidate that won
   double scale_m = 1.0;         // the normalisation scale, in the cloud's units
+  std::optional<Vector3d> viewpoint;  // FitOptions::viewpoint, when the fit had one
   double rms_distance = 0.0;    // RMS radial distance of the used points to the surface, cloud units
   double inlier_share = 0.0;    // share of used points within 3 loss scales of the surface
   // "cauchy" (or the loss's name) by default; "mixture" with FitOptions::robust, which also
