@@ -7,17 +7,13 @@
 #include "sq/json_io.h"
 #include "sq/score.h"
 #include "sq/true_shape.h"
+#include "test_support.h"
 
 namespace sq {
 namespace {
 
-Superquadric Box(const Vector3d& size, const Vector3d& center) {
-  Superquadric s;
-  s.size = size;
-  s.epsilon = Eigen::Vector2d(0.2, 0.2);
-  s.center = center;
-  return s;
-}
+// Rounded boxes (exponents 0.2).
+Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center, 0.2); }
 
 TEST(PartsModel, UnionSamplesAreUniformAndOnTheOuterSurface) {
   // Two equal boxes apart, and a third box straddling the first: samples go by exposed area.

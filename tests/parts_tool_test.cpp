@@ -18,13 +18,7 @@ namespace {
 
 std::string Robot() { return std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml"; }
 
-Superquadric Box(const Vector3d& size, const Vector3d& center) {
-  Superquadric s;
-  s.size = size;
-  s.epsilon = Eigen::Vector2d(0.1, 0.1);
-  s.center = center;
-  return s;
-}
+Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center); }
 
 // The surface of the union of the boxes: each one's samples that lie outside the others.
 PointCloud UnionCloud(const std::vector<Superquadric>& boxes, std::size_t per_box) {

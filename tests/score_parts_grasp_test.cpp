@@ -5,17 +5,12 @@
 
 #include "sq/json_io.h"
 #include "sq/score.h"
+#include "test_support.h"
 
 namespace sq {
 namespace {
 
-Superquadric Box(const Vector3d& size, const Vector3d& center) {
-  Superquadric s;
-  s.size = size;
-  s.epsilon = Eigen::Vector2d(0.1, 0.1);
-  s.center = center;
-  return s;
-}
+Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center); }
 
 // A body 16 x 8 x 8 cm at the origin and a separate handle 3 x 3 x 8 cm whose centre is 12 cm
 // along x: the solid's centroid is at x = 0.12 * V_h / (V_b + V_h), about 8 mm.

@@ -86,4 +86,12 @@ std::vector<std::string> Entries(const std::string& dir) {
   return names;
 }
 
+Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double epsilon) {
+  Superquadric s;
+  s.size = size;
+  s.epsilon = Eigen::Vector2d(epsilon, epsilon);
+  s.center = center;
+  return s;
+}
+
 }  // namespace sq::test

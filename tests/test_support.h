@@ -1,8 +1,10 @@
-// Shared helpers for the tests: paths, running the built tools, scratch directories.
+// Shared helpers for the tests: paths, running the built tools, scratch directories, shapes.
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "sq/superquadric.h"
 
 namespace sq::test {
 
@@ -26,6 +28,10 @@ bool FileExists(const std::string& path);
 std::vector<std::string> Entries(const std::string& dir);
 std::string ReadText(const std::string& path);
 void WriteText(const std::string& path, const std::string& text);
+
+// An axis-aligned box-like superquadric: semi-axes `size`, centre `center`, both exponents
+// `epsilon` (squarer below 1).
+Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double epsilon = 0.1);
 
 }  // namespace sq::test
 
