@@ -9,7 +9,7 @@
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
 // Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
-//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
@@ -178,6 +178,7 @@ int main(int argc, char** argv) {
   if (args.count("coverage_samples")) options.coverage_samples = std::atoi(args["coverage_samples"].c_str());
   if (args.count("coverage_dead_zone")) options.coverage_dead_zone = std::atof(args["coverage_dead_zone"].c_str());
   if (args.count("coverage_cap")) options.coverage_cap = std::atof(args["coverage_cap"].c_str());
+  if (args.count("clamp")) options.coverage_clamp_factor = std::atof(args["clamp"].c_str());
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views).
   const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;

@@ -13,6 +13,7 @@
 #include "../lib/src/fit_coverage.h"
 #include "../lib/src/fit_grid.h"
 #include "sq/cloud_io.h"
+#include "sq/filter.h"
 #include "sq/fit.h"
 #include "sq/metrics.h"
 #include "sq/scene.h"
@@ -179,6 +180,45 @@ TEST(FitCoverage, RayCastViewsAreFittedExactly) {
     SCOPED_TRACE("scene " + std::to_string(index) + ": Chamfer " + std::to_string(chamfer_mm) + " mm");
     EXPECT_LT(chamfer_mm, 1.2);  // the metric's sampling floor here is 0.5-0.9 mm; area-only weighting: 2.2 and 4.0
     EXPECT_LT((fit->superquadric.center - truth.center).norm(), 1e-3);
+  }
+}
+
+// The cereal box (19 x 6 x 24 cm) seen nearly face-on, 2 mm noise, after sq-filter (scene seeds
+// 44 and 56, the paper batch's cereal_box/43 and /55): the candidates, solved without the coverage
+// term, grow the hidden 6 cm depth far behind the data, where the term's bounded loss cannot pull
+// it back (85 and 47 mm Chamfer); the second start cut back to the data
+// (FitOptions::coverage_clamp_factor) recovers the box (6.6 and 6.8 mm).
+TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
+  for (std::uint64_t seed : {44u, 56u}) {
+    auto shape = PaperObject("cereal_box");
+    ASSERT_TRUE(shape.ok());
+    SceneOptions so;
+    so.noise_sigma_m = 0.002;
+    so.table_radius_m = 0.15;
+    so.seed = seed;
+    auto scene = MakeScene(*shape, so);
+    ASSERT_TRUE(scene.ok()) << scene.status().message();
+    // sq-filter's chain as in sq-eval batch --table-radius 0.15 (its table band takes the box's
+    // lowest centimetre with the table).
+    FilterOptions fo;
+    fo.voxel_size_m = 0.002;
+    fo.up = scene->table.normal;
+    auto filtered = FilterScene(scene->cloud, fo);
+    ASSERT_TRUE(filtered.ok() && filtered->plane.has_value()) << filtered.status().message();
+    FitOptions o;
+    o.support_plane = filtered->plane;
+    o.viewpoint = scene->camera.position();
+    const Superquadric& truth = scene->truth.superquadric();
+    auto cut = FitSuperquadric(filtered->object, o);
+    o.coverage_clamp_factor = 0.0;
+    auto grown = FitSuperquadric(filtered->object, o);
+    ASSERT_TRUE(cut.ok() && grown.ok());
+    const double with_mm = 1e3 * SuperquadricChamfer(cut->superquadric, truth, 4000, 20000).symmetric;
+    const double without_mm = 1e3 * SuperquadricChamfer(grown->superquadric, truth, 4000, 20000).symmetric;
+    SCOPED_TRACE("seed " + std::to_string(seed) + ": " + std::to_string(without_mm) + " -> " + std::to_string(with_mm) +
+                 " mm");
+    EXPECT_GT(without_mm, 20.0);
+    EXPECT_LT(with_mm, 12.0);
   }
 }
 

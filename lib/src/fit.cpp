@@ -116,6 +116,8 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (o.viewpoint.has_value() && !o.viewpoint->allFinite()) return InvalidArgument("viewpoint: expected a finite point");
   if (!(o.viewpoint_size_penalty >= 0.0)) return InvalidArgument("viewpoint_size_penalty: expected >= 0");
   if (!(o.coverage_weight > 0.0)) return InvalidArgument("coverage_weight: expected > 0");
+  if (!(o.coverage_clamp_factor == 0.0 || o.coverage_clamp_factor > 1.0))
+    return InvalidArgument("coverage_clamp_factor: expected 0 or > 1");
   if (o.coverage_samples < 1 || o.coverage_samples > 32) return InvalidArgument("coverage_samples: expected 1 to 32");
   if (!(o.coverage_dead_zone >= 0.0)) return InvalidArgument("coverage_dead_zone: expected >= 0");
   if (!(o.coverage_cap > 0.0 && o.coverage_cap <= 1.0)) return InvalidArgument("coverage_cap: expected a value in (0, 1]");
@@ -229,6 +231,30 @@ Status ValidateFitCloud(const std::vector<Vector3d>& points) {
   if (pa.std_dev[2] < 1e-4 * pa.std_dev[0])
     return InvalidInput("the points are planar (thickness below 0.01 % of their extent)");
   return Status::Ok();
+}
+
+// With a viewpoint, the start x with every size that reaches more than `factor` times beyond the
+// points (2 % / 98 % quantiles along that model axis) cut back to the points' half-extent there,
+// and the centre moved to their middle; nullopt when no size reaches that far. The candidates are
+// solved without the coverage term, so a hidden depth can grow far behind the data (a thin box seen
+// face-on), where the term's bounded loss has no gradient left to pull it back.
+std::optional<FitVector> ClampedToData(const FitVector& x, const std::vector<Vector3d>& q, double factor) {
+  const FitFrame frame(x);
+  std::vector<double> c(q.size());
+  FitVector out = x;
+  bool clamped = false;
+  for (int k = 0; k < 3; ++k) {
+    const Vector3d axis = frame.rotation.col(k);
+    for (std::size_t i = 0; i < q.size(); ++i) c[i] = axis.dot(q[i] - frame.center);
+    const double lo = Quantile(c, 0.02), hi = Quantile(c, 0.98);
+    const double half = 0.5 * (hi - lo);
+    if (!(frame.size[k] > factor * half) || !(half > 0.0)) continue;
+    out[kFitSize + k] = half;
+    out.segment<3>(kFitCenter) += axis * (0.5 * (lo + hi));
+    clamped = true;
+  }
+  if (!clamped) return std::nullopt;
+  return out;
 }
 
 Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o) {
@@ -487,7 +513,15 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   }
   problem.max_iterations = o.max_iterations;
   problem.tolerance = o.tolerance;
-  const internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
+  internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
+  if (coverage != nullptr && final_solve.usable && o.coverage_clamp_factor > 0.0) {
+    if (const auto clamped = ClampedToData(final_solve.x, q, o.coverage_clamp_factor)) {
+      const internal::SolveOutcome alternative = solve(*clamped, o.euclidean_rounds);
+      if (alternative.usable && alternative.cost < final_solve.cost) {
+        final_solve = alternative;
+      }
+    }
+  }
   result.point_evaluations = problem.point_evaluations;
   result.status = final_solve.status;
   result.converged = final_solve.converged;
