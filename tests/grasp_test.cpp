@@ -157,7 +157,7 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
 // set, the six paper objects at 1 mm noise.
 TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   const RobotDescription robot = Icub();
-  int total = 0, ok = 0, ok_view = 0;
+  int total = 0, ok = 0, ok_view = 0, ok_camera_fit = 0;
   for (const ShapeSpec& shape : PaperObjects()) {
     SceneOptions so;
     so.noise_sigma_m = 0.001;
@@ -169,6 +169,21 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
     auto fit = FitSuperquadric(scene->cloud, fo);
     ASSERT_TRUE(fit.ok()) << shape.name << ": " << fit.status().message();
     const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, robot, {"right", "left"}, GraspOptions{});
+    {
+      // The chain's default: the fit is given the scene's camera (sq-fit --viewpoint auto on the
+      // scene's PCD VIEWPOINT).
+      FitOptions co = fo;
+      co.viewpoint = scene->camera.position();
+      auto camera_fit = FitSuperquadric(scene->cloud, co);
+      ASSERT_TRUE(camera_fit.ok()) << shape.name << ": " << camera_fit.status().message();
+      const GraspResult rc = ComputeGrasps(camera_fit->superquadric, scene->table, robot, {"right", "left"}, GraspOptions{});
+      ASSERT_GE(rc.best, 0) << shape.name << ": " << rc.message;
+      const GraspCandidate& gc = rc.grasps[rc.best];
+      const GraspCheck cc = CheckGrasp(gc, *robot.FindHand(gc.hand), scene->truth, scene->table);
+      if (cc.ok) ++ok_camera_fit;
+      else
+        std::cout << "not ok with the camera: " << shape.name << ": centre offset " << cc.centre_offset_m << "\n";
+    }
     {
       // The same with the scene's camera as the viewpoint (GraspOptions::viewpoint_root).
       GraspOptions vo;
@@ -198,6 +213,8 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   // viewpoint too (the cereal box fails with it as well: measured 5.5 cm off).
   EXPECT_GE(ok, 5);
   EXPECT_GE(ok_view, 5);
+  // With the camera in the fit the cereal box's hidden depth is pinned: 6 of 6.
+  EXPECT_EQ(ok_camera_fit, 6);
 }
 
 // GraspOptions::viewpoint_root: a box whose model has the error a fit of a partial view makes (the
