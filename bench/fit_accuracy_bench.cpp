@@ -13,7 +13,7 @@
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
-//        [screen=12] [keep=1] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
+//        [screen=12] [keep=1] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
 // and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
 // then gives the fit that table (FitOptions::support_plane).
@@ -160,6 +160,7 @@ int main(int argc, char** argv) {
   if (args.count("sparse_factor")) options.sparse_factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
   if (args.count("hessian")) options.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
+  if (args.count("noise_tolerance")) options.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
   if (args.count("tolerance")) options.tolerance = std::atof(args["tolerance"].c_str());
   if (args.count("candidate_tolerance")) options.candidate_tolerance = std::atof(args["candidate_tolerance"].c_str());
   if (args.count("screen")) options.candidate_screen_iterations = std::atoi(args["screen"].c_str());

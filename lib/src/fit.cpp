@@ -101,6 +101,7 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("robust: not available with the euclidean cost (both weight the residuals)");
   if (o.robust_rounds < 1) return InvalidArgument("robust_rounds: expected >= 1");
   if (o.robust_iterations < 1) return InvalidArgument("robust_iterations: expected >= 1");
+  if (!(o.robust_tolerance > 0.0)) return InvalidArgument("robust_tolerance: expected > 0");
   if (o.robust_core_neighbours < 1) return InvalidArgument("robust_core_neighbours: expected >= 1");
   if (!(o.robust_core_factor == 0.0 || o.robust_core_factor > 1.0))
     return InvalidArgument("robust_core_factor: expected 0 (off) or > 1");
@@ -108,6 +109,7 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("robust_core_min_share: expected a value in [0, 1)");
   if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
   if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
+  if (!(o.noise_tolerance >= 0.0)) return InvalidArgument("noise_tolerance: expected >= 0");
   if (!(o.support_weight > 0.0)) return InvalidArgument("support_weight: expected > 0");
   if (o.support_plane.has_value() &&
       !(o.support_plane->normal.allFinite() && std::isfinite(o.support_plane->offset) &&
@@ -453,7 +455,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     // likeliest under the mixture wins.
     if (!o.robust_keep_loss) problem.loss = FitLoss::kNone;
     problem.max_iterations = o.robust_iterations;
-    problem.tolerance = o.candidate_tolerance;
+    problem.tolerance = o.robust_tolerance;
     auto em = [&](const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
       FitVector x = start;
       for (int round = 0; round < o.robust_rounds; ++round) {
@@ -513,13 +515,12 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   }
   problem.max_iterations = o.max_iterations;
   problem.tolerance = o.tolerance;
+  problem.noise_tolerance = o.robust ? 0.0 : o.noise_tolerance;  // FitOptions::noise_tolerance
   internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
   if (coverage != nullptr && final_solve.usable && o.coverage_clamp_factor > 0.0) {
     if (const auto clamped = ClampedToData(final_solve.x, q, o.coverage_clamp_factor)) {
       const internal::SolveOutcome alternative = solve(*clamped, o.euclidean_rounds);
-      if (alternative.usable && alternative.cost < final_solve.cost) {
-        final_solve = alternative;
-      }
+      if (alternative.usable && alternative.cost < final_solve.cost) final_solve = alternative;
     }
   }
   result.point_evaluations = problem.point_evaluations;

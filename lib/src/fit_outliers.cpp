@@ -1,11 +1,13 @@
 // Sparse-point rejection before the fit: uniform outliers around an object are far sparser than
 // the sampled surface, so their distance to the k-th nearest neighbour is several times the
-// median one. PCL's kd-tree does the neighbour search.
+// median one. The neighbour search is the exact grid of fit_grid.h: with PCL's kd-tree
+// (KdTreeFLANN) the 1,000 queries of a default fit took 4-5 ms CPU, as long as the whole
+// candidate stage of a clean view (perf, fit_accuracy_bench); the grid takes a fraction of that.
 #include <algorithm>
+#include <cmath>
+#include <utility>
 
-#include <pcl/kdtree/kdtree_flann.h>
-#include <pcl/point_types.h>
-
+#include "fit_grid.h"
 #include "fit_problem.h"
 
 namespace sq::internal {
@@ -13,22 +15,13 @@ namespace sq::internal {
 std::vector<bool> SparsePoints(const std::vector<Vector3d>& points, int k, double factor) {
   std::vector<bool> sparse(points.size(), false);
   if (k < 1 || points.size() <= static_cast<std::size_t>(k) + 1) return sparse;
-  // Centre before the float conversion so that clouds far from the origin keep their precision.
-  const Vector3d origin = points.front();
-  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-  cloud->reserve(points.size());
-  for (const Vector3d& p : points) {
-    const Eigen::Vector3f q = (p - origin).cast<float>();
-    cloud->push_back(pcl::PointXYZ(q.x(), q.y(), q.z()));
-  }
-  pcl::KdTreeFLANN<pcl::PointXYZ> tree;
-  tree.setInputCloud(cloud);
-  std::vector<int> index(k + 1);
-  std::vector<float> sq_dist(k + 1);
+  PointGrid grid;
+  grid.Build(points);
   std::vector<double> kth(points.size(), 0.0);
+  std::vector<std::pair<double, int>> nearest;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    // k + 1 neighbours: the point itself comes first.
-    if (tree.nearestKSearch(cloud->points[i], k + 1, index, sq_dist) == k + 1) kth[i] = std::sqrt(sq_dist[k]);
+    grid.KNearest(points[i], k, static_cast<int>(i), &nearest);
+    if (static_cast<int>(nearest.size()) == k) kth[i] = std::sqrt(nearest.back().first);
   }
   std::vector<double> sorted = kth;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());

@@ -25,6 +25,9 @@ struct FitProblem {
   FitVector lower, upper, start;
   int max_iterations = 200;
   double tolerance = 1e-7;
+  // Ceres only: stop when an iteration lowers the objective by less than this many times the
+  // data's noise level over N (FitOptions::noise_tolerance, fit_ceres.cpp); 0 = `tolerance` only.
+  double noise_tolerance = 0.0;
   FitHessian hessian = FitHessian::kGaussNewton;  // Ipopt only
   double size_penalty = 0.0;  // lambda: one extra residual sqrt(lambda) (a1 + a2 + a3) / 3
   // Per-point factors on the raw residuals (the cosines of FitCost::kEuclidean); empty = 1.

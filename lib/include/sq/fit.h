@@ -102,6 +102,8 @@ struct FitOptions {
   bool robust = false;
   int robust_rounds = 3;       // EM rounds per start (>= 1)
   int robust_iterations = 15;  // iteration limit of each weighted solve (>= 1)
+  // Convergence tolerance of each weighted solve (> 0); 1e-4, as the candidates'.
+  double robust_tolerance = 1e-4;
   // Runners-up of the candidate stage that also get the EM rounds in candidate switching (>= 0).
   int robust_switch_candidates = 1;
   // Robust initialisation: the principal frame, the extents and the candidates' points come from
@@ -145,12 +147,28 @@ struct FitOptions {
   int candidate_screen_iterations = 0;
   int candidate_keep = 1;
   // Convergence tolerance of the candidate solves (> 0): 1e-4, ranking needs no more (README).
+  // 1e-3 cut the work of noisy views by a third but picked a worse candidate for clean table-top
+  // views (tests/fit_coverage_test.cpp).
   double candidate_tolerance = 1e-4;
   // Iteration limit of each solve (>= 1), and the solver's convergence tolerance (> 0; Ipopt
   // "tol", Ceres function/parameter tolerance, gradient tolerance 1e-2 x this). Default 1e-6:
   // 1e-7 cost 60 % more final iterations on noisy views for no measured accuracy (README).
   int max_iterations = 200;
   double tolerance = 1e-6;
+  // Ceres final solve only, not with `robust` (there it made the median Chamfer with 2 mm
+  // noise 2.41 instead of 1.94 mm, report seeds): also stop when an iteration lowers the objective by less than
+  // k s^2 / N, s^2 the data's noise level (the median robustified squared residual at the start
+  // over 0.455) and N the points (fit_ceres.cpp): a change of s^2 / N moves the parameters by
+  // about one standard error. >= 0; 0 = `tolerance` alone. Default 0.3 (a relative decrease of
+  // about 3e-4 with 1,000 noisy points): with 2 mm noise the final solve otherwise crawls along
+  // the flat hidden-depth valley (median 22 iterations without the rule, 5 with it) for no
+  // accuracy: fit_accuracy_bench seeds=report points=1000, median / p90 / max Chamfer with 2 mm
+  // noise 2.52 / 10.92 / 16.4 mm without, 2.33 / 10.55 / 17.0 with (viewpoint=1: 2.09 / 5.78 /
+  // 35.0 and 1.88 / 5.66 / 35.0); clean and 10 % outlier views unchanged. Clean views (s^2 near
+  // 0) keep `tolerance`. Also applied to the candidates it saved a third of a noisy fit's work
+  // but left the flat box of tests/sq_fit_tool_test.cpp 3.9 mm above its table; `tolerance` 1e-4
+  // for all views stopped a cylinder with 10 % outliers early (2.2 instead of 0.4 mm).
+  double noise_tolerance = 0.3;
   FitHessian ipopt_hessian = FitHessian::kGaussNewton;
   std::uint64_t seed = 1;
   // The table the object stands on (sq-filter's "plane", normal towards the object), in the
