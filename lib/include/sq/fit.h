@@ -159,16 +159,18 @@ struct FitOptions {
   // noise 2.41 instead of 1.94 mm, report seeds): also stop when an iteration lowers the objective by less than
   // k s^2 / N, s^2 the data's noise level (the median robustified squared residual at the start
   // over 0.455) and N the points (fit_ceres.cpp): a change of s^2 / N moves the parameters by
-  // about one standard error. >= 0; 0 = `tolerance` alone. Default 0.3 (a relative decrease of
-  // about 3e-4 with 1,000 noisy points): with 2 mm noise the final solve otherwise crawls along
-  // the flat hidden-depth valley (median 22 iterations without the rule, 5 with it) for no
-  // accuracy: fit_accuracy_bench seeds=report points=1000, median / p90 / max Chamfer with 2 mm
-  // noise 2.52 / 10.92 / 16.4 mm without, 2.33 / 10.55 / 17.0 with (viewpoint=1: 2.09 / 5.78 /
-  // 35.0 and 1.88 / 5.66 / 35.0); clean and 10 % outlier views unchanged. Clean views (s^2 near
-  // 0) keep `tolerance`. Also applied to the candidates it saved a third of a noisy fit's work
-  // but left the flat box of tests/sq_fit_tool_test.cpp 3.9 mm above its table; `tolerance` 1e-4
-  // for all views stopped a cylinder with 10 % outliers early (2.2 instead of 0.4 mm).
-  double noise_tolerance = 0.3;
+  // about one standard error. >= 0; 0 = `tolerance` alone. Default 0 (off): on the random views of
+  // fit_accuracy_bench (seeds=report, 1,000 points, 2 mm noise) 0.3 cut the final solve from 22 to
+  // 5 iterations and the noisy CPU time by about 40 % with the Chamfer no worse (viewpoint=1:
+  // 2.09 / 5.78 -> 1.88 / 5.66 mm), but on the ray-cast table-top scenes of `sq-eval batch` (300
+  // random objects, the scene's camera) it costs accuracy: median / p90 Chamfer at 1 mm noise
+  // 1.55 / 4.40 mm off, 1.62 / 4.52 at 0.03, 1.72 / 4.52 at 0.1, 1.79 / 4.53 at 0.3; at 2 mm
+  // 2.39 / 5.37 off, 2.73 / 5.63 at 0.3. A speed-for-accuracy knob, measured in the README. Clean
+  // views (s^2 near 0) keep `tolerance` anyway. Also applied to the candidates it saved a third
+  // of a noisy fit's work but left the flat box of tests/sq_fit_tool_test.cpp 3.9 mm above its
+  // table; `tolerance` 1e-4 for all views stopped a cylinder with 10 % outliers early (2.2
+  // instead of 0.4 mm).
+  double noise_tolerance = 0.0;
   FitHessian ipopt_hessian = FitHessian::kGaussNewton;
   std::uint64_t seed = 1;
   // The table the object stands on (sq-filter's "plane", normal towards the object), in the
