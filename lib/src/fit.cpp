@@ -235,6 +235,21 @@ Status ValidateFitCloud(const std::vector<Vector3d>& points) {
   return Status::Ok();
 }
 
+namespace {
+
+// The extent of the points along each column of `axes` measured from `origin`, between their
+// 2 % and 98 % quantiles (the object, not a few stray points): half its length and its middle.
+void QuantileExtents(const std::vector<Vector3d>& points, const Matrix3d& axes, const Vector3d& origin, Vector3d* half,
+                     Vector3d* mid) {
+  std::vector<double> c(points.size());
+  for (int k = 0; k < 3; ++k) {
+    for (std::size_t i = 0; i < points.size(); ++i) c[i] = axes.col(k).dot(points[i] - origin);
+    const double lo = Quantile(c, 0.02), hi = Quantile(c, 0.98);
+    (*half)[k] = 0.5 * (hi - lo);
+    (*mid)[k] = 0.5 * (hi + lo);
+  }
+}
+
 // With a viewpoint, the start x with every size that reaches more than `factor` times beyond the
 // points (2 % / 98 % quantiles along that model axis) cut back to the points' half-extent there,
 // and the centre moved to their middle; nullopt when no size reaches that far. The candidates are
@@ -242,22 +257,21 @@ Status ValidateFitCloud(const std::vector<Vector3d>& points) {
 // face-on), where the term's bounded loss has no gradient left to pull it back.
 std::optional<FitVector> ClampedToData(const FitVector& x, const std::vector<Vector3d>& q, double factor) {
   const FitFrame frame(x);
-  std::vector<double> c(q.size());
+  Vector3d half, mid;
+  QuantileExtents(q, frame.rotation, frame.center, &half, &mid);
   FitVector out = x;
   bool clamped = false;
   for (int k = 0; k < 3; ++k) {
-    const Vector3d axis = frame.rotation.col(k);
-    for (std::size_t i = 0; i < q.size(); ++i) c[i] = axis.dot(q[i] - frame.center);
-    const double lo = Quantile(c, 0.02), hi = Quantile(c, 0.98);
-    const double half = 0.5 * (hi - lo);
-    if (!(frame.size[k] > factor * half) || !(half > 0.0)) continue;
-    out[kFitSize + k] = half;
-    out.segment<3>(kFitCenter) += axis * (0.5 * (lo + hi));
+    if (!(frame.size[k] > factor * half[k]) || !(half[k] > 0.0)) continue;
+    out[kFitSize + k] = half[k];
+    out.segment<3>(kFitCenter) += frame.rotation.col(k) * mid[k];
     clamped = true;
   }
   if (!clamped) return std::nullopt;
   return out;
 }
+
+}  // namespace
 
 Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -307,16 +321,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   for (std::size_t i = 0; i < used.size(); ++i) q[i] = pa.axes.transpose() * (used[i] - pa.centroid);
   for (std::size_t i = 0; i < init.size(); ++i) q_init[i] = pa.axes.transpose() * (init[i] - pa.centroid);
   Vector3d half, mid;
-  {
-    std::vector<double> c(q_init.size());
-    for (int k = 0; k < 3; ++k) {
-      for (std::size_t i = 0; i < q_init.size(); ++i) c[i] = q_init[i][k];
-      // 2 % / 98 % quantiles: the extents of the object, not of a few stray points.
-      const double lo = Quantile(c, 0.02), hi = Quantile(c, 0.98);
-      half[k] = 0.5 * (hi - lo);
-      mid[k] = 0.5 * (hi + lo);
-    }
-  }
+  QuantileExtents(q_init, Matrix3d::Identity(), Vector3d::Zero(), &half, &mid);
   const double scale = half.maxCoeff();
   if (!(scale > 0.0)) return InvalidInput("the points have no extent");
   result.scale_m = scale;
@@ -388,6 +393,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     int index = 0;
   };
   std::vector<Candidate> candidates;
+  const auto by_cost = [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; };
   if (o.restarts) {
     std::vector<Vector3d> q_small;
     for (std::size_t i : RandomSubset(q_init.size(), std::min(o.candidate_points, q_init.size()), o.seed + 1))
@@ -413,7 +419,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     }
     // Stable order by cost (ties by index) so that the choice is deterministic.
     std::stable_sort(candidates.begin(), candidates.end(),
-                     [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
+                     by_cost);
     if (screen > 0 && !candidates.empty()) {
       problem.max_iterations = std::max(1, o.candidate_iterations - screen);
       const std::size_t n_keep = std::min<std::size_t>(std::max(keep, 1), candidates.size());
@@ -423,7 +429,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
         if (s.usable) candidates[i].outcome = s;
       }
       std::stable_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(n_keep),
-                       [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
+                       by_cost);
     }
     // With a viewpoint: rank by data plus coverage, each candidate with its own visible samples.
     if (coverage != nullptr) {
@@ -434,7 +440,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
       }
       problem.coverage = nullptr;
       std::stable_sort(candidates.begin(), candidates.end(),
-                       [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; });
+                       by_cost);
     }
     if (!candidates.empty()) {
       best = candidates.front().outcome.x;
