@@ -30,13 +30,12 @@ TEST(Parts, SplitsAnLShapeIntoItsTwoBoxesAndKeepsOneBoxWhole) {
   post.center = Vector3d(-0.065, 0.0, 0.075);  // standing on the base's end
   const PointCloud cloud = TwoBoxUnion(base, post);
 
-  const PartFitter fitter = [](const PointCloud& c) -> Expected<Superquadric> {
+  PartFitter fitter;
+  {
     FitOptions o;
     o.max_points = 400;
-    auto r = FitSuperquadric(c, o);
-    if (!r.ok()) return r.status();
-    return r->superquadric;
-  };
+    fitter = PartFitterFor(o);  // outlives `o`: the fitter holds its own copy
+  }
   auto result = FitParts(cloud, fitter);
   ASSERT_TRUE(result.ok()) << result.status().message();
   ASSERT_EQ(result->parts.size(), 2u) << "leaves " << result->leaves << " merges " << result->merges;

@@ -61,14 +61,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
   CpuLap lap;
   const std::string solver = std::string(FitSolverName(fit_options.solver)) + "+parts";
   Expected<PartsResult> split = single.ok() ? Expected<PartsResult>(Infeasible("no parts")) : single.status();
-  if (single.ok()) {
-    const PartFitter fitter = [&fit_options](const PointCloud& c) -> Expected<Superquadric> {
-      auto f = FitSuperquadric(c, fit_options);
-      if (!f.ok()) return f.status();
-      return f->superquadric;
-    };
-    split = FitParts(*cloud, fitter, o.parts_options);
-  }
+  if (single.ok()) split = FitParts(*cloud, PartFitterFor(fit_options), o.parts_options);
   std::vector<Superquadric> models;
   if (split.ok())
     for (const auto& part : split->parts) models.push_back(part.model);

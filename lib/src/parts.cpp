@@ -195,6 +195,14 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
   return result;
 }
 
+PartFitter PartFitterFor(const FitOptions& options) {
+  return [options](const PointCloud& cloud) -> Expected<Superquadric> {
+    auto fit = FitSuperquadric(cloud, options);
+    if (!fit.ok()) return fit.status();
+    return fit->superquadric;
+  };
+}
+
 nlohmann::json SuperquadricPart::ToJson() const {
   return {{"superquadric", SuperquadricToJson(model)},
           {"points", point_indices.size()},

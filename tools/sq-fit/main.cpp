@@ -153,12 +153,7 @@ int main(int argc, char** argv) {
     nlohmann::json doc = r.ToJson();
     std::vector<Superquadric> meshed = {r.superquadric};  // what --mesh writes
     if (parts) {
-      const PartFitter fitter = [&o](const PointCloud& c) -> Expected<Superquadric> {
-        auto f = FitSuperquadric(c, o);
-        if (!f.ok()) return f.status();
-        return f->superquadric;
-      };
-      auto split = FitParts(*cloud, fitter, po);
+      auto split = FitParts(*cloud, PartFitterFor(o), po);
       if (!split.ok()) return cli::Fail(split.status().WithContext(DisplayName(input) + ": --parts"));
       std::vector<Superquadric> models;
       nlohmann::json list = nlohmann::json::array();

@@ -17,8 +17,15 @@
 
 namespace sq {
 
+struct FitOptions;  // sq/fit.h; declared only, so that FitParts stays independent of the single fit
+
 // Fits one superquadric to a cloud (e.g. a wrapper around FitSuperquadric).
 using PartFitter = std::function<Expected<Superquadric>(const PointCloud& cloud)>;
+
+// The fitter of sq-fit --parts and of the evaluation pipeline's parts line: FitSuperquadric with
+// `options` on each part, returning its superquadric or the fit's failure status. The options are
+// copied into the fitter, which may therefore outlive the caller's object.
+PartFitter PartFitterFor(const FitOptions& options);
 
 struct PartsOptions {
   // Recursive splits by a plane through the centroid normal to the main principal axis; at most
