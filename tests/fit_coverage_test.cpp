@@ -296,7 +296,8 @@ TEST(SqFitViewpoint, ParsesTheOptionAndUsesThePcdViewpoint) {
   pv.cloud.sensor_origin.reset();
   ASSERT_TRUE(WriteCloud(pv.cloud, dir + "/view.txt").ok());
   const std::string fit = Quote(test::ToolPath("sq-fit"));
-  for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "1,,3", "1,2,inf"}) {
+  // Numbers as every numeric option reads them (cli.h): nan and an underflow to 0 are rejected too.
+  for (const char* bad : {"1,2", "1,2,3,4", "a,b,c", "1,,3", "1,2,inf", "nan,0,0", "1e-400,0,0"}) {
     const auto r = test::Run(fit + " " + Quote(dir + "/view.pcd") + " --viewpoint=" + Quote(bad) + " -o " +
                              Quote(dir + "/bad.json"));
     EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.err;

@@ -29,12 +29,33 @@ std::string FormatDouble(double v) {
   return s.str();
 }
 
-Status ParseDouble(const char* text, const std::string& option, double min, double max, double* out) {
+// The number syntax of every numeric option: the whole text is one strtod number, finite and
+// neither overflowing nor underflowing. False (and *out untouched) for anything else.
+bool ParseFiniteNumber(const char* text, double* out) {
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v))
-    return InvalidArgument("--" + option + ": '" + text + "' is not a number");
+  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  *out = v;
+  return true;
+}
+
+// The items of a comma-separated value, empty ones kept ("1,,3" has three, "" has one).
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    std::size_t comma = text.find(',', start);
+    if (comma == std::string::npos) comma = text.size();
+    items.push_back(text.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return items;
+}
+
+Status ParseDouble(const char* text, const std::string& option, double min, double max, double* out) {
+  double v;
+  if (!ParseFiniteNumber(text, &v)) return InvalidArgument("--" + option + ": '" + text + "' is not a number");
   if (v < min || v > max)
     return InvalidArgument("--" + option + ": " + text + " is out of range [" + FormatDouble(min) + ", " +
                            FormatDouble(max) + "]");
@@ -159,16 +180,11 @@ void OptionTable::Doubles(const char* name, char s, const char* metavar, const c
   std::string n = name;
   Add({name, s, metavar, help, def.empty() ? "none" : def, [=](const char* v) {
          std::vector<double> values;
-         std::string text = v;
-         std::size_t start = 0;
-         while (start <= text.size()) {
-           std::size_t comma = text.find(',', start);
-           if (comma == std::string::npos) comma = text.size();
+         for (const std::string& item : SplitCommas(v)) {
            double x;
-           SQ_RETURN_IF_ERROR(ParseDouble(text.substr(start, comma - start).c_str(), n, -std::numeric_limits<double>::infinity(),
+           SQ_RETURN_IF_ERROR(ParseDouble(item.c_str(), n, -std::numeric_limits<double>::infinity(),
                                           std::numeric_limits<double>::infinity(), &x));
            values.push_back(x);
-           start = comma + 1;
          }
          if (count > 0 && static_cast<int>(values.size()) != count)
            return InvalidArgument("--" + n + ": expected " + std::to_string(count) + " comma-separated numbers, got " +
@@ -293,6 +309,23 @@ OptionTable::Outcome OptionTable::Parse(int argc, char** argv, std::size_t max_p
   if (outcome.positional.size() > max_positional)
     return usage_error("too many arguments (unexpected '" + outcome.positional[max_positional] + "')");
   return outcome;
+}
+
+Expected<PointOrKeyword> ParsePointOrKeyword(const std::string& option, const std::string& text,
+                                             const std::vector<std::string>& keywords) {
+  PointOrKeyword result;
+  for (const auto& k : keywords)
+    if (text == k) {
+      result.keyword = k;
+      return result;
+    }
+  const std::vector<std::string> items = SplitCommas(text);
+  bool point = items.size() == 3;
+  for (std::size_t k = 0; point && k < 3; ++k) point = ParseFiniteNumber(items[k].c_str(), &result.point[k]);
+  if (point) return result;
+  std::string expected = "X,Y,Z (three finite numbers)";
+  for (std::size_t k = 0; k < keywords.size(); ++k) expected += (k + 1 < keywords.size() ? ", " : " or ") + keywords[k];
+  return InvalidArgument("--" + option + ": expected " + expected + ", got '" + text.substr(0, 60) + "'");
 }
 
 int RunTool(const char* name, const std::function<int()>& body) {

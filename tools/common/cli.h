@@ -5,6 +5,7 @@
 // them, -o/--output and --seed.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -92,6 +93,18 @@ class OptionTable {
   ToolInfo info_;
   std::vector<Option> options_;
 };
+
+// An option value that is either a point, three finite comma-separated numbers read as
+// OptionTable::Doubles reads them ("0.1,-0.2,0.35"), or exactly one of a tool's keywords
+// (sq-fit --viewpoint auto|pcd|none|X,Y,Z).
+struct PointOrKeyword {
+  std::string keyword;           // the keyword given; empty when a point was given
+  std::array<double, 3> point{};  // the point, when `keyword` is empty
+};
+// Parses `text`, the value of --`option`. Anything else is InvalidArgument (exit 2):
+// "--viewpoint: expected X,Y,Z (three finite numbers), auto, pcd or none, got '1,2'".
+Expected<PointOrKeyword> ParsePointOrKeyword(const std::string& option, const std::string& text,
+                                             const std::vector<std::string>& keywords);
 
 // Runs a tool's body: ignores SIGPIPE (so a closed pipe is a write error, not a silent death),
 // sets the program name for messages, and turns an escaped exception into exit 1 with a message.

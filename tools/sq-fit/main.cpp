@@ -1,8 +1,6 @@
 // sq-fit: fit one superquadric to a single-view point cloud (paper Eq. 2) and write the
 // fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface. With --parts,
 // also a multi-superquadric model (sq/parts.h): the "parts" list beside the single fit.
-#include <cmath>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -15,27 +13,6 @@
 #include "sq/parts_model.h"
 #include "sq/plane.h"
 #include "tool_io.h"
-
-namespace {
-
-// "X,Y,Z": three finite numbers separated by commas.
-sq::Expected<Eigen::Vector3d> ParseViewpoint(const std::string& text) {
-  Eigen::Vector3d v;
-  std::size_t pos = 0;
-  for (int k = 0; k < 3; ++k) {
-    const std::size_t comma = k < 2 ? text.find(',', pos) : text.size();
-    if (comma == std::string::npos) break;
-    const std::string item = text.substr(pos, comma - pos);
-    char* end = nullptr;
-    v[k] = std::strtod(item.c_str(), &end);
-    if (item.empty() || *end != '\0' || !std::isfinite(v[k])) break;
-    if (k == 2) return v;
-    pos = comma + 1;
-  }
-  return sq::InvalidArgument("expected X,Y,Z (three finite numbers), auto, pcd or none, got '" + text.substr(0, 60) + "'");
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   return sq::cli::RunTool("sq-fit", [&]() -> int {
@@ -127,21 +104,19 @@ int main(int argc, char** argv) {
       if (!p.ok()) return cli::Fail(p.status());
       o.support_plane = *p;
     }
-    if (viewpoint != "auto" && viewpoint != "pcd" && viewpoint != "none") {
-      auto v = ParseViewpoint(viewpoint);
-      if (!v.ok()) return cli::Fail(v.status().WithContext("--viewpoint"));
-      o.viewpoint = *v;
-    }
+    const auto camera = cli::ParsePointOrKeyword("viewpoint", viewpoint, {"auto", "pcd", "none"});
+    if (!camera.ok()) return cli::Fail(camera.status());
+    if (camera->keyword.empty()) o.viewpoint = Eigen::Vector3d(camera->point[0], camera->point[1], camera->point[2]);
     if (const Status s = ValidateFitOptions(o); !s.ok()) return cli::Fail(s);
 
     const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
     auto cloud = cli::LoadCloud(input);
     if (!cloud.ok()) return cli::Fail(cloud.status());
-    if (viewpoint == "pcd") {
+    if (camera->keyword == "pcd") {
       if (!cloud->sensor_origin.has_value())
         return cli::Fail(InvalidInput(DisplayName(input) + ": --viewpoint pcd: the input has no PCD VIEWPOINT line"));
       o.viewpoint = *cloud->sensor_origin;
-    } else if (viewpoint == "auto" && cloud->sensor_origin.has_value() && !cloud->sensor_origin->isZero()) {
+    } else if (camera->keyword == "auto" && cloud->sensor_origin.has_value() && !cloud->sensor_origin->isZero()) {
       o.viewpoint = *cloud->sensor_origin;
     }
     auto fit = FitSuperquadric(*cloud, o);
