@@ -65,19 +65,23 @@ Vector3d SizesAlongTruthAxes(const Superquadric& fit, const Superquadric& truth)
   return out;
 }
 
+// The default options with `change` applied must be refused as a bad argument.
+template <typename Change>
+void ExpectRejected(const char* what, Change change) {
+  FitOptions o;
+  change(o);
+  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument) << what;
+}
+
 TEST(Fit, DefaultOptionsValidate) { EXPECT_TRUE(ValidateFitOptions(FitOptions{}).ok()); }
 
 TEST(Fit, RejectsBadOptions) {
-  FitOptions o;
-  o.loss_scale = 0.0;
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
-  o = FitOptions{};
-  o.max_points = 5;
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
-  o = FitOptions{};
-  o.min_epsilon = 1.5;
-  o.max_epsilon = 1.0;
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  ExpectRejected("loss_scale 0", [](FitOptions& o) { o.loss_scale = 0.0; });
+  ExpectRejected("max_points 5", [](FitOptions& o) { o.max_points = 5; });
+  ExpectRejected("min_epsilon above max_epsilon", [](FitOptions& o) {
+    o.min_epsilon = 1.5;
+    o.max_epsilon = 1.0;
+  });
   EXPECT_FALSE(ParseFitCost("volume").ok());
   EXPECT_EQ(*ParseFitSolver("ipopt"), FitSolver::kIpopt);
 }
@@ -285,17 +289,14 @@ TEST(FitRobust, DenseCoreStartEscapesTheOutliersBasin) {
 }
 
 TEST(FitRobust, RejectsBadCoreOptions) {
-  FitOptions o;
-  o.robust_core_factor = 1.0;
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
-  o = FitOptions{};
-  o.robust_core_min_share = 1.0;
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
-  o = FitOptions{};
-  o.robust_core_neighbours = 0;
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
-  o.robust_core_factor = 0.0;  // off: the neighbour count is then unused, but still checked
-  EXPECT_EQ(ValidateFitOptions(o).code(), StatusCode::kInvalidArgument);
+  ExpectRejected("robust_core_factor 1", [](FitOptions& o) { o.robust_core_factor = 1.0; });
+  ExpectRejected("robust_core_min_share 1", [](FitOptions& o) { o.robust_core_min_share = 1.0; });
+  ExpectRejected("robust_core_neighbours 0", [](FitOptions& o) { o.robust_core_neighbours = 0; });
+  // Off: the neighbour count is then unused, but still checked.
+  ExpectRejected("robust_core_neighbours 0, core off", [](FitOptions& o) {
+    o.robust_core_neighbours = 0;
+    o.robust_core_factor = 0.0;
+  });
 }
 
 }  // namespace

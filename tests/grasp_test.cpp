@@ -266,10 +266,7 @@ TEST(Grasp, ViewpointMakesTheGraspRobustToTheHiddenDepth) {
 // -y, within 85 deg; here d = +y): the view cone is dropped and the grasp is the usual one.
 TEST(Grasp, ViewpointThatNoHandCanFaceFallsBackToTheFreeGrasp) {
   const RobotDescription robot = Icub();
-  Superquadric obj;
-  obj.size = Vector3d(0.03, 0.03, 0.06);
-  obj.epsilon = Eigen::Vector2d(0.2, 1.0);
-  obj.center = Vector3d(-0.3, 0.1, -0.13);
+  const Superquadric obj = test::UprightCylinder(0.03, 0.06, Vector3d(-0.3, 0.1, -0.13));
   GraspOptions o;
   o.viewpoint_root = Vector3d(-0.3, -0.5, 0.3);
   const GraspResult r = ComputeGrasps(obj, IcubTable(), robot, {"right"}, o);
@@ -291,10 +288,7 @@ TEST(Grasp, ViewpointThatNoHandCanFaceFallsBackToTheFreeGrasp) {
 
 TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
   const RobotDescription robot = Icub();
-  Superquadric tall;
-  tall.size = Vector3d(0.03, 0.03, 0.09);
-  tall.epsilon = Eigen::Vector2d(0.2, 1.0);
-  tall.center = Vector3d(-0.3, 0.1, -0.1);
+  const Superquadric tall = test::UprightCylinder(0.03, 0.09, Vector3d(-0.3, 0.1, -0.1));
   GraspResult r = ComputeGrasps(tall, IcubTable(), robot, {"right"}, GraspOptions{});
   ASSERT_EQ(r.grasps.size(), 1u);
   EXPECT_TRUE(r.grasps[0].stretched);
@@ -366,10 +360,7 @@ TEST(Grasp, TiltedTableIsClearedAtEverySampledPoint) {
 
 TEST(Grasp, ObstaclesAreAvoided) {
   const RobotDescription robot = Icub();
-  Superquadric obj;
-  obj.size = Vector3d(0.03, 0.03, 0.06);
-  obj.epsilon = Eigen::Vector2d(0.2, 1.0);
-  obj.center = Vector3d(-0.3, 0.1, -0.13);
+  const Superquadric obj = test::UprightCylinder(0.03, 0.06, Vector3d(-0.3, 0.1, -0.13));
   const GraspResult free = ComputeGrasps(obj, IcubTable(), robot, {"right"}, GraspOptions{});
   ASSERT_GE(free.best, 0);
   // A wall-like obstacle where the free grasp put the hand ellipsoid's far side.

@@ -41,10 +41,7 @@ class PipelineFaults : public ::testing::Test {
     const auto scene = test::Run(ToolPath("sq-eval") + " scene --superquadric 0.06,0.08,0.1,0.5,0.5 --table-radius 0.15 --seed 3 -o " +
                                  d + "/scene.pcd --truth " + d + "/truth.json");
     ASSERT_EQ(scene.exit_code, 0) << scene.err;
-    Superquadric bottle;
-    bottle.size = Vector3d(0.03, 0.03, 0.09);
-    bottle.epsilon = Eigen::Vector2d(0.2, 1.0);
-    bottle.center = Vector3d(-0.3, 0.1, -0.1);
+    const Superquadric bottle = test::UprightCylinder(0.03, 0.09, Vector3d(-0.3, 0.1, -0.1));
     test::WriteText(d + "/fit.json", nlohmann::json{{"superquadric", SuperquadricToJson(bottle)}}.dump());
     const auto pair = test::Run(ToolPath("stereo-cloud") + " -q --make-synthetic " + d + "/pair");
     ASSERT_EQ(pair.exit_code, 0) << pair.err;

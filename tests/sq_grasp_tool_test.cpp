@@ -17,13 +17,7 @@ std::string WriteModel(const std::string& dir, const std::string& name, const Su
   return path;
 }
 
-Superquadric Bottle() {
-  Superquadric s;
-  s.size = Vector3d(0.03, 0.03, 0.09);
-  s.epsilon = Eigen::Vector2d(0.2, 1.0);
-  s.center = Vector3d(-0.3, 0.1, -0.1);
-  return s;
-}
+Superquadric Bottle() { return test::UprightCylinder(0.03, 0.09, Vector3d(-0.3, 0.1, -0.1)); }
 
 TEST(SqGraspTool, WritesTheGraspDocument) {
   const std::string dir = test::ScratchDir();

@@ -94,4 +94,12 @@ Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double
   return s;
 }
 
+Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector3d& center) {
+  Superquadric s;
+  s.size = Vector3d(radius_m, radius_m, half_height_m);
+  s.epsilon = Eigen::Vector2d(0.2, 1.0);
+  s.center = center;
+  return s;
+}
+
 }  // namespace sq::test

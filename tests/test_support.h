@@ -32,6 +32,9 @@ void WriteText(const std::string& path, const std::string& text);
 // An axis-aligned box-like superquadric: semi-axes `size`, centre `center`, both exponents
 // `epsilon` (squarer below 1).
 Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double epsilon = 0.1);
+// An upright cylinder-like superquadric (exponents 0.2, 1.0: flat ends, round section, axis along
+// world z): section radius and half-height [m], centre `center`.
+Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector3d& center);
 
 }  // namespace sq::test
 
