@@ -13,7 +13,7 @@
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
-//        [screen=12] [keep=1] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
+//        [screen=12] [keep=1] [denoise_k=30] [denoise_min=0.1] [tie=0.05] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
 // and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
 // then gives the fit that table (FitOptions::support_plane).
@@ -156,6 +156,9 @@ int main(int argc, char** argv) {
   if (args.count("size_penalty")) options.size_penalty = std::atof(args["size_penalty"].c_str());
   if (args.count("viewpoint_size_penalty"))
     options.viewpoint_size_penalty = std::atof(args["viewpoint_size_penalty"].c_str());
+  if (args.count("denoise_k")) options.denoise_neighbours = std::atoi(args["denoise_k"].c_str());
+  if (args.count("denoise_min")) options.denoise_min_noise = std::atof(args["denoise_min"].c_str());
+  if (args.count("tie")) options.candidate_tie = std::atof(args["tie"].c_str());
   if (args.count("sparse_k")) options.sparse_neighbours = std::atoi(args["sparse_k"].c_str());
   if (args.count("sparse_factor")) options.sparse_factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
@@ -205,6 +208,7 @@ int main(int argc, char** argv) {
       int failures = 0;
       for (std::size_t k = 0; k < scenes.size(); ++k) {
         const Scene& sc = scenes[k];
+        if (args.count("only") && sc.name != args["only"]) continue;  // one shape, e.g. only=box_5
         sq::PartialViewOptions view;
         view.camera_position = sc.camera;
         view.num_points = std::strtoul(pts.c_str(), nullptr, 10);

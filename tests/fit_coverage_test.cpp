@@ -144,6 +144,10 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
       view.seed = 100 + k;
       const PartialView pv = MakePartialView(truth, view);
       FitOptions o;
+      // The viewpoint alone: denoising and the tie rule rescue some of these views on their own
+      // (fit_denoise_test.cpp).
+      o.denoise_neighbours = 0;
+      o.candidate_tie = 0.0;
       auto plain = FitSuperquadric(pv.cloud, o);
       o.viewpoint = camera;
       auto seen = FitSuperquadric(pv.cloud, o);
@@ -206,6 +210,7 @@ TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
     auto filtered = FilterScene(scene->cloud, fo);
     ASSERT_TRUE(filtered.ok() && filtered->plane.has_value()) << filtered.status().message();
     FitOptions o;
+    o.denoise_neighbours = 0;  // denoising alone keeps these depths within 5 mm (fit_denoise_test.cpp)
     o.support_plane = filtered->plane;
     o.viewpoint = scene->camera.position();
     const Superquadric& truth = scene->truth.superquadric();

@@ -103,6 +103,7 @@ TEST(FitSupportPlane, KeepsTheModelAboveTheTable) {
     FitOptions o;
     o.solver = solver;
     o.size_penalty = 0.0;
+    o.denoise_neighbours = 0;  // denoised, this free fit stays above the table on its own
     auto free_fit = FitSuperquadric(scene.cloud, o);
     ASSERT_TRUE(free_fit.ok()) << free_fit.status().message();
     // Without the plane the hidden bottom grows through the table (the test can fail).

@@ -91,6 +91,10 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (o.candidate_points < 11) return InvalidArgument("candidate_points: expected >= 11");
   if (o.sparse_neighbours < 0) return InvalidArgument("sparse_neighbours: expected >= 0");
   if (!(o.sparse_factor > 1.0)) return InvalidArgument("sparse_factor: expected > 1");
+  if (!(o.denoise_neighbours == 0 || o.denoise_neighbours >= 6))
+    return InvalidArgument("denoise_neighbours: expected 0 (off) or >= 6");
+  if (!(o.denoise_min_noise >= 0.0)) return InvalidArgument("denoise_min_noise: expected >= 0");
+  if (!(o.candidate_tie >= 0.0)) return InvalidArgument("candidate_tie: expected >= 0");
   if (!(o.size_penalty >= 0.0)) return InvalidArgument("size_penalty: expected >= 0");
   if (o.euclidean_rounds < 1) return InvalidArgument("euclidean_rounds: expected >= 1");
   if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
@@ -303,6 +307,15 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     }
   }
   result.points_used = used.size();
+  // The points as given, for the reported distances; the solves see the denoised ones.
+  const bool denoise = o.denoise_neighbours > 0 && !o.robust;
+  const std::vector<Vector3d> given = denoise ? used : std::vector<Vector3d>{};
+  if (denoise) {
+    internal::DenoisedPoints denoised = internal::DenoisePoints(used, o.denoise_neighbours, o.denoise_min_noise);
+    result.noise_sigma = denoised.noise_sigma;
+    result.denoised = denoised.applied;
+    if (denoised.applied) used = std::move(denoised.points);
+  }
 
   // With the outlier model, the initial frame, extents and candidates come from the dense core
   // (FitOptions::robust_core_factor); the mixture then weighs all the used points.
@@ -523,6 +536,19 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   problem.tolerance = o.tolerance;
   problem.noise_tolerance = o.robust ? 0.0 : o.noise_tolerance;  // FitOptions::noise_tolerance
   internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
+  // FitOptions::candidate_tie: a runner-up within the share gets its own final solve. Not with
+  // the outlier model, whose candidate switching already polishes the runner-up.
+  if (!o.robust && o.candidate_tie > 0.0 && candidates.size() > 1 && final_solve.usable &&
+      candidates[1].outcome.cost < (1.0 + o.candidate_tie) * candidates[0].outcome.cost) {
+    const internal::SolveOutcome alternative = solve(candidates[1].outcome.x, o.euclidean_rounds);
+    result.tie_solved = true;
+    // The margin keeps the choice stable when both land on the same solid (an axis permutation
+    // of it, equal cost to rounding), so that a cloud in millimetres gives the same parameters.
+    if (alternative.usable && alternative.cost < (1.0 - 1e-6) * final_solve.cost) {
+      final_solve = alternative;
+      result.best_candidate = candidates[1].index;
+    }
+  }
   if (coverage != nullptr && final_solve.usable && o.coverage_clamp_factor > 0.0) {
     if (const auto clamped = ClampedToData(final_solve.x, q, o.coverage_clamp_factor)) {
       const internal::SolveOutcome alternative = solve(*clamped, o.euclidean_rounds);
@@ -550,7 +576,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   double sum2 = 0.0;
   std::size_t inliers = 0;
   const double inlier_threshold = 3.0 * o.loss_scale * scale;
-  for (const Vector3d& p : used) {
+  for (const Vector3d& p : given.empty() ? used : given) {
     const double d = RadialDistance(out.size, out.epsilon, out.ObjectFromWorld(p));
     sum2 += d * d;
     if (d <= inlier_threshold) ++inliers;
@@ -574,6 +600,9 @@ nlohmann::json FitResult::ToJson() const {
       {"points_in", points_in},
       {"points_used", points_used},
       {"sparse_dropped", sparse_dropped},
+      {"noise_sigma_m", noise_sigma},
+      {"denoised", denoised},
+      {"tie_solved", tie_solved},
       {"restarts", restarts},
       {"best_candidate", best_candidate},
       {"scale_m", scale_m},

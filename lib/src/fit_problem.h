@@ -70,6 +70,17 @@ std::vector<bool> SparsePoints(const std::vector<Vector3d>& points, int k, doubl
 // The points SparsePoints does not mark, in their order.
 std::vector<Vector3d> DenseCore(const std::vector<Vector3d>& points, int k, double factor);
 
+// Moving-least-squares denoising (fit_denoise.cpp): every point moved onto the quadric height
+// field fitted to its k nearest neighbours, when the noise measured by leave-one-out local fits
+// exceeds `min_noise_ratio` x the median nearest-neighbour spacing; otherwise the points unchanged.
+struct DenoisedPoints {
+  std::vector<Vector3d> points;
+  double noise_sigma = 0.0;  // 1.4826 x the median distance of a point to its neighbours' quadric
+  double spacing = 0.0;      // median distance of a point to its nearest neighbour
+  bool applied = false;      // the points were moved
+};
+DenoisedPoints DenoisePoints(const std::vector<Vector3d>& points, int k, double min_noise_ratio);
+
 SolveOutcome SolveWithIpopt(const FitProblem& problem);
 SolveOutcome SolveWithCeres(const FitProblem& problem);
 

@@ -70,12 +70,21 @@ int main(int argc, char** argv) {
     t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &prior);
     t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.min_epsilon, 0.01, 1.99);
     t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.max_epsilon, 0.01, 1.99);
+    t.Int("denoise-neighbours", 0, "K",
+          "moving-least-squares denoising: move each point onto a quadric fitted to its K nearest neighbours "
+          "when the measured noise exceeds --denoise-min-noise x the point spacing (0 = off; not with --robust)",
+          &o.denoise_neighbours, 0, 1000);
+    t.Double("denoise-min-noise", 0, "R", "least measured noise, as a share of the point spacing, that is denoised",
+             &o.denoise_min_noise, 0.0, 1e6);
     t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.max_points);
     t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &no_restarts);
     t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidate_points, 11);
     t.Int("candidate-screen", 0, "N",
           "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
           &o.candidate_screen_iterations, 0, 100000);
+    t.Double("candidate-tie", 0, "T",
+             "also give the runner-up candidate a final solve when its cost is within (1 + T) of the best's (0 = never)",
+             &o.candidate_tie, 0.0, 1e6);
     t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.max_iterations, 1, 100000);
     t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.tolerance, 1e-14, 1.0);
     t.Double("noise-tolerance", 0, "K",

@@ -92,6 +92,22 @@ struct FitOptions {
   // sparser than a sampled surface). k >= 0, 0 disables it; factor > 1.
   int sparse_neighbours = 8;
   double sparse_factor = 3.0;
+  // Denoising after the sparse rejection (lib/src/fit_denoise.cpp): every point is moved onto a
+  // quadric height field fitted by weighted least squares to its `denoise_neighbours` nearest
+  // neighbours (moving least squares), when the noise measured by leave-one-out fits to each
+  // point's 12 nearest others (1.4826 x the median residual) exceeds `denoise_min_noise` x the
+  // median nearest-neighbour spacing. Every solve then sees the moved points; `rms_distance` and
+  // `inlier_share` are still measured on the points as given. Not with `robust`: the mixture
+  // models the noise itself, and smoothing first drew 40 % outliers into the surface (median
+  // Chamfer 0.68 -> 1.53 mm, tune seeds). Clean views measure at most 0.02 x the spacing, clean
+  // boxes with few points and many edges up to 0.18, views with 2 mm noise at 1,000 points
+  // 0.6-1.1 (fit_accuracy_bench tune seeds, tests/parts_test.cpp): the default 0.3 leaves clean
+  // and outlier views exactly as without it. With 2 mm noise at 1,000 points it takes the median /
+  // p90 Chamfer from 2.54 / 5.42 to about 1.6 / 3 mm (tune seeds, with candidate_tie; README).
+  // k = 30: 16 left more noise (p90 7.9 mm), 40 rounded edges (median 1.8 mm). k = 0 disables
+  // it, else k >= 6; min noise >= 0.
+  int denoise_neighbours = 30;
+  double denoise_min_noise = 0.3;
   // Outlier model (`sq-fit --robust`, issue 8): after the candidates, EM rounds of a
   // Gaussian-plus-uniform mixture on the radial distances (after EMS, Liu et al. CVPR 2022):
   // every point weighted by its posterior probability of lying on the surface, the noise sigma
@@ -146,6 +162,12 @@ struct FitOptions {
   // 10 % outliers (12.6 mm instead of 1.8 mm, report seeds) and for the real bottle (README).
   int candidate_screen_iterations = 0;
   int candidate_keep = 1;
+  // The runner-up candidate also gets the final solve when its ranking cost is within this share
+  // of the best one's, and the cheaper final solve wins. Near ties are common between a box and
+  // its 45 degree turned "diamond" (e2 -> 2 - e2), and the candidates' 200 points cannot tell
+  // them apart; picking the wrong one cost 27 mm on a noisy box (tune seeds). >= 0; 0 = never.
+  // Default 0.05: it adds a final solve to about a third of noisy fits (README).
+  double candidate_tie = 0.05;
   // Convergence tolerance of the candidate solves (> 0): 1e-4, ranking needs no more (README).
   // 1e-3 cut the work of noisy views by a third but picked a worse candidate for clean table-top
   // views (tests/fit_coverage_test.cpp).
@@ -232,6 +254,11 @@ struct FitResult {
   std::size_t points_in = 0;    // cloud size
   std::size_t points_used = 0;  // points in the final solve
   std::size_t sparse_dropped = 0;  // of the subset, rejected as sparse before the fit
+  // The noise sigma measured by the denoising's local fits (cloud units; 0 when it is off), and
+  // whether the points were moved (FitOptions::denoise_neighbours).
+  double noise_sigma = 0.0;
+  bool denoised = false;
+  bool tie_solved = false;      // the runner-up candidate also got the final solve (candidate_tie)
   int restarts = 0;             // candidate initial guesses tried (1 without restarts)
   // Residual evaluations summed over points, candidates and final solve: the fit's work, a
   // measure of speed that does not depend on the machine's load.

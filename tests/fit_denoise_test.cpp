@@ -1,0 +1,129 @@
+// The denoising step of the fit (lib/src/fit_denoise.cpp, FitOptions::denoise_neighbours).
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../lib/src/fit_problem.h"
+#include "sq/fit.h"
+#include "sq/metrics.h"
+#include "sq/superquadric.h"
+#include "sq/synthetic_view.h"
+
+namespace sq {
+namespace {
+
+// RMS radial distance of the points to the true surface [m].
+double RmsToSurface(const std::vector<Vector3d>& points, const Superquadric& truth) {
+  double sum = 0.0;
+  for (const Vector3d& p : points) {
+    const double d = RadialDistance(truth.size, truth.epsilon, truth.ObjectFromWorld(p));
+    sum += d * d;
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+Superquadric Ellipsoid() {
+  Superquadric s;
+  s.size = Vector3d(0.05, 0.04, 0.03);
+  s.epsilon = Eigen::Vector2d(1.0, 1.0);
+  s.center = Vector3d(0.1, -0.05, 0.02);
+  return s;
+}
+
+std::vector<Vector3d> View(const Superquadric& truth, double noise, std::uint64_t seed) {
+  PartialViewOptions v;
+  v.camera_position = truth.center + Vector3d(0.1, -0.2, 0.3);
+  v.num_points = 1000;
+  v.noise_sigma_m = noise;
+  v.seed = seed;
+  return MakePartialView(truth, v).cloud.points;
+}
+
+// 2 mm noise on a curved surface: the points come out at least twice as close to the true surface,
+// the measured sigma is within 35 % of the true one, and millimetres give the same points scaled.
+TEST(FitDenoise, MovesNoisyPointsOntoTheSurfaceAndMeasuresTheNoise) {
+  const Superquadric truth = Ellipsoid();
+  const std::vector<Vector3d> noisy = View(truth, 0.002, 3);
+  const internal::DenoisedPoints d = internal::DenoisePoints(noisy, 30, 0.3);
+  ASSERT_TRUE(d.applied);
+  const double before = RmsToSurface(noisy, truth), after = RmsToSurface(d.points, truth);
+  SCOPED_TRACE("rms " + std::to_string(1e3 * before) + " -> " + std::to_string(1e3 * after) + " mm");
+  EXPECT_LT(after, 0.5 * before);
+  EXPECT_NEAR(d.noise_sigma, 0.002, 0.0007);
+
+  std::vector<Vector3d> mm = noisy;
+  for (Vector3d& p : mm) p *= 1000.0;
+  const internal::DenoisedPoints dm = internal::DenoisePoints(mm, 30, 0.3);
+  ASSERT_TRUE(dm.applied);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < mm.size(); ++i) worst = std::max(worst, (dm.points[i] / 1000.0 - d.points[i]).norm());
+  EXPECT_LT(worst, 1e-9);
+}
+
+// Clean views, and a clean box with few points whose neighbourhoods straddle its edges, are left
+// as given: the gate measures model error as no noise.
+TEST(FitDenoise, LeavesCleanPointsAlone) {
+  const internal::DenoisedPoints clean = internal::DenoisePoints(View(Ellipsoid(), 0.0, 4), 30, 0.3);
+  EXPECT_FALSE(clean.applied);
+  EXPECT_LT(clean.noise_sigma, 0.02 * clean.spacing);
+  Superquadric box;
+  box.size = Vector3d(0.08, 0.03, 0.015);
+  box.epsilon = Eigen::Vector2d(0.1, 0.1);
+  const internal::DenoisedPoints sparse_box = internal::DenoisePoints(SampleSurfaceUniform(box, 400, 9), 30, 0.3);
+  EXPECT_FALSE(sparse_box.applied) << sparse_box.noise_sigma / sparse_box.spacing;
+}
+
+// The fit with and without it on noisy views of the three shapes that the viewpoint test also
+// uses (fit_coverage_test.cpp, no camera here): denoising takes two of them from over 15 mm to
+// under 5 mm and reports what it did.
+TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
+  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
+                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
+  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int k = 0, rescued = 0;
+  for (int si = 0; si < 6; ++si) {
+    for (int ei = 0; ei < 4; ++ei, ++k) {
+      Superquadric truth;
+      truth.size = Vector3d(sizes[si][0], sizes[si][1], sizes[si][2]);
+      truth.epsilon = Eigen::Vector2d(eps[ei][0], eps[ei][1]);
+      Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
+      truth.rotation = qr.normalized().toRotationMatrix();
+      truth.center = Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
+      const Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
+      const Vector3d camera = truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
+      if (k != 12 && k != 13 && k != 21) continue;
+      PartialViewOptions view;
+      view.camera_position = camera;
+      view.num_points = 1000;
+      view.noise_sigma_m = 0.002;
+      view.seed = 100 + k;
+      const PartialView pv = MakePartialView(truth, view);
+      FitOptions o;
+      auto denoised = FitSuperquadric(pv.cloud, o);
+      o.denoise_neighbours = 0;
+      o.candidate_tie = 0.0;
+      auto raw = FitSuperquadric(pv.cloud, o);
+      ASSERT_TRUE(denoised.ok() && raw.ok());
+      EXPECT_TRUE(denoised->denoised);
+      EXPECT_NEAR(denoised->noise_sigma, 0.002, 0.0007);
+      EXPECT_FALSE(raw->denoised);
+      const double with = 1e3 * SuperquadricChamfer(denoised->superquadric, truth, 4000, 20000).symmetric;
+      const double without = 1e3 * SuperquadricChamfer(raw->superquadric, truth, 4000, 20000).symmetric;
+      SCOPED_TRACE("shape " + std::to_string(k) + ": " + std::to_string(without) + " -> " + std::to_string(with) + " mm");
+      EXPECT_GT(without, 15.0);
+      if (with < 5.0) ++rescued;
+      // The reported distances are to the points as given: about the noise, not the smoothed rest.
+      EXPECT_GT(denoised->rms_distance, 0.0015);
+    }
+  }
+  EXPECT_GE(rescued, 2);
+}
+
+}  // namespace
+}  // namespace sq
