@@ -144,10 +144,7 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
       view.seed = 100 + k;
       const PartialView pv = MakePartialView(truth, view);
       FitOptions o;
-      // The viewpoint alone: denoising and the tie rule rescue some of these views on their own
-      // (fit_denoise_test.cpp).
-      o.denoise_neighbours = 0;
-      o.candidate_tie = 0.0;
+      o.denoise_neighbours = 0;  // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
       auto plain = FitSuperquadric(pv.cloud, o);
       o.viewpoint = camera;
       auto seen = FitSuperquadric(pv.cloud, o);

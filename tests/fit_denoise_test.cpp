@@ -107,7 +107,6 @@ TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
       FitOptions o;
       auto denoised = FitSuperquadric(pv.cloud, o);
       o.denoise_neighbours = 0;
-      o.candidate_tie = 0.0;
       auto raw = FitSuperquadric(pv.cloud, o);
       ASSERT_TRUE(denoised.ok() && raw.ok());
       EXPECT_TRUE(denoised->denoised);

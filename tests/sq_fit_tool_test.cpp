@@ -176,12 +176,10 @@ TEST(SqFitTool, RealBottleHasABottleHeight) {
   SQ_REQUIRE_SHARED_DATA();
   const nlohmann::json j = FitShared("superquadric-lib/example-bottle");
   ASSERT_FALSE(j.is_null());
-  // iCub root frame, z up: the bottle stands about 0.15-0.25 m tall and is 5-10 cm wide. The
-  // size prior shortens it (README): 143 mm from the best candidate, 139.6 mm from the runner-up
-  // that FitOptions::candidate_tie also solves, whose cost is lower.
+  // iCub root frame, z up: the bottle stands about 0.15-0.25 m tall and is 5-10 cm wide.
   const auto& s = j["superquadric"];
   const double height = ExtentAlong(s, 2);
-  EXPECT_GT(height, 0.135);
+  EXPECT_GT(height, 0.14);
   EXPECT_LT(height, 0.26);
   double largest = 0, smallest = 1;
   for (int k = 0; k < 3; ++k) {

@@ -25,8 +25,10 @@
 namespace sq::internal {
 namespace {
 
-// Neighbours of the leave-one-out fits that measure the noise (see DenoisePoints).
+// Neighbours of the leave-one-out fits that measure the noise, and about how many points they
+// are measured at (see DenoisePoints).
 constexpr int kGateNeighbours = 12;
+constexpr std::size_t kGatePoints = 250;
 
 // h(u, v) = c0 + c1 u + c2 v + c3 u^2 + c4 u v + c5 v^2 over the tangent frame (e1, e2) of the
 // neighbours' weighted centroid, n = the direction of least spread (local PCA); u, v and h in
@@ -70,7 +72,8 @@ LocalQuadric FitLocalQuadric(const std::vector<Vector3d>& points, const std::vec
     const Vector3d d = points[static_cast<std::size_t>(nearest[j].second)] - L.centroid;
     covariance += w[j] * d * d.transpose();
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance);  // ascending eigenvalues
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(covariance);  // closed form, ascending eigenvalues
   L.normal = eigen.eigenvectors().col(0);
   L.e2 = eigen.eigenvectors().col(1);
   L.e1 = eigen.eigenvectors().col(2);
@@ -109,12 +112,15 @@ DenoisedPoints DenoisePoints(const std::vector<Vector3d>& points, int k, double 
   // few points measured up to 0.4 x the spacing (their neighbourhoods straddle edges), at 12
   // they measure at most 0.18, while 2 mm noise on 1,000-point views measures 0.6-1.1
   // (2.0-2.6 mm: it reads 0-30 % high; tests/parts_test.cpp, fit_accuracy_bench tune seeds).
-  std::vector<double> residual(points.size()), spacing(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  // Measured on every n-th point, about kGatePoints of them: a median needs no more.
+  const std::size_t stride = std::max<std::size_t>(1, points.size() / kGatePoints);
+  std::vector<double> residual, spacing;
+  for (std::size_t i = 0; i < points.size(); i += stride) {
     grid.KNearest(points[i], kGateNeighbours, static_cast<int>(i), &nearest);
-    spacing[i] = std::sqrt(nearest.front().first);
-    FitLocalQuadric(points, nearest).Project(points[i], &residual[i]);
-    residual[i] = std::abs(residual[i]);
+    spacing.push_back(std::sqrt(nearest.front().first));
+    double r = 0.0;
+    FitLocalQuadric(points, nearest).Project(points[i], &r);
+    residual.push_back(std::abs(r));
   }
   out.noise_sigma = 1.4826 * Median(residual);
   out.spacing = Median(spacing);

@@ -103,7 +103,7 @@ struct FitOptions {
   // boxes with few points and many edges up to 0.18, views with 2 mm noise at 1,000 points
   // 0.6-1.1 (fit_accuracy_bench tune seeds, tests/parts_test.cpp): the default 0.3 leaves clean
   // and outlier views exactly as without it. With 2 mm noise at 1,000 points it takes the median /
-  // p90 Chamfer from 2.54 / 5.42 to about 1.6 / 3 mm (tune seeds, with candidate_tie; README).
+  // p90 Chamfer from 2.54 / 5.42 to 1.55 / 3.46 mm (tune seeds; README).
   // k = 30: 16 left more noise (p90 7.9 mm), 40 rounded edges (median 1.8 mm). k = 0 disables
   // it, else k >= 6; min noise >= 0.
   int denoise_neighbours = 30;
@@ -164,10 +164,13 @@ struct FitOptions {
   int candidate_keep = 1;
   // The runner-up candidate also gets the final solve when its ranking cost is within this share
   // of the best one's, and the cheaper final solve wins. Near ties are common between a box and
-  // its 45 degree turned "diamond" (e2 -> 2 - e2), and the candidates' 200 points cannot tell
-  // them apart; picking the wrong one cost 27 mm on a noisy box (tune seeds). >= 0; 0 = never.
-  // Default 0.05: it adds a final solve to about a third of noisy fits (README).
-  double candidate_tie = 0.05;
+  // its 45 degree turned "diamond" (e2 -> 2 - e2), which the candidates' 200 points cannot tell
+  // apart. >= 0; 0 = never. Default 0 (off): at 0.05 it adds a final solve to about a third of
+  // noisy fits (+15-25 % work) and bought little on data it was not tuned on. Report seeds, 2 mm
+  // noise: p90 unchanged with the camera, 6.03 -> 5.57 mm without; the 300-scene table-top batch
+  // at 1 mm: median Chamfer 1.26 -> 1.24 mm (README). On the tune seeds it saved a noisy box
+  // (27 -> 2.7 mm).
+  double candidate_tie = 0.0;
   // Convergence tolerance of the candidate solves (> 0): 1e-4, ranking needs no more (README).
   // 1e-3 cut the work of noisy views by a third but picked a worse candidate for clean table-top
   // views (tests/fit_coverage_test.cpp).
