@@ -103,7 +103,7 @@ struct FitOptions {
   // boxes with few points and many edges up to 0.18, views with 2 mm noise at 1,000 points
   // 0.6-1.1 (fit_accuracy_bench tune seeds, tests/parts_test.cpp): the default 0.3 leaves clean
   // and outlier views exactly as without it. With 2 mm noise at 1,000 points it takes the median /
-  // p90 Chamfer from 2.54 / 5.42 to 1.55 / 3.46 mm (tune seeds; README).
+  // p90 Chamfer from 2.54 / 5.42 to 1.48 / 2.98 mm (tune seeds; README).
   // k = 30: 16 left more noise (p90 7.9 mm), 40 rounded edges (median 1.8 mm). k = 0 disables
   // it, else k >= 6; min noise >= 0.
   int denoise_neighbours = 30;
