@@ -119,42 +119,21 @@ TEST(FitCoverage, TermIsSmallestNearTheTruthAndBounded) {
 // box_3, cylinder_3, cylinder_5, the same scene generator) whose hidden side the data term alone
 // gets wrong by 17-61 mm: with the camera known they come within a few millimetres.
 TEST(FitCoverage, ViewpointRescuesNoisyViews) {
-  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
-                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
-  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> gauss;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  int k = 0;
-  for (int si = 0; si < 6; ++si) {
-    for (int ei = 0; ei < 4; ++ei, ++k) {
-      Superquadric truth;
-      truth.size = Vector3d(sizes[si][0], sizes[si][1], sizes[si][2]);
-      truth.epsilon = Eigen::Vector2d(eps[ei][0], eps[ei][1]);
-      Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
-      truth.rotation = qr.normalized().toRotationMatrix();
-      truth.center = Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
-      const Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
-      const Vector3d camera = truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
-      if (k != 12 && k != 13 && k != 21) continue;
-      PartialViewOptions view;
-      view.camera_position = camera;
-      view.num_points = 1000;
-      view.noise_sigma_m = 0.002;
-      view.seed = 100 + k;
-      const PartialView pv = MakePartialView(truth, view);
-      FitOptions o;
-      o.denoise_neighbours = 0;  // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
-      auto plain = FitSuperquadric(pv.cloud, o);
-      o.viewpoint = camera;
-      auto seen = FitSuperquadric(pv.cloud, o);
-      ASSERT_TRUE(plain.ok() && seen.ok());
-      const double without = 1e3 * SuperquadricChamfer(plain->superquadric, truth, 4000, 20000).symmetric;
-      const double with = 1e3 * SuperquadricChamfer(seen->superquadric, truth, 4000, 20000).symmetric;
-      SCOPED_TRACE("shape " + std::to_string(k) + ": " + std::to_string(without) + " -> " + std::to_string(with) + " mm");
-      EXPECT_GT(without, 15.0);
-      EXPECT_LT(with, 6.0);
-    }
+  for (int k : {12, 13, 21}) {
+    const test::BenchScene pv = test::AccuracyBenchView(k, 0.002);
+    const Superquadric& truth = pv.truth;
+    const Vector3d& camera = pv.camera;
+    FitOptions o;
+    o.denoise_neighbours = 0;  // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
+    auto plain = FitSuperquadric(pv.cloud, o);
+    o.viewpoint = camera;
+    auto seen = FitSuperquadric(pv.cloud, o);
+    ASSERT_TRUE(plain.ok() && seen.ok());
+    const double without = 1e3 * SuperquadricChamfer(plain->superquadric, truth, 4000, 20000).symmetric;
+    const double with = 1e3 * SuperquadricChamfer(seen->superquadric, truth, 4000, 20000).symmetric;
+    SCOPED_TRACE("shape " + std::to_string(k) + ": " + std::to_string(without) + " -> " + std::to_string(with) + " mm");
+    EXPECT_GT(without, 15.0);
+    EXPECT_LT(with, 6.0);
   }
 }
 

@@ -1,7 +1,6 @@
 // The denoising step of the fit (lib/src/fit_denoise.cpp, FitOptions::denoise_neighbours).
 #include <algorithm>
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -11,6 +10,7 @@
 #include "sq/metrics.h"
 #include "sq/superquadric.h"
 #include "sq/synthetic_view.h"
+#include "test_support.h"
 
 namespace sq {
 namespace {
@@ -76,50 +76,30 @@ TEST(FitDenoise, LeavesCleanPointsAlone) {
   EXPECT_FALSE(sparse_box.applied) << sparse_box.noise_sigma / sparse_box.spacing;
 }
 
-// The fit with and without it on noisy views of the three shapes that the viewpoint test also
-// uses (fit_coverage_test.cpp, no camera here): denoising takes two of them from over 15 mm to
-// under 5 mm and reports what it did.
+// The fit with and without it on noisy views of the three tune-seed shapes that the viewpoint test
+// also uses (fit_coverage_test.cpp, no camera here): denoising takes at least two of them from over
+// 15 mm to under 5 mm (cylinder_3 3.8, cylinder_5 1.5 mm; box_3 stays at 22.9), and reports what
+// it did.
 TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
-  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
-                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
-  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
-  std::mt19937_64 rng(1);
-  std::normal_distribution<double> gauss;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  int k = 0, rescued = 0;
-  for (int si = 0; si < 6; ++si) {
-    for (int ei = 0; ei < 4; ++ei, ++k) {
-      Superquadric truth;
-      truth.size = Vector3d(sizes[si][0], sizes[si][1], sizes[si][2]);
-      truth.epsilon = Eigen::Vector2d(eps[ei][0], eps[ei][1]);
-      Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
-      truth.rotation = qr.normalized().toRotationMatrix();
-      truth.center = Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
-      const Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
-      const Vector3d camera = truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
-      if (k != 12 && k != 13 && k != 21) continue;
-      PartialViewOptions view;
-      view.camera_position = camera;
-      view.num_points = 1000;
-      view.noise_sigma_m = 0.002;
-      view.seed = 100 + k;
-      const PartialView pv = MakePartialView(truth, view);
-      FitOptions o;
-      auto denoised = FitSuperquadric(pv.cloud, o);
-      o.denoise_neighbours = 0;
-      auto raw = FitSuperquadric(pv.cloud, o);
-      ASSERT_TRUE(denoised.ok() && raw.ok());
-      EXPECT_TRUE(denoised->denoised);
-      EXPECT_NEAR(denoised->noise_sigma, 0.002, 0.0007);
-      EXPECT_FALSE(raw->denoised);
-      const double with = 1e3 * SuperquadricChamfer(denoised->superquadric, truth, 4000, 20000).symmetric;
-      const double without = 1e3 * SuperquadricChamfer(raw->superquadric, truth, 4000, 20000).symmetric;
-      SCOPED_TRACE("shape " + std::to_string(k) + ": " + std::to_string(without) + " -> " + std::to_string(with) + " mm");
-      EXPECT_GT(without, 15.0);
-      if (with < 5.0) ++rescued;
-      // The reported distances are to the points as given: about the noise, not the smoothed rest.
-      EXPECT_GT(denoised->rms_distance, 0.0015);
-    }
+  int rescued = 0;
+  for (int k : {12, 13, 21}) {
+    const test::BenchScene pv = test::AccuracyBenchView(k, 0.002);
+    const Superquadric& truth = pv.truth;
+    FitOptions o;
+    auto denoised = FitSuperquadric(pv.cloud, o);
+    o.denoise_neighbours = 0;
+    auto raw = FitSuperquadric(pv.cloud, o);
+    ASSERT_TRUE(denoised.ok() && raw.ok());
+    EXPECT_TRUE(denoised->denoised);
+    EXPECT_NEAR(denoised->noise_sigma, 0.002, 0.0007);
+    EXPECT_FALSE(raw->denoised);
+    const double with = 1e3 * SuperquadricChamfer(denoised->superquadric, truth, 4000, 20000).symmetric;
+    const double without = 1e3 * SuperquadricChamfer(raw->superquadric, truth, 4000, 20000).symmetric;
+    SCOPED_TRACE("shape " + std::to_string(k) + ": " + std::to_string(without) + " -> " + std::to_string(with) + " mm");
+    EXPECT_GT(without, 15.0);
+    if (with < 5.0) ++rescued;
+    // The reported distances are to the points as given: about the noise, not the smoothed rest.
+    EXPECT_GT(denoised->rms_distance, 0.0015);
   }
   EXPECT_GE(rescued, 2);
 }
