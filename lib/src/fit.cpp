@@ -307,14 +307,17 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     }
   }
   result.points_used = used.size();
-  // The points as given, for the reported distances; the solves see the denoised ones.
-  const bool denoise = o.denoise_neighbours > 0 && !o.robust;
-  const std::vector<Vector3d> given = denoise ? used : std::vector<Vector3d>{};
-  if (denoise) {
+  // Denoising (FitOptions::denoise_neighbours): the solves see the moved points; `given` keeps
+  // the points as given for the reported distances (empty when nothing was moved).
+  std::vector<Vector3d> given;
+  if (o.denoise_neighbours > 0 && !o.robust) {
     internal::DenoisedPoints denoised = internal::DenoisePoints(used, o.denoise_neighbours, o.denoise_min_noise);
     result.noise_sigma = denoised.noise_sigma;
     result.denoised = denoised.applied;
-    if (denoised.applied) used = std::move(denoised.points);
+    if (denoised.applied) {
+      given = std::move(used);
+      used = std::move(denoised.points);
+    }
   }
 
   // With the outlier model, the initial frame, extents and candidates come from the dense core

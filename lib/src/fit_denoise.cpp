@@ -103,7 +103,6 @@ double Median(std::vector<double> v) {
 
 DenoisedPoints DenoisePoints(const std::vector<Vector3d>& points, int k, double min_noise_ratio) {
   DenoisedPoints out;
-  out.points = points;
   if (k < 6 || points.size() <= static_cast<std::size_t>(std::max(k, kGateNeighbours))) return out;
   PointGrid grid;
   grid.Build(points);
@@ -127,18 +126,23 @@ DenoisedPoints DenoisePoints(const std::vector<Vector3d>& points, int k, double 
   out.noise_sigma = 1.4826 * Median(residual);
   out.spacing = Median(spacing);
   if (!(out.noise_sigma > min_noise_ratio * out.spacing)) return out;
-  // The projection: each point onto the quadric of its k nearest (itself included); that quadric
-  // also takes the point's kShared nearest neighbours not yet moved, which sit where its weights
-  // are near 1: a third of the local fits (the whole step 5.0 -> 2.5 ms on a noisy 1,000-point view), and on the tune
-  // seeds the same accuracy (2 mm noise 1.48 / 2.98 -> 1.54 / 2.95 mm; 4 shared: 1.65 / 3.12).
+  // The projection: each point onto the quadric of its k nearest (itself included). That quadric
+  // also moves the point's kShared nearest neighbours not yet moved, which sit where its weights
+  // are near 1: a third of the local fits (the whole step 5.0 -> 2.5 ms on a noisy 1,000-point
+  // view) and on the tune seeds the same accuracy (2 mm noise 1.48 / 2.98 -> 1.54 / 2.95 mm; 4
+  // shared: 1.65 / 3.12).
+  out.points = points;
   std::vector<bool> moved(points.size(), false);
+  double unused = 0.0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (moved[i]) continue;
     grid.KNearest(points[i], k, -1, &nearest);
     const LocalQuadric quadric = FitLocalQuadric(points, nearest);
-    double unused = 0.0;
+    // The point itself first: exact duplicates tie with it at distance 0 and may come before it.
+    out.points[i] = quadric.Project(points[i], &unused);
+    moved[i] = true;
     int shared = 0;
-    for (std::size_t j = 0; j < nearest.size() && shared <= kShared; ++j) {
+    for (std::size_t j = 0; j < nearest.size() && shared < kShared; ++j) {
       const auto m = static_cast<std::size_t>(nearest[j].second);
       if (moved[m]) continue;
       out.points[m] = quadric.Project(points[m], &unused);

@@ -72,9 +72,9 @@ std::vector<Vector3d> DenseCore(const std::vector<Vector3d>& points, int k, doub
 
 // Moving-least-squares denoising (fit_denoise.cpp): every point moved onto the quadric height
 // field fitted to its k nearest neighbours, when the noise measured by leave-one-out local fits
-// exceeds `min_noise_ratio` x the median nearest-neighbour spacing; otherwise the points unchanged.
+// exceeds `min_noise_ratio` x the median nearest-neighbour spacing (`points` empty otherwise).
 struct DenoisedPoints {
-  std::vector<Vector3d> points;
+  std::vector<Vector3d> points;  // the moved points, in the input's order, when `applied`
   double noise_sigma = 0.0;  // 1.4826 x the median distance of a point to its neighbours' quadric
   double spacing = 0.0;      // median distance of a point to its nearest neighbour
   bool applied = false;      // the points were moved
