@@ -204,25 +204,36 @@ TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
 }
 
 // The grid's nearest and k nearest points against brute force, for queries inside and far
-// outside the points' box.
+// outside the points' box, with exact duplicates among the points (ties ordered by index) and
+// the neighbour counts the fit uses (8: sparse points, 12 and 30: denoising).
 TEST(FitCoverage, GridSearchIsExact) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
   std::vector<Vector3d> points;
   for (int i = 0; i < 500; ++i) points.push_back(Vector3d(unit(rng), 0.3 * unit(rng), 0.05 * unit(rng)));
+  for (int i = 0; i < 40; ++i) points.push_back(points[static_cast<std::size_t>(7 * i)]);
+  const int n = static_cast<int>(points.size());
   internal::PointGrid grid;
   grid.Build(points);
   std::vector<std::pair<double, int>> got;
   for (int t = 0; t < 300; ++t) {
-    const Vector3d q = Vector3d(unit(rng), unit(rng), unit(rng)) * (t % 3 == 0 ? 5.0 : 1.0);
+    const Vector3d q = t % 5 == 4 ? points[static_cast<std::size_t>(7 * t % 280)]
+                                  : Vector3d(unit(rng), unit(rng), unit(rng)) * (t % 3 == 0 ? 5.0 : 1.0);
     std::vector<std::pair<double, int>> all;
-    for (int i = 0; i < 500; ++i) all.emplace_back((points[static_cast<std::size_t>(i)] - q).squaredNorm(), i);
+    for (int i = 0; i < n; ++i) all.emplace_back((points[static_cast<std::size_t>(i)] - q).squaredNorm(), i);
     std::sort(all.begin(), all.end());
     EXPECT_EQ(grid.Nearest(q, -1), all[0].second);
-    grid.KNearest(q, 8, all[0].second, &got);  // skipping the nearest one
-    ASSERT_EQ(got.size(), 8u);
-    for (int k = 0; k < 8; ++k) EXPECT_EQ(got[static_cast<std::size_t>(k)].second, all[static_cast<std::size_t>(k) + 1].second);
+    for (int count : {8, 12, 30}) {
+      grid.KNearest(q, count, all[0].second, &got);  // skipping the nearest one
+      ASSERT_EQ(got.size(), static_cast<std::size_t>(count));
+      for (int k = 0; k < count; ++k) {
+        EXPECT_EQ(got[static_cast<std::size_t>(k)].second, all[static_cast<std::size_t>(k) + 1].second);
+        EXPECT_EQ(got[static_cast<std::size_t>(k)].first, all[static_cast<std::size_t>(k) + 1].first);
+      }
+    }
   }
+  grid.KNearest(points[0], n + 5, -1, &got);  // more than there are: all of them
+  EXPECT_EQ(got.size(), static_cast<std::size_t>(n));
 }
 
 TEST(FitCoverage, OptionsAreValidated) {

@@ -78,48 +78,61 @@ struct PointGrid {
 
   // The nearest point to q other than index `skip` (-1: none skipped); -1 when there is none.
   int Nearest(const Vector3d& q, int skip) const {
-    std::vector<std::pair<double, int>> best;
-    KNearest(q, 1, skip, &best);
-    return best.empty() ? -1 : best.front().second;
+    std::pair<double, int> best(0.0, -1);
+    Search(q, 1, skip, &best);
+    return best.second;
   }
 
-  // The k nearest points to q other than `skip`, as (squared distance, index), nearest first.
+  // The k nearest points to q other than `skip`, as (squared distance, index), nearest first;
+  // ties in distance are ordered by index.
   void KNearest(const Vector3d& q, int count, int skip, std::vector<std::pair<double, int>>* out) const {
-    out->clear();
-    if (order.empty() || count < 1) return;
+    out->resize(static_cast<std::size_t>(std::max(count, 0)));
+    out->resize(static_cast<std::size_t>(Search(q, count, skip, out->data())));
+  }
+
+ private:
+  // The k nearest into best[0, k), sorted by (squared distance, index); returns how many were
+  // found. `best` is kept sorted by insertion: for the k <= 30 of the fit a shift of a few
+  // entries costs less than a heap's sift (perf: the grid queries were a quarter of a noisy fit).
+  int Search(const Vector3d& q, int count, int skip, std::pair<double, int>* best) const {
+    if (order.empty() || count < 1) return 0;
     const Eigen::Vector3i c = CellOf(q);
     // Rings closer than the grid's box are empty.
     int r0 = 0;
     for (int a = 0; a < 3; ++a) r0 = std::max({r0, -c[a], c[a] - (dims[a] - 1)});
     const int r_max = r0 + dims.maxCoeff();
-    // `out` is a max-heap on the squared distance while it fills.
+    int found = 0;
+    auto visit_cell = [&](int x, int y, int z) {
+      const int id = (z * dims.y() + y) * dims.x() + x;
+      for (int m = start[static_cast<std::size_t>(id)]; m < start[static_cast<std::size_t>(id) + 1]; ++m) {
+        const int i = order[static_cast<std::size_t>(m)];
+        if (i == skip) continue;
+        const std::pair<double, int> candidate(((*points)[static_cast<std::size_t>(i)] - q).squaredNorm(), i);
+        if (found == count && !(candidate < best[count - 1])) continue;
+        int slot = found < count ? found++ : count - 1;
+        for (; slot > 0 && candidate < best[slot - 1]; --slot) best[slot] = best[slot - 1];
+        best[slot] = candidate;
+      }
+    };
+    // Only the shell of ring r (cells at Chebyshev distance exactly r from c), clipped to the grid.
     for (int r = r0; r <= r_max; ++r) {
       const Eigen::Vector3i lo = Clamp(c - Eigen::Vector3i::Constant(r)), hi = Clamp(c + Eigen::Vector3i::Constant(r));
       for (int z = lo.z(); z <= hi.z(); ++z) {
+        const bool z_face = std::abs(z - c.z()) == r;
         for (int y = lo.y(); y <= hi.y(); ++y) {
-          for (int x = lo.x(); x <= hi.x(); ++x) {
-            const Eigen::Vector3i cc(x, y, z);
-            if ((cc - c).cwiseAbs().maxCoeff() != r) continue;  // inner rings are done
-            const int id = Index(cc);
-            for (int m = start[static_cast<std::size_t>(id)]; m < start[static_cast<std::size_t>(id) + 1]; ++m) {
-              const int i = order[static_cast<std::size_t>(m)];
-              if (i == skip) continue;
-              const double d2 = ((*points)[static_cast<std::size_t>(i)] - q).squaredNorm();
-              if (static_cast<int>(out->size()) < count) {
-                out->emplace_back(d2, i);
-                std::push_heap(out->begin(), out->end());
-              } else if (std::make_pair(d2, i) < out->front()) {
-                std::pop_heap(out->begin(), out->end());
-                out->back() = {d2, i};
-                std::push_heap(out->begin(), out->end());
-              }
-            }
+          if (z_face || std::abs(y - c.y()) == r) {
+            for (int x = lo.x(); x <= hi.x(); ++x) visit_cell(x, y, z);
+          } else {
+            if (c.x() - r >= 0) visit_cell(c.x() - r, y, z);
+            if (r > 0 && c.x() + r <= dims.x() - 1) visit_cell(c.x() + r, y, z);
           }
         }
       }
-      if (static_cast<int>(out->size()) == count && std::sqrt(out->front().first) <= r * cell) break;
+      // Every cell further out is at least r h away.
+      const double reach = r * cell;
+      if (found == count && best[count - 1].first <= reach * reach) break;
     }
-    std::sort_heap(out->begin(), out->end());
+    return found;
   }
 };
 
