@@ -137,10 +137,10 @@ double FitResidual(FitCost cost, const FitFrame& frame, const Vector3d& q, FitJa
     j.segment<3>(kFitSize) = (dr_df * d.d_size + dr_da_direct).transpose();
     j(kFitEpsilon) = dr_df * d.d_epsilon[0] + dr_de1_direct;
     j(kFitEpsilon + 1) = dr_df * d.d_epsilon[1];
-    const Eigen::RowVector3d dr_dp = dr_df * d.d_point.transpose() + dr_dp_direct.transpose();
-    // dp/dt = -R^T; dp/dw = [p]x J_r(w).
-    j.segment<3>(kFitCenter) = -dr_dp * rotation.transpose();
-    j.segment<3>(kFitRotation) = dr_dp * Skew(p) * frame.right_jacobian;
+    const Vector3d dr_dp = dr_df * d.d_point + dr_dp_direct;
+    // dp/dt = -R^T; dp/dw = [p]x J_r(w), and g^T [p]x = (g x p)^T (no 3 x 3 product per point).
+    j.segment<3>(kFitCenter) = -(rotation * dr_dp).transpose();
+    j.segment<3>(kFitRotation) = dr_dp.cross(p).transpose() * frame.right_jacobian;
     if (!j.allFinite()) j.setZero();  // a point at the very centre: no usable direction
   }
   return std::isfinite(r) ? r : 0.0;
