@@ -2,9 +2,10 @@
 // with known truth, scored by the symmetric Chamfer distance between the full closed fitted and
 // true surfaces (SuperquadricChamfer), so that the occluded side counts.
 //
-// Shapes: six sizes x four exponent pairs (box, cylinder, ellipsoid, rounded box) = 24, each in a
-// random pose seen from a random direction 0.3-0.5 m away. The paper's Table I sizes are not
-// reproduced here; the six sizes span 3-12 cm semi-axes. Conditions: clean, 2 mm Gaussian noise,
+// Shapes (sq/accuracy_scenes.h, shared with the tests): six sizes x four exponent pairs (box,
+// cylinder, ellipsoid, rounded box) = 24, each in a random pose seen from a random direction
+// 0.3-0.5 m away. The paper's Table I sizes are not reproduced here; the six sizes span 3-12 cm
+// semi-axes. Conditions: clean, 2 mm Gaussian noise,
 // 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise, and (issue 8) 20 % and 40 %
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
@@ -26,68 +27,18 @@
 #include <cstdio>
 #include <cstdlib>
 #include <map>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "sq/accuracy_scenes.h"
 #include "sq/fit.h"
 #include "sq/fit_cost.h"
 #include "sq/fit_support.h"
 #include "sq/metrics.h"
 #include "sq/plane.h"
-#include "sq/synthetic_view.h"
 
 namespace {
-
-struct Scene {
-  sq::Superquadric truth;
-  sq::Vector3d camera;
-  std::string name;
-};
-
-std::vector<Scene> MakeScenes(std::uint64_t seed) {
-  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
-                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
-  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
-  const char* eps_name[4] = {"box", "cylinder", "ellipsoid", "rounded"};
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Scene> scenes;
-  for (int s = 0; s < 6; ++s) {
-    for (int e = 0; e < 4; ++e) {
-      Scene sc;
-      sc.truth.size = sq::Vector3d(sizes[s][0], sizes[s][1], sizes[s][2]);
-      sc.truth.epsilon = Eigen::Vector2d(eps[e][0], eps[e][1]);
-      Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
-      sc.truth.rotation = qr.normalized().toRotationMatrix();
-      sc.truth.center = sq::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
-      sq::Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
-      sc.camera = sc.truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
-      sc.name = std::string(eps_name[e]) + "_" + std::to_string(s);
-      scenes.push_back(sc);
-    }
-  }
-  return scenes;
-}
-
-// The same shapes upright on the table z = 0: random yaw, seen from 60 degrees above.
-std::vector<Scene> MakeTableScenes(std::uint64_t seed) {
-  std::vector<Scene> scenes = MakeScenes(seed);
-  std::mt19937_64 rng(seed + 7);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double down = 60.0 * M_PI / 180.0;
-  for (Scene& sc : scenes) {
-    const double yaw = 2.0 * M_PI * unit(rng), azimuth = 2.0 * M_PI * unit(rng);
-    sc.truth.rotation = Eigen::AngleAxisd(yaw, sq::Vector3d::UnitZ()).toRotationMatrix();
-    sc.truth.center = sq::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, 0.0) * 0.2;
-    sc.truth.center.z() = sc.truth.size.z();
-    const sq::Vector3d dir(std::cos(down) * std::cos(azimuth), std::cos(down) * std::sin(azimuth), std::sin(down));
-    sc.camera = sc.truth.center + dir * (0.3 + 0.2 * unit(rng));
-  }
-  return scenes;
-}
 
 double ThreadCpuMs() {
   timespec t{};
@@ -185,10 +136,11 @@ int main(int argc, char** argv) {
   if (args.count("clamp")) options.coverage_clamp_factor = std::atof(args["clamp"].c_str());
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views).
-  const std::uint64_t base_seed = args["seeds"] == "report" ? 1000 : 1;
+  const std::uint64_t base_seed = args["seeds"] == "report" ? sq::kAccuracyReportSeed : sq::kAccuracyTuneSeed;
 
   const bool table = args["scenes"] == "table";
-  const std::vector<Scene> scenes = table ? MakeTableScenes(base_seed) : MakeScenes(base_seed);
+  const std::vector<sq::AccuracyScene> scenes =
+      table ? sq::AccuracyBenchTableScenes(base_seed) : sq::AccuracyBenchScenes(base_seed);
   if (args["plane"] == "1") options.support_plane = sq::Plane{};  // z = 0, normal +z
   std::printf("# scenes=%s plane=%s\n", table ? "table" : "random", args["plane"].c_str());
   std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d viewpoint=%d\n",
@@ -207,15 +159,11 @@ int main(int argc, char** argv) {
       std::string shape_line;
       int failures = 0;
       for (std::size_t k = 0; k < scenes.size(); ++k) {
-        const Scene& sc = scenes[k];
+        const sq::AccuracyScene& sc = scenes[k];
         if (args.count("only") && sc.name != args["only"]) continue;  // one shape, e.g. only=box_5
-        sq::PartialViewOptions view;
-        view.camera_position = sc.camera;
-        view.num_points = std::strtoul(pts.c_str(), nullptr, 10);
-        view.noise_sigma_m = (cond == "noise" || cond == "both") ? 0.002 : 0.0;
-        view.outlier_fraction = OutlierFraction(cond);
-        view.seed = base_seed * 100 + k;
-        const sq::PartialView pv = sq::MakePartialView(sc.truth, view);
+        const sq::PartialView pv =
+            sq::AccuracyBenchView(sc, std::strtoul(pts.c_str(), nullptr, 10),
+                                  (cond == "noise" || cond == "both") ? 0.002 : 0.0, OutlierFraction(cond));
         if (use_viewpoint) options.viewpoint = sc.camera;
         const double cpu_start = ThreadCpuMs();
         auto fit = sq::FitSuperquadric(pv.cloud, options);
