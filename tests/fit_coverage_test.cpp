@@ -12,6 +12,7 @@
 
 #include "../lib/src/fit_coverage.h"
 #include "../lib/src/fit_grid.h"
+#include "sq/accuracy_scenes.h"
 #include "sq/cloud_io.h"
 #include "sq/filter.h"
 #include "sq/fit.h"
@@ -116,18 +117,18 @@ TEST(FitCoverage, TermIsSmallestNearTheTruthAndBounded) {
 }
 
 // Noisy views (2 mm, 1,000 points) of three of fit_accuracy_bench's tuning shapes (seeds=tune:
-// box_3, cylinder_3, cylinder_5, the same scene generator) whose hidden side the data term alone
+// box_3, cylinder_3, cylinder_5, sq/accuracy_scenes.h) whose hidden side the data term alone
 // gets wrong by 17-61 mm: with the camera known they come within a few millimetres.
 TEST(FitCoverage, ViewpointRescuesNoisyViews) {
+  const std::vector<AccuracyScene> scenes = AccuracyBenchScenes(kAccuracyTuneSeed);
   for (int k : {12, 13, 21}) {
-    const test::BenchScene pv = test::AccuracyBenchView(k, 0.002);
-    const Superquadric& truth = pv.truth;
-    const Vector3d& camera = pv.camera;
+    const Superquadric& truth = scenes[k].truth;
+    const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
     o.denoise_neighbours = 0;  // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
-    auto plain = FitSuperquadric(pv.cloud, o);
-    o.viewpoint = camera;
-    auto seen = FitSuperquadric(pv.cloud, o);
+    auto plain = FitSuperquadric(cloud, o);
+    o.viewpoint = scenes[k].camera;
+    auto seen = FitSuperquadric(cloud, o);
     ASSERT_TRUE(plain.ok() && seen.ok());
     const double without = 1e3 * SuperquadricChamfer(plain->superquadric, truth, 4000, 20000).symmetric;
     const double with = 1e3 * SuperquadricChamfer(seen->superquadric, truth, 4000, 20000).symmetric;

@@ -6,11 +6,11 @@
 #include <gtest/gtest.h>
 
 #include "../lib/src/fit_problem.h"
+#include "sq/accuracy_scenes.h"
 #include "sq/fit.h"
 #include "sq/metrics.h"
 #include "sq/superquadric.h"
 #include "sq/synthetic_view.h"
-#include "test_support.h"
 
 namespace sq {
 namespace {
@@ -82,13 +82,14 @@ TEST(FitDenoise, LeavesCleanPointsAlone) {
 // it did.
 TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
   int rescued = 0;
+  const std::vector<AccuracyScene> scenes = AccuracyBenchScenes(kAccuracyTuneSeed);
   for (int k : {12, 13, 21}) {
-    const test::BenchScene pv = test::AccuracyBenchView(k, 0.002);
-    const Superquadric& truth = pv.truth;
+    const Superquadric& truth = scenes[k].truth;
+    const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
-    auto denoised = FitSuperquadric(pv.cloud, o);
+    auto denoised = FitSuperquadric(cloud, o);
     o.denoise_neighbours = 0;
-    auto raw = FitSuperquadric(pv.cloud, o);
+    auto raw = FitSuperquadric(cloud, o);
     ASSERT_TRUE(denoised.ok() && raw.ok());
     EXPECT_TRUE(denoised->denoised);
     EXPECT_NEAR(denoised->noise_sigma, 0.002, 0.0007);

@@ -1,7 +1,5 @@
 #include "test_support.h"
 
-#include "sq/synthetic_view.h"
-
 #include <dirent.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -10,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <random>
 #include <sstream>
 #include <vector>
 
@@ -103,32 +100,6 @@ Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector
   s.epsilon = Eigen::Vector2d(0.2, 1.0);
   s.center = center;
   return s;
-}
-
-BenchScene AccuracyBenchView(int k, double noise_sigma_m, std::uint64_t seed) {
-  const double sizes[6][3] = {{0.030, 0.030, 0.030}, {0.035, 0.025, 0.060}, {0.050, 0.040, 0.030},
-                              {0.060, 0.030, 0.090}, {0.080, 0.050, 0.040}, {0.120, 0.060, 0.080}};
-  const double eps[4][2] = {{0.1, 0.1}, {0.1, 1.0}, {1.0, 1.0}, {0.5, 0.5}};
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> gauss;
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  BenchScene scene;
-  for (int i = 0; i <= k; ++i) {  // the generator's draws for every earlier shape too
-    scene.truth.size = Vector3d(sizes[i / 4][0], sizes[i / 4][1], sizes[i / 4][2]);
-    scene.truth.epsilon = Eigen::Vector2d(eps[i % 4][0], eps[i % 4][1]);
-    Eigen::Quaterniond qr(gauss(rng), gauss(rng), gauss(rng), gauss(rng));
-    scene.truth.rotation = qr.normalized().toRotationMatrix();
-    scene.truth.center = Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5) * 0.2;
-    const Vector3d dir(gauss(rng), gauss(rng), gauss(rng));
-    scene.camera = scene.truth.center + dir.normalized() * (0.3 + 0.2 * unit(rng));
-  }
-  PartialViewOptions view;
-  view.camera_position = scene.camera;
-  view.num_points = 1000;
-  view.noise_sigma_m = noise_sigma_m;
-  view.seed = seed * 100 + static_cast<std::uint64_t>(k);
-  scene.cloud = MakePartialView(scene.truth, view).cloud;
-  return scene;
 }
 
 }  // namespace sq::test

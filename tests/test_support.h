@@ -1,11 +1,9 @@
 // Shared helpers for the tests: paths, running the built tools, scratch directories, shapes.
 #pragma once
 
-#include <cstdint>
 #include <string>
 #include <vector>
 
-#include "sq/cloud.h"
 #include "sq/superquadric.h"
 
 namespace sq::test {
@@ -37,17 +35,6 @@ Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double
 // An upright cylinder-like superquadric (exponents 0.2, 1.0: flat ends, round section, axis along
 // world z): section radius and half-height [m], centre `center`.
 Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector3d& center);
-
-// Shape k (0-23) of fit_accuracy_bench's scene generator with its seed (1 = seeds=tune): six sizes x
-// {box, cylinder, ellipsoid, rounded box} in random poses, the camera 0.3-0.5 m away in a random
-// direction (bench/fit_accuracy_bench.cpp MakeScenes, which the tests must track), and the
-// bench's 1,000-point view of it with `noise_sigma_m` (view seed 100 seed + k).
-struct BenchScene {
-  Superquadric truth;
-  Vector3d camera;
-  PointCloud cloud;
-};
-BenchScene AccuracyBenchView(int k, double noise_sigma_m, std::uint64_t seed = 1);
 
 }  // namespace sq::test
 
