@@ -25,8 +25,15 @@ PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions&
     }
     if (batch_seed > o.seed * 7919 + 1000) break;  // camera inside the object: nothing is visible
   }
-  for (Vector3d& p : visible)
-    if (o.noise_sigma_m > 0.0) p += o.noise_sigma_m * Vector3d(gauss(rng), gauss(rng), gauss(rng));
+  // Every draw is its own statement, in the order GCC evaluated the original one-expression form
+  // (arguments right to left: z first), so the views are the same with every compiler and the
+  // figures measured on them stand (C++ leaves the order of draws within one expression open).
+  for (Vector3d& p : visible) {
+    if (o.noise_sigma_m > 0.0) {
+      const double nz = gauss(rng), ny = gauss(rng), nx = gauss(rng);
+      p += o.noise_sigma_m * Vector3d(nx, ny, nz);
+    }
+  }
 
   Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
   for (const Vector3d& p : visible) {
@@ -42,7 +49,8 @@ PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions&
   view.cloud.points = visible;
   view.is_outlier.assign(visible.size(), false);
   for (std::size_t k = 0; k < outliers; ++k) {
-    view.cloud.points.push_back(lo + Vector3d(unit(rng), unit(rng), unit(rng)).cwiseProduct(hi - lo));
+    const double uz = unit(rng), uy = unit(rng), ux = unit(rng);
+    view.cloud.points.push_back(lo + Vector3d(ux, uy, uz).cwiseProduct(hi - lo));
     view.is_outlier.push_back(true);
   }
   // Interleave outliers with inliers so that a stride subsample keeps the mixture.
