@@ -14,11 +14,7 @@
 namespace sq {
 namespace {
 
-RobotDescription Icub() {
-  auto robot = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
-  EXPECT_TRUE(robot.ok()) << robot.status().message();
-  return *robot;
-}
+using test::Icub;
 
 TEST(PalmSidePoints, DistinctEvenAndOnThePalmSideHalf) {
   const Vector3d size(0.03, 0.06, 0.03);

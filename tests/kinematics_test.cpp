@@ -9,11 +9,7 @@
 namespace sq {
 namespace {
 
-RobotDescription Icub() {
-  auto robot = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
-  EXPECT_TRUE(robot.ok()) << robot.status().message();
-  return *robot;
-}
+using test::Icub;
 
 Eigen::VectorXd RandomPosture(const DhChain& chain, std::mt19937_64& rng) {
   Eigen::VectorXd q(chain.NumJoints());

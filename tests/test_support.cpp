@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
+
 #include "sq/synthetic_view.h"
 
 #include <dirent.h>
@@ -129,6 +131,12 @@ BenchScene AccuracyBenchView(int k, double noise_sigma_m, std::uint64_t seed) {
   view.seed = seed * 100 + static_cast<std::uint64_t>(k);
   scene.cloud = MakePartialView(scene.truth, view).cloud;
   return scene;
+}
+
+RobotDescription Icub() {
+  auto robot = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
+  EXPECT_TRUE(robot.ok()) << robot.status().message();
+  return *robot;
 }
 
 }  // namespace sq::test

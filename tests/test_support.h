@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sq/cloud.h"
+#include "sq/robot.h"
 #include "sq/superquadric.h"
 
 namespace sq::test {
@@ -48,6 +49,9 @@ struct BenchScene {
   PointCloud cloud;
 };
 BenchScene AccuracyBenchView(int k, double noise_sigma_m, std::uint64_t seed = 1);
+
+// The iCub description of the source tree (robot/icub.yaml); a failed load is a test failure.
+RobotDescription Icub();
 
 }  // namespace sq::test
 
