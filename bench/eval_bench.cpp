@@ -9,21 +9,15 @@ namespace {
 
 using namespace sq;
 
-ShapeSpec Bottle() {
-  ShapeSpec s;
-  s.name = "bottle";
-  Superquadric sq;
-  sq.size = Vector3d(0.033, 0.033, 0.095);
-  sq.epsilon = Eigen::Vector2d(0.1, 1.0);
-  s.superquadric = sq;
-  return s;
-}
+// The bottle of the paper object catalogue (scene.h PaperObjects).
+ShapeSpec Bottle() { return *PaperObject("bottle"); }
 
 void BM_SceneSuperquadric(benchmark::State& state) {
+  const ShapeSpec bottle = Bottle();
   SceneOptions o;
   for (auto _ : state) {
     o.seed++;
-    auto scene = MakeScene(Bottle(), o);
+    auto scene = MakeScene(bottle, o);
     benchmark::DoNotOptimize(scene);
   }
 }
