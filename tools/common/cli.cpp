@@ -328,6 +328,19 @@ Expected<PointOrKeyword> ParsePointOrKeyword(const std::string& option, const st
   return InvalidArgument("--" + option + ": expected " + expected + ", got '" + text.substr(0, 60) + "'");
 }
 
+std::optional<Vector3d> PointIfGiven(const std::vector<double>& xyz) {
+  if (xyz.empty()) return std::nullopt;
+  return Vector3d(xyz[0], xyz[1], xyz[2]);
+}
+
+std::optional<int> RunSubcommand(int argc, char** argv,
+                                 const std::vector<std::pair<const char*, SubcommandBody>>& subcommands) {
+  if (argc < 2) return std::nullopt;
+  for (const auto& [name, body] : subcommands)
+    if (std::strcmp(argv[1], name) == 0) return body(argc - 1, argv + 1);
+  return std::nullopt;
+}
+
 int RunTool(const char* name, const std::function<int()>& body) {
   g_program = name;
   // A closed pipe (EPIPE) and a file-size limit (EFBIG, `ulimit -f`, like a full disk) become write

@@ -9,9 +9,12 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "sq/geometry.h"
 #include "sq/status.h"
 
 namespace sq::cli {
@@ -105,6 +108,17 @@ struct PointOrKeyword {
 // "--viewpoint: expected X,Y,Z (three finite numbers), auto, pcd or none, got '1,2'".
 Expected<PointOrKeyword> ParsePointOrKeyword(const std::string& option, const std::string& text,
                                              const std::vector<std::string>& keywords);
+
+// The point an X,Y,Z option (OptionTable::Doubles with count 3) was given, nullopt when the option
+// was absent (`xyz` empty).
+std::optional<Vector3d> PointIfGiven(const std::vector<double>& xyz);
+
+// A tool with subcommands (sq-eval scene|score|...): each subcommand's name and body. When argv[1]
+// names one, runs it with the arguments from its name on (argc - 1, argv + 1) and returns its exit
+// code; nothing (nullopt, nothing run) when argc < 2 or no subcommand has that name.
+using SubcommandBody = int (*)(int argc, char** argv);
+std::optional<int> RunSubcommand(int argc, char** argv,
+                                 const std::vector<std::pair<const char*, SubcommandBody>>& subcommands);
 
 // Runs a tool's body: ignores SIGPIPE (so a closed pipe is a write error, not a silent death),
 // sets the program name for messages, and turns an escaped exception into exit 1 with a message.

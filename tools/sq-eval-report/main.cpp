@@ -3,7 +3,6 @@
 // runs this one for `sq-eval aggregate|render`). Call it as `sq-eval aggregate ...` or directly
 // as `sq-eval-report aggregate ...`.
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -147,8 +146,8 @@ int RunRender(int argc, char** argv) {
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
   if (output.empty()) return Fail(InvalidArgument("-o PNG is required"));
-  if (!eye.empty()) o.eye = Vector3d(eye[0], eye[1], eye[2]);
-  if (!target.empty()) o.target = Vector3d(target[0], target[1], target[2]);
+  o.eye = PointIfGiven(eye);
+  o.target = PointIfGiven(target);
   RenderInput in;
   if (!cloud_path.empty()) {
     auto cloud = LoadCloud(cloud_path);
@@ -196,8 +195,7 @@ int RunRender(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   return RunTool("sq-eval", [&]() -> int {
-    if (argc >= 2 && std::strcmp(argv[1], "aggregate") == 0) return RunAggregate(argc - 1, argv + 1);
-    if (argc >= 2 && std::strcmp(argv[1], "render") == 0) return RunRender(argc - 1, argv + 1);
+    if (auto code = RunSubcommand(argc, argv, {{"aggregate", RunAggregate}, {"render", RunRender}})) return *code;
     std::cerr << "sq-eval-report: usage: sq-eval-report aggregate|render [options] (see sq-eval --help)\n";
     return kExitUsage;
   });

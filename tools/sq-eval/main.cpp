@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
-#include <map>
 #include <sstream>
 
 #include "batch.h"
@@ -95,8 +94,8 @@ int RunScene(int argc, char** argv) {
     return Fail(InvalidArgument("give exactly one of --superquadric, --mesh, --object, --random-superquadric"));
   if (truth_path.empty()) return Fail(InvalidArgument("--truth FILE is required"));
   o.seed = seed;
-  if (!position.empty()) o.object_position = Vector3d(position[0], position[1], position[2]);
-  if (!camera.empty()) o.camera_position = Vector3d(camera[0], camera[1], camera[2]);
+  o.object_position = PointIfGiven(position).value_or(o.object_position);
+  o.camera_position = PointIfGiven(camera).value_or(o.camera_position);
   ShapeSpec shape;
   shape.name = name;
   if (!object.empty()) {
@@ -219,8 +218,6 @@ int RunScore(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   return RunTool("sq-eval", [&]() -> int {
-    const std::map<std::string, int (*)(int, char**)> commands = {
-        {"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}};
     if (argc < 2 || std::strcmp(argv[1], "-h") == 0 || std::strcmp(argv[1], "--help") == 0) {
       std::cout << "Usage: sq-eval SUBCOMMAND [options]\n\nBenchmark scenes, scores against ground truth, batch "
                    "evaluation and pictures for the superquadric grasping toolkit.\n\n"
@@ -232,11 +229,9 @@ int main(int argc, char** argv) {
       return t.Parse(argc, argv, 0).exit_code;
     }
     if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0) return RunReportTool(argv);
-    const auto it = commands.find(argv[1]);
-    if (it == commands.end()) {
-      std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;
-      return kExitUsage;
-    }
-    return it->second(argc - 1, argv + 1);
+    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}}))
+      return *code;
+    std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;
+    return kExitUsage;
   });
 }
