@@ -1,5 +1,7 @@
 #include "test_support.h"
 
+#include <gtest/gtest.h>
+
 #include <dirent.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -100,6 +102,12 @@ Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector
   s.epsilon = Eigen::Vector2d(0.2, 1.0);
   s.center = center;
   return s;
+}
+
+RobotDescription Icub() {
+  auto robot = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
+  EXPECT_TRUE(robot.ok()) << robot.status().message();
+  return *robot;
 }
 
 }  // namespace sq::test

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "sq/robot.h"
 #include "sq/superquadric.h"
 
 namespace sq::test {
@@ -35,6 +36,9 @@ Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double
 // An upright cylinder-like superquadric (exponents 0.2, 1.0: flat ends, round section, axis along
 // world z): section radius and half-height [m], centre `center`.
 Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector3d& center);
+
+// The iCub description of the source tree (robot/icub.yaml); a failed load is a test failure.
+RobotDescription Icub();
 
 }  // namespace sq::test
 
