@@ -126,8 +126,10 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
     const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
     o.denoise_neighbours = 0;  // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
+    o.coverage_clamp_factor = 0.0;  // and the cut-back start another (the next tests)
     auto plain = FitSuperquadric(cloud, o);
     o.viewpoint = scenes[k].camera;
+    o.coverage_clamp_factor = FitOptions().coverage_clamp_factor;
     auto seen = FitSuperquadric(cloud, o);
     ASSERT_TRUE(plain.ok() && seen.ok());
     const double without = 1e3 * SuperquadricChamfer(plain->superquadric, truth, 4000, 20000).symmetric;
@@ -202,6 +204,26 @@ TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
     EXPECT_GT(without_mm, 20.0);
     EXPECT_LT(with_mm, 12.0);
   }
+}
+
+// Without a camera the cut-back start is tried too: the noisy tune-seed view of cylinder_1
+// (fit_accuracy_bench seeds=tune, 2 mm, viewpoint=0), whose hidden depth the data term lets grow
+// to 25.7 mm of Chamfer, comes back to 7.7 mm.
+TEST(FitCoverage, HiddenDepthIsCutBackWithoutACameraToo) {
+  const std::vector<AccuracyScene> scenes = AccuracyBenchScenes(kAccuracyTuneSeed);
+  const AccuracyScene& scene = scenes[5];
+  ASSERT_EQ(scene.name, "cylinder_1");
+  FitOptions o;
+  auto cut = FitSuperquadric(AccuracyBenchView(scene, 1000, 0.002).cloud, o);
+  o.coverage_clamp_factor = 0.0;
+  auto grown = FitSuperquadric(AccuracyBenchView(scene, 1000, 0.002).cloud, o);
+  ASSERT_TRUE(cut.ok() && grown.ok());
+  const double with_mm = 1e3 * SuperquadricChamfer(cut->superquadric, scene.truth, 4000, 20000).symmetric;
+  const double without_mm = 1e3 * SuperquadricChamfer(grown->superquadric, scene.truth, 4000, 20000).symmetric;
+  SCOPED_TRACE(std::to_string(without_mm) + " -> " + std::to_string(with_mm) + " mm");
+  EXPECT_GT(without_mm, 20.0);
+  EXPECT_LT(with_mm, 10.0);
+  EXPECT_LT(cut->cost, grown->cost);  // the cheaper of the two starts wins
 }
 
 // The grid's nearest and k nearest points against brute force, for queries inside and far

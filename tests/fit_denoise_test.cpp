@@ -87,6 +87,7 @@ TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
     const Superquadric& truth = scenes[k].truth;
     const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
+    o.coverage_clamp_factor = 0.0;  // the denoising alone: the cut-back start rescues another (fit_coverage_test.cpp)
     auto denoised = FitSuperquadric(cloud, o);
     o.denoise_neighbours = 0;
     auto raw = FitSuperquadric(cloud, o);

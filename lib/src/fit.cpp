@@ -254,11 +254,12 @@ void QuantileExtents(const std::vector<Vector3d>& points, const Matrix3d& axes, 
   }
 }
 
-// With a viewpoint, the start x with every size that reaches more than `factor` times beyond the
-// points (2 % / 98 % quantiles along that model axis) cut back to the points' half-extent there,
-// and the centre moved to their middle; nullopt when no size reaches that far. The candidates are
-// solved without the coverage term, so a hidden depth can grow far behind the data (a thin box seen
-// face-on), where the term's bounded loss has no gradient left to pull it back.
+// The start x with every size that reaches more than `factor` times beyond the points (2 % / 98 %
+// quantiles along that model axis) cut back to the points' half-extent there, and the centre moved
+// to their middle; nullopt when no size reaches that far. Nothing in the data term holds a hidden
+// side, and the candidates are solved without the coverage term, so a hidden depth can grow far
+// behind the data (a thin box seen face-on); with a viewpoint the term's bounded loss has no
+// gradient left that far to pull it back, without one only the size prior pulls at all.
 std::optional<FitVector> ClampedToData(const FitVector& x, const std::vector<Vector3d>& q, double factor) {
   const FitFrame frame(x);
   Vector3d half, mid;
@@ -552,7 +553,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
       result.best_candidate = candidates[1].index;
     }
   }
-  if (coverage != nullptr && final_solve.usable && o.coverage_clamp_factor > 0.0) {
+  if (final_solve.usable && o.coverage_clamp_factor > 0.0) {
     if (const auto clamped = ClampedToData(final_solve.x, q, o.coverage_clamp_factor)) {
       const internal::SolveOutcome alternative = solve(*clamped, o.euclidean_rounds);
       if (alternative.usable && alternative.cost < final_solve.cost) final_solve = alternative;

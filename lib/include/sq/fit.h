@@ -223,10 +223,11 @@ struct FitOptions {
   // times the area-weighted mean, over the visible surface, of the bounded loss below. Default 1
   // (3 measured the same).
   double coverage_weight = 1.0;
-  // With a viewpoint: when the final model reaches more than this many times the points'
-  // half-extent along one of its axes (a hidden depth grown far behind the data), it is solved
-  // again from that size cut back to the data, and the cheaper of the two wins. > 1, or 0 to
-  // disable. Default 2.5 (a visible hemisphere of a ball spans half its radius: ratio 2).
+  // When the final model reaches more than this many times the points' half-extent along one of
+  // its axes (a hidden depth grown far behind the data), it is solved again from that size cut
+  // back to the data, and the cheaper of the two wins. > 1, or 0 to disable. Default 2.5 (a
+  // visible hemisphere of a ball spans half its radius: ratio 2). With or without a viewpoint
+  // (without one since session 6: 2 mm noise p90 17.8 -> 7.2 mm on the tune seeds, README).
   double coverage_clamp_factor = 2.5;
   // Surface samples: an n x n grid per face of the unit cube projected radially onto the
   // surface, 6 n^2 in all, about half of them facing the camera. n in [1, 32]; default 6 (4 was
