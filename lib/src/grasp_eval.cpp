@@ -104,7 +104,10 @@ Superquadric PerturbSuperquadric(const Superquadric& truth, double size_sigma, d
   Superquadric q = truth;
   for (int i = 0; i < 3; ++i) q.size[i] = truth.size[i] * std::max(0.5, 1.0 + size_sigma * n01(rng));
   for (int i = 0; i < 3; ++i) q.center[i] += centre_sigma_m * n01(rng);
-  Vector3d axis(n01(rng), n01(rng), n01(rng));
+  Vector3d axis;  // drawn z, y, x: the order GCC gave the one-expression form (random_draws.h)
+  axis.z() = n01(rng);
+  axis.y() = n01(rng);
+  axis.x() = n01(rng);
   const double angle = angle_sigma_rad * n01(rng);
   if (axis.norm() > 1e-12) q.rotation = Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix() * truth.rotation;
   return q;

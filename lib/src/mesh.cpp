@@ -4,6 +4,8 @@
 #include <cstring>
 #include <random>
 
+#include "random_draws.h"
+
 namespace sq {
 
 double TriangleMesh::Area() const {
@@ -44,9 +46,8 @@ std::vector<Eigen::Vector3d> SampleMeshUniform(const TriangleMesh& mesh, std::si
   }
   if (!(total > 0.0)) return out;
   std::mt19937_64 rng(seed);
-  // Raw 53-bit uniforms rather than std::uniform_real_distribution, whose algorithm the standard
-  // leaves to the implementation: the same seed gives the same points with any standard library.
-  auto uniform = [&rng]() { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); };
+  // Raw 53-bit uniforms (random_draws.h): the same seed gives the same points with any standard library.
+  auto uniform = [&rng]() { return internal::Uniform(rng); };
   out.reserve(count);
   for (std::size_t k = 0; k < count; ++k) {
     const double pick = uniform() * total;

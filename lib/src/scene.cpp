@@ -6,18 +6,16 @@
 
 #include "sq/file_io.h"
 #include "sq/json_io.h"
+#include "random_draws.h"
 
 namespace sq {
 namespace {
 
-// 53-bit uniforms from the raw engine: the standard leaves std::uniform_real_distribution's
-// algorithm to the library, and scenes must be the same bytes everywhere.
-double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); }
-double Gaussian(std::mt19937_64& rng) {
-  // Box-Muller on the raw uniforms, for the same reason.
-  const double u1 = std::max(Uniform(rng), 1e-300), u2 = Uniform(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
+// Scenes must be the same bytes everywhere: the draws of random_draws.h.
+using internal::Gaussian;
+using internal::GaussianVector;
+using internal::Uniform;
+using internal::UniformVector;
 
 // A rotation taking +z to `normal` (the shortest one).
 Matrix3d AlignZ(const Vector3d& normal) {
@@ -53,7 +51,9 @@ Expected<Scene> MakeScene(const ShapeSpec& shape, const SceneOptions& o) {
   const Matrix3d rotation = up * Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
   const Vector3d tangent1 = up.col(0), tangent2 = up.col(1);
   Vector3d anchor = o.object_position - o.table.SignedDistance(o.object_position) * o.table.normal;
-  anchor += o.position_jitter_m * ((2.0 * Uniform(rng) - 1.0) * tangent1 + (2.0 * Uniform(rng) - 1.0) * tangent2);
+  const double along2 = 2.0 * Uniform(rng) - 1.0;  // drawn before along1 (random_draws.h)
+  const double along1 = 2.0 * Uniform(rng) - 1.0;
+  anchor += o.position_jitter_m * (along1 * tangent1 + along2 * tangent2);
 
   TriangleMesh object_surface;
   if (shape.superquadric) {
@@ -76,7 +76,7 @@ Expected<Scene> MakeScene(const ShapeSpec& shape, const SceneOptions& o) {
   }
   const Vector3d target = 0.5 * (scene.truth.lower() + scene.truth.upper());
 
-  const Vector3d jitter(2.0 * Uniform(rng) - 1.0, 2.0 * Uniform(rng) - 1.0, 2.0 * Uniform(rng) - 1.0);
+  const Vector3d jitter = 2.0 * UniformVector(rng) - Vector3d::Ones();
   scene.camera = PinholeCamera::LookAt(o.camera_position + o.camera_jitter_m * jitter, target, o.table.normal,
                                        o.intrinsics);
   const std::vector<RayHit> hits = RaycastMesh(scene.truth.surface(), scene.camera);
@@ -113,7 +113,7 @@ Expected<Scene> MakeScene(const ShapeSpec& shape, const SceneOptions& o) {
   }
 
   auto noisy = [&](Vector3d p) {
-    if (o.noise_sigma_m > 0.0) p += o.noise_sigma_m * Vector3d(Gaussian(rng), Gaussian(rng), Gaussian(rng));
+    if (o.noise_sigma_m > 0.0) p += o.noise_sigma_m * GaussianVector(rng);
     return p;
   };
   Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
@@ -143,7 +143,7 @@ Expected<Scene> MakeScene(const ShapeSpec& shape, const SceneOptions& o) {
   lo.array() -= grow;
   hi.array() += grow;
   for (std::size_t i = 0; i < scene.outliers; ++i)
-    scene.cloud.points.push_back(lo + Vector3d(Uniform(rng), Uniform(rng), Uniform(rng)).cwiseProduct(hi - lo));
+    scene.cloud.points.push_back(lo + UniformVector(rng).cwiseProduct(hi - lo));
   scene.cloud.width = static_cast<std::uint32_t>(scene.cloud.points.size());
   scene.cloud.height = 1;
   scene.cloud.frame = "root";

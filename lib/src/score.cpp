@@ -9,11 +9,10 @@
 
 #include "sq/json_io.h"
 #include "sq/metrics.h"
+#include "random_draws.h"
 
 namespace sq {
 namespace {
-
-double Uniform(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * (1.0 / 9007199254740992.0); }
 
 double Mean(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size();
@@ -42,7 +41,7 @@ double MonteCarloIou(const std::function<bool(const Vector3d&)>& inside_a,
   std::mt19937_64 rng(seed);
   std::size_t both = 0, either = 0;
   for (std::size_t i = 0; i < samples; ++i) {
-    const Vector3d p = lo + Vector3d(Uniform(rng), Uniform(rng), Uniform(rng)).cwiseProduct(hi - lo);
+    const Vector3d p = lo + internal::UniformVector(rng).cwiseProduct(hi - lo);
     const bool a = inside_a(p), b = inside_b(p);
     both += a && b;
     either += a || b;
