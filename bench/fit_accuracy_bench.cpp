@@ -9,12 +9,15 @@
 // 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise, and (issue 8) 20 % and 40 %
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
-// Usage: fit_accuracy_bench [seeds=tune|report] [points=200,1000,5000] [solver=ceres|ipopt]
+// Usage: fit_accuracy_bench [seeds=tune|report|N|N-M,...] [points=200,1000,5000] [solver=ceres|ipopt]
 //        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
 //        [screen=12] [keep=1] [denoise_k=30] [denoise_min=0.1] [tie=0.05] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
+// seeds: tune (seed 1, what the defaults were tuned on), report (seed 1000, the README's table),
+// or a comma-separated list of seeds and ranges (seeds=2-6: five more draws of the 24 shapes, 120
+// views, tuned on by nobody); the rows pool every view of every seed.
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
 // and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
 // then gives the fit that table (FitOptions::support_plane).
@@ -24,6 +27,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -135,15 +139,41 @@ int main(int argc, char** argv) {
   if (args.count("coverage_cap")) options.coverage_cap = std::atof(args["coverage_cap"].c_str());
   if (args.count("clamp")) options.coverage_clamp_factor = std::atof(args["clamp"].c_str());
   const bool verbose = args["verbose"] == "1";
-  // Tuning and reporting use disjoint seeds (scenes and views).
-  const std::uint64_t base_seed = args["seeds"] == "report" ? sq::kAccuracyReportSeed : sq::kAccuracyTuneSeed;
+  // Tuning and reporting use disjoint seeds (scenes and views); a list pools several draws.
+  std::vector<std::uint64_t> seeds;
+  for (const std::string& token : Split(args["seeds"])) {
+    if (token == "tune" || token == "report") {
+      seeds.push_back(token == "report" ? sq::kAccuracyReportSeed : sq::kAccuracyTuneSeed);
+      continue;
+    }
+    char* end = nullptr;
+    const unsigned long first = std::strtoul(token.c_str(), &end, 10);
+    unsigned long last = first;
+    if (end != token.c_str() && *end == '-') last = std::strtoul(end + 1, &end, 10);
+    if (token.empty() || *end != '\0' || !std::isdigit(static_cast<unsigned char>(token[0])) || last < first ||
+        last - first > 10000) {
+      std::fprintf(stderr, "seeds: expected tune, report, N or N-M separated by commas, got '%s'\n", token.c_str());
+      return 2;
+    }
+    for (unsigned long seed = first; seed <= last; ++seed) seeds.push_back(seed);
+  }
+  if (seeds.empty()) {
+    std::fprintf(stderr, "seeds: expected at least one seed\n");
+    return 2;
+  }
 
   const bool table = args["scenes"] == "table";
-  const std::vector<sq::AccuracyScene> scenes =
-      table ? sq::AccuracyBenchTableScenes(base_seed) : sq::AccuracyBenchScenes(base_seed);
+  std::vector<sq::AccuracyScene> scenes;
+  std::vector<std::string> labels;  // the shape's name, after "<seed>:" when several seeds are pooled
+  for (std::uint64_t seed : seeds) {
+    for (sq::AccuracyScene& sc : table ? sq::AccuracyBenchTableScenes(seed) : sq::AccuracyBenchScenes(seed)) {
+      labels.push_back(seeds.size() > 1 ? std::to_string(seed) + ":" + sc.name : sc.name);
+      scenes.push_back(std::move(sc));
+    }
+  }
   if (args["plane"] == "1") options.support_plane = sq::Plane{};  // z = 0, normal +z
   std::printf("# scenes=%s plane=%s\n", table ? "table" : "random", args["plane"].c_str());
-  std::printf("# %zu shapes, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d viewpoint=%d\n",
+  std::printf("# %zu views, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d viewpoint=%d\n",
               scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
               sq::FitLossName(options.loss), options.loss_scale, options.size_penalty, options.restarts ? 1 : 0, options.max_points,
               sq::FitHessianName(options.ipopt_hessian), options.robust ? 1 : 0, use_viewpoint ? 1 : 0);
@@ -170,7 +200,7 @@ int main(int argc, char** argv) {
         const double cpu = ThreadCpuMs() - cpu_start;
         if (!fit.ok()) {
           ++failures;
-          if (verbose) std::printf("  %s: %s\n", sc.name.c_str(), fit.status().message().c_str());
+          if (verbose) std::printf("  %s: %s\n", labels[k].c_str(), fit.status().message().c_str());
           chamfer_mm.push_back(1e3);
           continue;
         }
@@ -182,7 +212,7 @@ int main(int argc, char** argv) {
         work_k.push_back(1e-3 * fit->point_evaluations);
         if (per_shape) {
           char buf[64];
-          std::snprintf(buf, sizeof buf, " %s=%.1f", sc.name.c_str(), c);
+          std::snprintf(buf, sizeof buf, " %s=%.1f", labels[k].c_str(), c);
           shape_line += buf;
         }
         if (table) low_mm.push_back(1e3 * sq::LowestPointHeight(fit->superquadric, sq::Plane{}));
@@ -201,7 +231,7 @@ int main(int argc, char** argv) {
           std::printf("  cost fit %.3g truth %.3g\n", robust_cost(fit->superquadric), robust_cost(sc.truth));
         if (verbose)
           std::printf("  %-12s chamfer %.2f mm  e=(%.2f %.2f) size=(%.1f %.1f %.1f) mm  %s cand %d/%d  %.1f ms\n",
-                      sc.name.c_str(), c, fit->superquadric.epsilon[0], fit->superquadric.epsilon[1],
+                      labels[k].c_str(), c, fit->superquadric.epsilon[0], fit->superquadric.epsilon[1],
                       1e3 * fit->superquadric.size[0], 1e3 * fit->superquadric.size[1],
                       1e3 * fit->superquadric.size[2], fit->status.c_str(), fit->best_candidate, fit->restarts,
                       fit->time_ms);
