@@ -20,7 +20,8 @@ namespace sq::internal {
 
 // Exact nearest-neighbour search on a uniform grid of cubic cells: rings of cells (Chebyshev
 // distance r from the query's cell) are scanned outwards until the best distance found is at most
-// r h, the least distance of any point in a cell further out.
+// the least distance of any point in a cell further out, (r + the query's distance to the nearest
+// face of its own cell) h.
 struct PointGrid {
   Vector3d origin;
   double cell = 1.0;
@@ -97,6 +98,11 @@ struct PointGrid {
   int Search(const Vector3d& q, int count, int skip, std::pair<double, int>* best) const {
     if (order.empty() || count < 1) return 0;
     const Eigen::Vector3i c = CellOf(q);
+    // The query's least distance to a face of its own cell, in cells: after ring r every point
+    // not yet scanned lies outside the block of cells [c - r, c + r], at least (r + offset) h
+    // away (0 when CellOf had to limit a far query, which only weakens the bound).
+    const Eigen::Array3d f = ((q - origin) / cell).array() - c.cast<double>().array();
+    const double offset = std::clamp(std::min(f.minCoeff(), (1.0 - f).minCoeff()), 0.0, 0.5);
     // Rings closer than the grid's box are empty.
     int r0 = 0;
     for (int a = 0; a < 3; ++a) r0 = std::max({r0, -c[a], c[a] - (dims[a] - 1)});
@@ -128,8 +134,7 @@ struct PointGrid {
           }
         }
       }
-      // Every cell further out is at least r h away.
-      const double reach = r * cell;
+      const double reach = (r + offset) * cell;
       if (found == count && best[count - 1].first <= reach * reach) break;
     }
     return found;
