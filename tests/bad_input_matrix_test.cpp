@@ -121,7 +121,7 @@ TEST_F(BadInputMatrix, SqFilterRejectsUnusableClouds) {
 }
 
 TEST_F(BadInputMatrix, SqGraspRejectsBadModelsRobotsAndPlanes) {
-  const std::string robot = std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml";
+  const std::string robot = test::IcubYamlPath();
   const std::string grasp = ToolPath("sq-grasp") + " -q --robot ";
   const std::string out = " -o " + dir_ + "/out.json";
   Superquadric model;
@@ -223,7 +223,7 @@ TEST_F(BadInputMatrix, SqFilterKeepsACloudInMillimetresWhole) {
 }
 
 TEST_F(BadInputMatrix, SqGraspRejectsBrokenDocuments) {
-  const std::string robot = std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml";
+  const std::string robot = test::IcubYamlPath();
   const std::string grasp = ToolPath("sq-grasp") + " -q --robot " + robot + " --plane 0,0,1,0.19 ";
   const std::string out = " -o " + dir_ + "/out.json";
   Superquadric model;
@@ -241,7 +241,7 @@ TEST_F(BadInputMatrix, SqGraspRejectsBrokenDocuments) {
 }
 
 TEST_F(BadInputMatrix, SqGraspRejectsBrokenRobotFiles) {
-  const std::string yaml = test::ReadText(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
+  const std::string yaml = test::ReadText(test::IcubYamlPath());
   Superquadric model;
   model.size = Vector3d(0.03, 0.03, 0.05);
   model.center = Vector3d(-0.3, 0.0, -0.14);

@@ -16,8 +16,8 @@ TEST(EvalBatchParts, ScissorsGetAPartsLineThatBeatsTheSingleFit) {
   const std::string d = test::ScratchDir();
   const std::string mesh = test::SharedDataDir() + "/ycb/YcbScissors/textured_simple_reoriented.obj";
   const auto r = test::Run(test::ToolPath("sq-eval") + " batch -q --objects mesh --mesh " + mesh +
-                           " --count 2 --table-radius 0.15 --noise 0.002 --parts --robot " + std::string(SQ_SOURCE_DIR) +
-                           "/robot/icub.yaml --chamfer-samples 1000 --reference-samples 5000 --iou-samples 1000 "
+                           " --count 2 --table-radius 0.15 --noise 0.002 --parts --robot " + test::IcubYamlPath() +
+                           " --chamfer-samples 1000 --reference-samples 5000 --iou-samples 1000 "
                            "--workers 2 -o " + d + "/b.jsonl");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream in(test::ReadText(d + "/b.jsonl"));

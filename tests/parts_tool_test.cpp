@@ -16,7 +16,7 @@
 namespace sq {
 namespace {
 
-std::string Robot() { return std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml"; }
+std::string Robot() { return test::IcubYamlPath(); }
 
 Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center); }
 

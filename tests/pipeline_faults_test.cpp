@@ -52,7 +52,7 @@ class PipelineFaults : public ::testing::Test {
 
   std::vector<ToolRun> Runs() const {
     const std::string d = *dir_;
-    const std::string robot = std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml";
+    const std::string robot = test::IcubYamlPath();
     return {
         {"sq-fit", ToolPath("sq-fit") + " -q " + d + "/scene.pcd -o " + out_dir_ + "/m.json --mesh @OUT@"},
         {"sq-filter", ToolPath("sq-filter") + " -q --plane off --no-cluster --voxel 0 --format pcd-ascii " + d +
@@ -144,7 +144,7 @@ TEST_F(PipelineFaults, AFifoAsTheOutputIsWrittenInPlace) {
 
 TEST_F(PipelineFaults, AnInputPipeThatEndsEarly) {
   const std::string d = *dir_;
-  const std::string robot = std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml";
+  const std::string robot = test::IcubYamlPath();
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"head -c 300 " + d + "/scene.pcd | " + ToolPath("sq-fit") + " -q - -o " + out_dir_ + "/cut.json", "sq-fit"},
       {"head -c 300 " + d + "/scene.pcd | " + ToolPath("sq-filter") + " -q - -o " + out_dir_ + "/cut.pcd", "sq-filter"},

@@ -8,9 +8,8 @@
 namespace sq {
 namespace {
 
-std::string IcubPath() { return std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml"; }
 
-std::string IcubText() { return test::ReadText(IcubPath()); }
+std::string IcubText() { return test::ReadText(test::IcubYamlPath()); }
 
 // Replaces the first occurrence of `from` in the iCub file.
 std::string Edited(const std::string& from, const std::string& to) {
@@ -22,7 +21,7 @@ std::string Edited(const std::string& from, const std::string& to) {
 }
 
 TEST(RobotYaml, IcubFileLoads) {
-  auto robot = ReadRobotFile(IcubPath());
+  auto robot = ReadRobotFile(test::IcubYamlPath());
   ASSERT_TRUE(robot.ok()) << robot.status().message();
   EXPECT_EQ(robot->name, "icub");
   ASSERT_EQ(robot->hands.size(), 2u);

@@ -93,8 +93,8 @@ namespace {
 // table, sq-filter's chain finds it (the plane it estimates is within a few mm of the truth's).
 TEST(SqEvalTool, BatchWorkersGiveTheSameBytes) {
   const std::string d = test::ScratchDir();
-  const std::string common = " batch -q --objects paper --count 4 --robot " + std::string(SQ_SOURCE_DIR) +
-                             "/robot/icub.yaml --table-radius 0.15 --chamfer-samples 300 --reference-samples 1000 "
+  const std::string common = " batch -q --objects paper --count 4 --robot " + test::IcubYamlPath() +
+                             " --table-radius 0.15 --chamfer-samples 300 --reference-samples 1000 "
                              "--iou-samples 500";
   const auto one = Sh(kEval + common + " --workers 1 -o " + d + "/one.jsonl");
   ASSERT_EQ(one.exit_code, 0) << one.err;

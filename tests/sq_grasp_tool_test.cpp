@@ -9,7 +9,7 @@
 namespace sq {
 namespace {
 
-std::string Robot() { return std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml"; }
+std::string Robot() { return test::IcubYamlPath(); }
 
 std::string WriteModel(const std::string& dir, const std::string& name, const Superquadric& s) {
   const std::string path = dir + "/" + name;

@@ -104,8 +104,10 @@ Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector
   return s;
 }
 
+std::string IcubYamlPath() { return std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml"; }
+
 RobotDescription Icub() {
-  auto robot = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/icub.yaml");
+  auto robot = ReadRobotFile(IcubYamlPath());
   EXPECT_TRUE(robot.ok()) << robot.status().message();
   return *robot;
 }

@@ -37,6 +37,8 @@ Superquadric AxisAlignedBox(const Vector3d& size, const Vector3d& center, double
 // world z): section radius and half-height [m], centre `center`.
 Superquadric UprightCylinder(double radius_m, double half_height_m, const Vector3d& center);
 
+// The path of the source tree's iCub description, robot/icub.yaml.
+std::string IcubYamlPath();
 // The iCub description of the source tree (robot/icub.yaml); a failed load is a test failure.
 RobotDescription Icub();
 

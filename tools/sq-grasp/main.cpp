@@ -118,7 +118,7 @@ int Run(int argc, char** argv) {
     root_from.matrix() = m;
     root_from.linear() = NearestRotation(m.topLeftCorner<3, 3>());
   }
-  if (!viewpoint.empty()) options.viewpoint_root = root_from * Vector3d(viewpoint[0], viewpoint[1], viewpoint[2]);
+  if (const auto camera = cli::PointIfGiven(viewpoint)) options.viewpoint_root = root_from * *camera;
   options.view_half_angle_rad = view_cone_deg * M_PI / 180.0;
   auto model = LoadModel(input);
   if (!model.ok()) return cli::Fail(model.status());
