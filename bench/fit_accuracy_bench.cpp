@@ -10,7 +10,7 @@
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
 // Usage: fit_accuracy_bench [seeds=tune|report|N|N-M,...] [points=200,1000,5000] [solver=ceres|ipopt]
-//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [candidate_points=200] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [candidate_points=200] [start_e1=1] [start_e2=1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
@@ -106,6 +106,8 @@ int main(int argc, char** argv) {
   if (args.count("max_points")) options.max_points = std::strtoul(args["max_points"].c_str(), nullptr, 10);
   if (args.count("candidate_points"))
     options.candidate_points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
+  if (args.count("start_e1")) options.start_epsilon1 = std::atof(args["start_e1"].c_str());
+  if (args.count("start_e2")) options.start_epsilon2 = std::atof(args["start_e2"].c_str());
   if (args.count("candidate_iterations"))
     options.candidate_iterations = std::atoi(args["candidate_iterations"].c_str());
   if (args.count("size_penalty")) options.size_penalty = std::atof(args["size_penalty"].c_str());

@@ -23,7 +23,7 @@ TEST(ParsePointOrKeyword, EachKeywordIsReturnedAsGiven) {
 }
 
 // "X,Y,Z" is three strtod numbers, each the double nearest its decimal text (so exactly the
-// compiler's value of the same literal).
+// compiler's value of the same literal), blanks around them allowed.
 TEST(ParsePointOrKeyword, ThreeFiniteNumbersAreAPoint) {
   struct Case {
     std::string text;
@@ -32,7 +32,10 @@ TEST(ParsePointOrKeyword, ThreeFiniteNumbersAreAPoint) {
   const double smallest_normal = std::numeric_limits<double>::min();
   for (const Case& c : {Case{"0.1,-0.2,0.35", {0.1, -0.2, 0.35}}, Case{"0,0,0", {0.0, 0.0, 0.0}},
                         Case{"-1e-3,2E2,+3", {-1e-3, 200.0, 3.0}}, Case{"1e300,-7,.5", {1e300, -7.0, 0.5}},
-                        Case{"2.2250738585072014e-308,1,1", {smallest_normal, 1.0, 1.0}}}) {
+                        Case{"2.2250738585072014e-308,1,1", {smallest_normal, 1.0, 1.0}},
+                        // Blanks around a number are allowed on both sides.
+                        Case{"1, 2, 3", {1.0, 2.0, 3.0}}, Case{"1 ,2 ,3", {1.0, 2.0, 3.0}},
+                        Case{" 0.5\t,-1 , 2 ", {0.5, -1.0, 2.0}}}) {
     const auto v = ParsePointOrKeyword("viewpoint", c.text, kKeywords);
     ASSERT_TRUE(v.ok()) << c.text << ": " << v.status().message();
     EXPECT_TRUE(v->keyword.empty()) << c.text;
@@ -51,6 +54,8 @@ TEST(ParsePointOrKeyword, AnythingElseIsAUsageErrorNamingTheOptionAndTheText) {
            "1,2,3,4", "1,2,3,",     // one too many
            "1,,3", ",2,3",          // an empty component
            "a,b,c", "1,2,x", "1,2,3m", "0.1.2,0,0",  // not numbers
+           "1 2,0,0", "1, ,3",      // a blank inside a number, or only blanks
+           "0x10,0,0", "0,0X1p3,0",  // hexadecimal
            "inf,0,0", "0,-inf,0", "0,0,nan",  // not finite
            "1e400,0,0",            // overflow
            "1e-400,0,0",           // underflow (to zero)

@@ -1,10 +1,12 @@
 // FitSuperquadric on synthetic partial views with known truth: sizes, Chamfer distance of the full
-// surfaces, invariance to units and frame, both solvers, degenerate inputs, the JSON document.
+// surfaces, invariance to units and frame, both solvers, the candidates' start, degenerate inputs,
+// the JSON document.
 #include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
 
+#include "sq/accuracy_scenes.h"
 #include "sq/fit.h"
 #include "sq/metrics.h"
 #include "sq/synthetic_view.h"
@@ -82,6 +84,8 @@ TEST(Fit, RejectsBadOptions) {
     o.min_epsilon = 1.5;
     o.max_epsilon = 1.0;
   });
+  ExpectRejected("start_epsilon1 0", [](FitOptions& o) { o.start_epsilon1 = 0.0; });
+  ExpectRejected("start_epsilon2 2", [](FitOptions& o) { o.start_epsilon2 = 2.0; });
   EXPECT_FALSE(ParseFitCost("volume").ok());
   EXPECT_EQ(*ParseFitSolver("ipopt"), FitSolver::kIpopt);
 }
@@ -120,6 +124,33 @@ TEST(Fit, NoisyAndOutlierViewsStayClose) {
                                                           << outlier_mm[2] << " " << outlier_mm[3];
   EXPECT_LT(noisy_mm[3], 15.0);
   EXPECT_LT(outlier_mm[3], 15.0);
+}
+
+// A cylinder seen from its side, 2 mm noise (fit_accuracy_bench seeds=2 and 5, cylinder_4: 80 x
+// 50 x 40 mm, e = (0.1, 1)). From the default ellipsoid start (1, 1) every candidate settles on a
+// box-like solid lying across the cylinder's axis (e2 = 0.10, 4.4 and 7.0 mm), a worse fit of the
+// points than the truth; from (0.5, 1), half-way to flat ends, the cylinder is found.
+TEST(Fit, CandidatesStartHalfWayToFlatEnds) {
+  for (std::uint64_t seed : {2u, 5u}) {
+    const AccuracyScene scene = AccuracyBenchScenes(seed)[17];
+    ASSERT_EQ(scene.name, "cylinder_4");
+    const PointCloud cloud = AccuracyBenchView(scene, 1000, 0.002).cloud;
+    FitOptions o;
+    o.viewpoint = scene.camera;
+    auto ellipsoid = FitSuperquadric(cloud, o);
+    o.start_epsilon1 = 0.5;
+    auto half_way = FitSuperquadric(cloud, o);
+    ASSERT_TRUE(half_way.ok() && ellipsoid.ok());
+    const double with = 1e3 * SuperquadricChamfer(half_way->superquadric, scene.truth, 4000, 20000).symmetric;
+    const double without = 1e3 * SuperquadricChamfer(ellipsoid->superquadric, scene.truth, 4000, 20000).symmetric;
+    SCOPED_TRACE("seed " + std::to_string(seed) + ": " + std::to_string(without) + " -> " + std::to_string(with) +
+                 " mm");
+    EXPECT_GT(without, 4.0);
+    EXPECT_LT(ellipsoid->superquadric.epsilon[1], 0.3);  // a square cross-section
+    EXPECT_LT(with, 2.5);
+    EXPECT_GT(half_way->superquadric.epsilon[1], 0.7);  // round
+    EXPECT_LT(half_way->superquadric.epsilon[0], 0.3);  // flat ends
+  }
 }
 
 TEST(Fit, MillimetreCloudGivesTheSameShapeScaled) {

@@ -89,6 +89,8 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("min_epsilon, max_epsilon: expected 0 < min < max < 2");
   if (o.max_points != 0 && o.max_points < 11) return InvalidArgument("max_points: expected 0 (all) or >= 11");
   if (o.candidate_points < 11) return InvalidArgument("candidate_points: expected >= 11");
+  if (!(o.start_epsilon1 > 0.0 && o.start_epsilon1 < 2.0 && o.start_epsilon2 > 0.0 && o.start_epsilon2 < 2.0))
+    return InvalidArgument("start_epsilon1, start_epsilon2: expected values in (0, 2)");
   if (o.sparse_neighbours < 0) return InvalidArgument("sparse_neighbours: expected >= 0");
   if (!(o.sparse_factor > 1.0)) return InvalidArgument("sparse_factor: expected > 1");
   if (!(o.denoise_neighbours == 0 || o.denoise_neighbours >= 6))
@@ -374,7 +376,8 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   // it around the initial centre; rotation vectors are free within +-2 pi.
   problem.lower << Vector3d::Constant(1e-3), eps_lo, mid - Vector3d::Constant(2.0), Vector3d::Constant(-2 * M_PI);
   problem.upper << Vector3d::Constant(2.0), eps_hi, mid + Vector3d::Constant(2.0), Vector3d::Constant(2 * M_PI);
-  const Eigen::Vector2d eps_start = Eigen::Vector2d::Ones().cwiseMax(eps_lo).cwiseMin(eps_hi);
+  const Eigen::Vector2d eps_start =
+      Eigen::Vector2d(o.start_epsilon1, o.start_epsilon2).cwiseMax(eps_lo).cwiseMin(eps_hi);
   // Partial views see only a shell: a zero extent along the view direction is no size guess.
   const Vector3d size_start = half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
 

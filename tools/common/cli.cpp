@@ -29,13 +29,20 @@ std::string FormatDouble(double v) {
   return s.str();
 }
 
-// The number syntax of every numeric option: the whole text is one strtod number, finite and
-// neither overflowing nor underflowing. False (and *out untouched) for anything else.
+// The number syntax of every numeric option: the whole text, blanks around it aside, is one
+// decimal strtod number (not hexadecimal), finite and neither overflowing nor underflowing. False
+// (and *out untouched) for anything else. Blanks are allowed on both sides so that "1, 2, 3" and
+// "1 ,2 ,3" read alike (strtod alone skips leading blanks only).
 bool ParseFiniteNumber(const char* text, double* out) {
+  std::string number(text);
+  const std::size_t first = number.find_first_not_of(" \t");
+  if (first == std::string::npos) return false;
+  number = number.substr(first, number.find_last_not_of(" \t") - first + 1);
+  if (number.find_first_of("xX \t") != std::string::npos) return false;
   char* end = nullptr;
   errno = 0;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
+  const double v = std::strtod(number.c_str(), &end);
+  if (end == number.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) return false;
   *out = v;
   return true;
 }

@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
     bool no_restarts = false, parts = false;
     PartsOptions po;
     std::string table_path, viewpoint = "auto";
-    std::vector<double> plane;
+    std::vector<double> plane, start_epsilon;
     cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
                         "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
                         "or stdin) and writes the model as JSON: size, exponents, pose, and how the fit went.",
@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
     t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.max_points);
     t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &no_restarts);
     t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidate_points, 11);
+    t.Doubles("start-epsilon", 0, "e1,e2", "exponents every candidate starts from, each in (0, 2) (default 1,1; 0.5,1 finds more cylinders seen from the side, README)", 2,
+              &start_epsilon);
     t.Int("candidate-screen", 0, "N",
           "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
           &o.candidate_screen_iterations, 0, 100000);
@@ -101,6 +103,12 @@ int main(int argc, char** argv) {
     o.prior = *ParseFitPrior(prior);
     o.ipopt_hessian = *ParseFitHessian(hessian);
     o.restarts = !no_restarts;
+    if (!start_epsilon.empty()) {
+      if (!(start_epsilon[0] > 0.0 && start_epsilon[0] < 2.0 && start_epsilon[1] > 0.0 && start_epsilon[1] < 2.0))
+        return cli::Fail(InvalidArgument("--start-epsilon: expected two exponents in (0, 2)"));
+      o.start_epsilon1 = start_epsilon[0];
+      o.start_epsilon2 = start_epsilon[1];
+    }
     if (!plane.empty() && !table_path.empty()) return cli::Fail(InvalidArgument("give --table or --plane, not both"));
     if (!plane.empty()) {
       auto p = PlaneFromCoefficients(Eigen::Vector4d(plane[0], plane[1], plane[2], plane[3]));

@@ -152,6 +152,18 @@ struct FitOptions {
   // guess alone (false).
   bool restarts = true;
   std::size_t candidate_points = 200;  // >= 11
+  // The exponents (e1, e2) every candidate starts from, each in (0, 2), clamped to the prior's
+  // bounds. Default (1, 1), an ellipsoid. (0.5, 1), a profile half-way to flat ends, finds
+  // cylinders seen from the side that the ellipsoid start misses (it settles on a box-like solid
+  // lying across the axis, a worse fit of the points than the truth: cylinder_4, 80 x 50 x 40 mm,
+  // in 5 of 10 draws with 2 mm noise). Measured (README, session 7): random poses with the camera,
+  // 2 mm noise, p90 Chamfer 3.85 -> 3.12 mm on seeds 2-11 (quick metric) and 3.01 -> 2.77 mm on
+  // held-out seeds 12-21; but on the table-top scenes (`scenes=table plane=1`, seeds 2-11) 10 %
+  // outliers 1.42 / 8.58 -> 1.49 / 18.99 mm (p90 / max) and noise p90 2.45 -> 2.51 mm, and on the
+  // report seeds noise + outliers p90 2.28 -> 4.80 mm (box_1 2.2 -> 15.0 mm): so not the default.
+  // (0.5, 0.5) also turned a 30 mm cube with 10 % outliers into a 4 mm plate.
+  double start_epsilon1 = 1.0;
+  double start_epsilon2 = 1.0;
   // Iteration limit of each candidate solve (>= 1); candidates only rank the basins, the final
   // solve converges.
   int candidate_iterations = 50;
