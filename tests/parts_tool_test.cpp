@@ -16,8 +16,6 @@
 namespace sq {
 namespace {
 
-std::string Robot() { return test::IcubYamlPath(); }
-
 Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center); }
 
 // The surface of the union of the boxes: each one's samples that lie outside the others.
@@ -97,7 +95,8 @@ TEST(SqFitParts, OneBoxGivesOnePartThatOldReadersTake) {
   EXPECT_EQ(a["superquadric"], b["superquadric"]);
   EXPECT_EQ(b["parts"][0]["superquadric"], b["superquadric"]);
   // sq-grasp reads both documents alike.
-  const std::string grasp = test::ToolPath("sq-grasp") + " -q --robot " + Robot() + " --hand right --no-ik ";
+  const std::string grasp =
+      test::ToolPath("sq-grasp") + " -q --robot " + test::IcubYamlPath() + " --hand right --no-ik ";
   const auto ga = test::Run(grasp + dir + "/single.json"), gb = test::Run(grasp + dir + "/parts.json");
   ASSERT_EQ(ga.exit_code, 0) << ga.err;
   ASSERT_EQ(gb.exit_code, 0) << gb.err;
@@ -184,7 +183,7 @@ std::vector<Superquadric> StandingHammer() {
 }
 
 TEST(GraspParts, TakesTheNarrowPartAndKeepsTheHandOutOfEveryPart) {
-  auto robot = ReadRobotFile(Robot());
+  auto robot = ReadRobotFile(test::IcubYamlPath());
   ASSERT_TRUE(robot.ok()) << robot.status().message();
   const auto parts = StandingHammer();
   GraspOptions o;
@@ -212,7 +211,7 @@ TEST(GraspParts, TakesTheNarrowPartAndKeepsTheHandOutOfEveryPart) {
 // A part that ComputeGrasps rejects as input (here: far outside every workspace) is not offered and
 // the message names it; when every part is rejected, the request is bad input.
 TEST(GraspParts, RejectedPartIsSkippedUnlessAllAre) {
-  auto robot = ReadRobotFile(Robot());
+  auto robot = ReadRobotFile(test::IcubYamlPath());
   ASSERT_TRUE(robot.ok());
   auto parts = StandingHammer();
   parts.push_back(Box(Vector3d(0.01, 0.01, 0.01), Vector3d(3.0, 0.0, 0.0)));
@@ -236,7 +235,7 @@ TEST(GraspParts, ToolWritesThePartOfEveryCandidate) {
                                 {"parts", list},
                                 {"fit", {{"solver", "truth"}}}};
   test::WriteText(dir + "/fit.json", model.dump());
-  const std::string tool = test::ToolPath("sq-grasp") + " -q --robot " + Robot() + " --no-ik ";
+  const std::string tool = test::ToolPath("sq-grasp") + " -q --robot " + test::IcubYamlPath() + " --no-ik ";
   auto r = test::Run(tool + dir + "/fit.json -o " + dir + "/g.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto doc = nlohmann::json::parse(test::ReadText(dir + "/g.json"));

@@ -8,7 +8,6 @@
 namespace sq {
 namespace {
 
-
 std::string IcubText() { return test::ReadText(test::IcubYamlPath()); }
 
 // Replaces the first occurrence of `from` in the iCub file.

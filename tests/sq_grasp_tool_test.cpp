@@ -9,8 +9,6 @@
 namespace sq {
 namespace {
 
-std::string Robot() { return test::IcubYamlPath(); }
-
 std::string WriteModel(const std::string& dir, const std::string& name, const Superquadric& s) {
   const std::string path = dir + "/" + name;
   test::WriteText(path, nlohmann::json{{"superquadric", SuperquadricToJson(s)}, {"fit", {{"solver", "truth"}}}}.dump());
@@ -22,8 +20,8 @@ Superquadric Bottle() { return test::UprightCylinder(0.03, 0.09, Vector3d(-0.3, 
 TEST(SqGraspTool, WritesTheGraspDocument) {
   const std::string dir = test::ScratchDir();
   const std::string model = WriteModel(dir, "fit.json", Bottle());
-  const auto r = test::Run(test::ToolPath("sq-grasp") + " --robot " + Robot() + " -q --mesh " + dir + "/h.ply " + model +
-                           " -o " + dir + "/g.json");
+  const auto r = test::Run(test::ToolPath("sq-grasp") + " --robot " + test::IcubYamlPath() + " -q --mesh " + dir +
+                           "/h.ply " + model + " -o " + dir + "/g.json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto doc = nlohmann::json::parse(test::ReadText(dir + "/g.json"));
   ASSERT_TRUE(doc["best"].is_number_integer());
@@ -52,7 +50,7 @@ TEST(SqGraspTool, WritesTheGraspDocument) {
 TEST(SqGraspTool, DeterministicAndFrameAware) {
   const std::string dir = test::ScratchDir();
   const std::string model = WriteModel(dir, "fit.json", Bottle());
-  const std::string cmd = test::ToolPath("sq-grasp") + " -q --robot " + Robot() + " --hand right " + model;
+  const std::string cmd = test::ToolPath("sq-grasp") + " -q --robot " + test::IcubYamlPath() + " --hand right " + model;
   const auto a = test::Run(cmd), b = test::Run(cmd);
   ASSERT_EQ(a.exit_code, 0) << a.err;
   auto strip = [](nlohmann::json d) {
@@ -82,8 +80,8 @@ TEST(SqGraspTool, DeterministicAndFrameAware) {
     for (int c = 0; c < 4; ++c) m += (m.empty() ? "" : ",") + std::to_string(root_from_input.matrix()(r, c));
   char plane[200];
   std::snprintf(plane, sizeof plane, "%.12g,%.12g,%.12g,%.12g", n_in.x(), n_in.y(), n_in.z(), d_in);
-  const auto t = test::Run(test::ToolPath("sq-grasp") + " -q --robot " + Robot() + " --hand right --root-from-input " +
-                           m + " --plane " + plane + " " + model_in);
+  const auto t = test::Run(test::ToolPath("sq-grasp") + " -q --robot " + test::IcubYamlPath() +
+                           " --hand right --root-from-input " + m + " --plane " + plane + " " + model_in);
   ASSERT_EQ(t.exit_code, 0) << t.err;
   const auto root_doc = nlohmann::json::parse(a.out), in_doc = nlohmann::json::parse(t.out);
   EXPECT_EQ(in_doc["frame"], "input");
@@ -100,8 +98,9 @@ TEST(SqGraspTool, DeterministicAndFrameAware) {
   char eye[200];
   std::snprintf(eye, sizeof eye, "%.12g,%.12g,%.12g", eye_in.x(), eye_in.y(), eye_in.z());
   const auto vr = test::Run(cmd + " --viewpoint -0.05,0,0.33");
-  const auto vi = test::Run(test::ToolPath("sq-grasp") + " -q --robot " + Robot() + " --hand right --root-from-input " +
-                            m + " --plane " + plane + " --viewpoint " + eye + " " + model_in);
+  const auto vi =
+      test::Run(test::ToolPath("sq-grasp") + " -q --robot " + test::IcubYamlPath() +
+                " --hand right --root-from-input " + m + " --plane " + plane + " --viewpoint " + eye + " " + model_in);
   ASSERT_EQ(vr.exit_code, 0) << vr.err;
   ASSERT_EQ(vi.exit_code, 0) << vi.err;
   const auto vr_doc = nlohmann::json::parse(vr.out), vi_doc = nlohmann::json::parse(vi.out);
@@ -121,28 +120,29 @@ TEST(SqGraspTool, BadInputsGiveExitCodesAndMessages) {
   const std::string model = WriteModel(dir, "fit.json", Bottle());
   // No --robot: usage.
   EXPECT_EQ(test::Run(tool + " " + model).exit_code, 2);
-  EXPECT_EQ(test::Run(tool + " --robot " + Robot() + " --bogus " + model).exit_code, 2);
+  EXPECT_EQ(test::Run(tool + " --robot " + test::IcubYamlPath() + " --bogus " + model).exit_code, 2);
   {
-    const auto v = test::Run(tool + " --robot " + Robot() + " --viewpoint 1,2 " + model);
+    const auto v = test::Run(tool + " --robot " + test::IcubYamlPath() + " --viewpoint 1,2 " + model);
     EXPECT_EQ(v.exit_code, 2);
     EXPECT_NE(v.err.find("--viewpoint"), std::string::npos) << v.err;
-    const auto c = test::Run(tool + " --robot " + Robot() + " --viewpoint -0.05,0,0.33 --view-cone 0 " + model);
+    const auto c =
+        test::Run(tool + " --robot " + test::IcubYamlPath() + " --viewpoint -0.05,0,0.33 --view-cone 0 " + model);
     EXPECT_EQ(c.exit_code, 2);
     EXPECT_NE(c.err.find("--view-cone"), std::string::npos) << c.err;
   }
   // Zero-normal plane.
-  auto r = test::Run(tool + " --robot " + Robot() + " --plane 0,0,0,1 " + model);
+  auto r = test::Run(tool + " --robot " + test::IcubYamlPath() + " --plane 0,0,0,1 " + model);
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("normal"), std::string::npos) << r.err;
   // A robot file that needs a plane but has none, and none given.
-  std::string text = test::ReadText(Robot());
+  std::string text = test::ReadText(test::IcubYamlPath());
   text.replace(text.find("  plane: [0, 0, 1, 0.19]"), std::string("  plane: [0, 0, 1, 0.19]").size(), "");
   test::WriteText(dir + "/noplane.yaml", text);
   r = test::Run(tool + " --robot " + dir + "/noplane.yaml " + model);
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("no support plane"), std::string::npos) << r.err;
   // Malformed YAML names the field.
-  std::string bad = test::ReadText(Robot());
+  std::string bad = test::ReadText(test::IcubYamlPath());
   bad.replace(bad.find("size: [0.03, 0.06, 0.03]"), 24, "size: [0.03, 0.06]");
   test::WriteText(dir + "/bad.yaml", bad);
   r = test::Run(tool + " --robot " + dir + "/bad.yaml " + model);
@@ -151,17 +151,18 @@ TEST(SqGraspTool, BadInputsGiveExitCodesAndMessages) {
   // Outside the workspace.
   Superquadric far = Bottle();
   far.center = Vector3d(3.0, 0.0, 0.0);
-  r = test::Run(tool + " --robot " + Robot() + " " + WriteModel(dir, "far.json", far) + " -o " + dir + "/x.json");
+  r = test::Run(tool + " --robot " + test::IcubYamlPath() + " " + WriteModel(dir, "far.json", far) + " -o " + dir +
+                "/x.json");
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_FALSE(test::FileExists(dir + "/x.json"));
   // Not JSON.
   test::WriteText(dir + "/junk.json", "{ nope");
-  EXPECT_EQ(test::Run(tool + " --robot " + Robot() + " " + dir + "/junk.json").exit_code, 3);
+  EXPECT_EQ(test::Run(tool + " --robot " + test::IcubYamlPath() + " " + dir + "/junk.json").exit_code, 3);
   // Infeasible: the object on a table so high that no hand may go above it: exit 4, JSON says why.
   Superquadric high = Bottle();
   high.center = Vector3d(-0.3, 0.1, 0.3);
-  r = test::Run(tool + " --robot " + Robot() + " --plane 0,0,1,-0.25 " + WriteModel(dir, "high.json", high) + " -o " +
-                dir + "/inf.json");
+  r = test::Run(tool + " --robot " + test::IcubYamlPath() + " --plane 0,0,1,-0.25 " +
+                WriteModel(dir, "high.json", high) + " -o " + dir + "/inf.json");
   EXPECT_EQ(r.exit_code, 4) << r.err;
   const auto doc = nlohmann::json::parse(test::ReadText(dir + "/inf.json"));
   EXPECT_TRUE(doc["best"].is_null());
