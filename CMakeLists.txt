@@ -35,7 +35,7 @@ include(GNUInstallDirs)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Debian's VTK (pulled in by PCL's config) refers to MPI::MPI_C without finding it itself.
 find_package(MPI COMPONENTS C QUIET)
-# PCL without its io module: cloud files are read and written by lib/src/cloud_{readers,writers}
+# PCL without its io module: cloud files are read and written by lib/io/src/{pcd,ply}_reader.cpp and cloud_writers.cpp
 # (pcl_io links VTK, which would triple every tool's start-up time).
 find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation features)
 find_package(liblzf REQUIRED)

@@ -5,6 +5,6 @@ file(GLOB SQ_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench
 foreach(src ${SQ_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sq::sq sq::sq_vision benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE sq::sq benchmark::benchmark)
   target_compile_definitions(${name} PRIVATE SQ_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endforeach()

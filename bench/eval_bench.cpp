@@ -2,8 +2,8 @@
 // never asserted. Run: build/bench/eval_bench
 #include <benchmark/benchmark.h>
 
-#include "sq/scene.h"
-#include "sq/score.h"
+#include "sq/eval/scene.h"
+#include "sq/eval/score.h"
 
 namespace {
 

@@ -14,8 +14,8 @@
 #include <Eigen/Geometry>
 #include <benchmark/benchmark.h>
 
-#include "sq/cloud_io.h"
-#include "sq/filter.h"
+#include "sq/filter/filter.h"
+#include "sq/io/cloud_io.h"
 
 namespace {
 

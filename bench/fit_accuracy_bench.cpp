@@ -2,7 +2,7 @@
 // with known truth, scored by the symmetric Chamfer distance between the full closed fitted and
 // true surfaces (SuperquadricChamfer), so that the occluded side counts.
 //
-// Shapes (sq/accuracy_scenes.h, shared with the tests): six sizes x four exponent pairs (box,
+// Shapes (sq/eval/accuracy_scenes.h, shared with the tests): six sizes x four exponent pairs (box,
 // cylinder, ellipsoid, rounded box) = 24, each in a random pose seen from a random direction
 // 0.3-0.5 m away. The paper's Table I sizes are not reproduced here; the six sizes span 3-12 cm
 // semi-axes. Conditions: clean, 2 mm Gaussian noise,
@@ -35,12 +35,12 @@
 #include <string>
 #include <vector>
 
-#include "sq/accuracy_scenes.h"
-#include "sq/fit.h"
-#include "sq/fit_cost.h"
-#include "sq/fit_support.h"
-#include "sq/metrics.h"
-#include "sq/plane.h"
+#include "sq/core/plane.h"
+#include "sq/eval/accuracy_scenes.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/fit_cost.h"
+#include "sq/fit/fit_support.h"
+#include "sq/fit/metrics.h"
 
 namespace {
 

@@ -19,8 +19,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "sq/fit.h"
-#include "sq/synthetic_view.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
 
 namespace {
 std::atomic<std::size_t> g_live{0}, g_peak{0};

@@ -20,13 +20,13 @@
 #include <ctime>
 #include <vector>
 
-#include "sq/fit.h"
-#include "sq/grasp.h"
-#include "sq/grasp_eval.h"
-#include "sq/mesh_io.h"
-#include "sq/robot.h"
-#include "sq/scene.h"
-#include "sq/synthetic_view.h"
+#include "sq/eval/grasp_eval.h"
+#include "sq/eval/scene.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
+#include "sq/grasp/grasp.h"
+#include "sq/grasp/robot.h"
+#include "sq/io/mesh_io.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 
 #include <benchmark/benchmark.h>
 
-#include "sq/stereo_cloud.h"
-#include "sq/stereo_synthetic.h"
+#include "sq/stereo/stereo_cloud.h"
+#include "sq/stereo/stereo_synthetic.h"
 
 namespace {
 

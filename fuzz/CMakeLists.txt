@@ -5,8 +5,8 @@ file(GLOB SQ_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.c
 foreach(src ${SQ_FUZZ_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sq::sq sq::sq_vision)
-  # --as-needed: only the calibration target loads sq_vision and OpenCV (about 150 shared
+  target_link_libraries(${name} PRIVATE sq::sq)
+  # --as-needed: only the calibration target loads sq_stereo and OpenCV (about 150 shared
   # libraries: seconds of start-up and 10k more coverage counters scanned after every input).
   target_link_options(${name} PRIVATE -fsanitize=fuzzer -Wl,--as-needed)
 endforeach()

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sq/cloud_io.h"
+#include "sq/io/cloud_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   sq::CloudReadOptions options;

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sq/json_io.h"
+#include "sq/io/json_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   auto j = sq::ParseJson(std::string(reinterpret_cast<const char*>(data), size), "fuzz");

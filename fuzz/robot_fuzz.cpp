@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <string>
 
-#include "sq/robot.h"
+#include "sq/grasp/robot.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   auto robot = sq::ParseRobotYaml(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml");

@@ -1,47 +1,64 @@
-# The core library. One concept per file pair: lib/include/sq/<module>.h and lib/src/<module>.cpp.
-# Sources are globbed so that adding a module needs no edit here.
-file(GLOB SQ_LIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-# Image work (stereo_*, render*, plot*) goes into a second library, sq_vision, the only one that
-# links OpenCV: OpenCV's imgcodecs pulls in GDAL and about 150 shared libraries, which would
-# dominate the start-up time of sq-fit, sq-grasp and sq-filter (a batch evaluation starts them
-# thousands of times).
-set(SQ_VISION_SOURCES ${SQ_LIB_SOURCES})
-list(FILTER SQ_VISION_SOURCES INCLUDE REGEX "/src/(stereo_|render|plot)[^/]*\\.cpp$")
-list(FILTER SQ_LIB_SOURCES EXCLUDE REGEX "/src/(stereo_|render|plot)[^/]*\\.cpp$")
+# The core library, in module folders: lib/<module>/include/sq/<module>/*.h (public, included as
+# "sq/<module>/<name>.h") and lib/<module>/src/*.cpp (with the module's private headers). Each
+# module is a shared library sq_<module> (alias sq::sq_<module>) that links only what it uses, so
+# that a tool loads only the dependencies of the modules it calls (docs/design.md): PCL's filters
+# and segmentation are loaded by the filter module alone, OpenCV by stereo and render alone.
+# Sources are globbed so that adding a file to a module needs no edit here.
+#
+#   sq_add_module(NAME [PUBLIC targets...] [PRIVATE targets...])
+function(sq_add_module name)
+  cmake_parse_arguments(M "" "" "PUBLIC;PRIVATE" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src/*.cpp)
+  add_library(sq_${name} SHARED ${sources})
+  add_library(sq::sq_${name} ALIAS sq_${name})
+  target_include_directories(sq_${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/${name}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(sq_${name} PRIVATE -Wall -Wextra)
+  target_link_libraries(sq_${name} PUBLIC ${M_PUBLIC} PRIVATE ${M_PRIVATE})
+  target_link_options(sq_${name} PRIVATE -Wl,--as-needed)
+  set_target_properties(sq_${name} PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+  install(DIRECTORY ${name}/include/sq DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  set_property(GLOBAL APPEND PROPERTY SQ_MODULES sq_${name})
+endfunction()
 
-add_library(sq SHARED ${SQ_LIB_SOURCES})
-add_library(sq::sq ALIAS sq)
-target_include_directories(sq PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_options(sq PRIVATE -Wall -Wextra)
-# Eigen (poses and points) and nlohmann-json (the documents of docs/design.md) are part of the
-# public interface; the rest stays private, so a user of the installed package needs only those two
-# header-only libraries to compile against sq.
 # LAPACK: the dense Bunch-Kaufman factorisation behind Ipopt for small KKT systems
-# (ipopt_dense_solver.h).
+# (sq/solver/ipopt_dense_solver.h).
 find_package(LAPACK REQUIRED)
-target_link_libraries(sq
-  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json
-  PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES}
-          ${PCL_SAMPLE_CONSENSUS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES}
-          liblzf::liblzf Ceres::ceres yaml-cpp PkgConfig::IPOPT LAPACK::LAPACK)
-target_include_directories(sq SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(sq PRIVATE ${PCL_DEFINITIONS})
-set_target_properties(sq PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 
-add_library(sq_vision SHARED ${SQ_VISION_SOURCES})
-add_library(sq::sq_vision ALIAS sq_vision)
-target_compile_options(sq_vision PRIVATE -Wall -Wextra)
-target_link_libraries(sq_vision PUBLIC sq PRIVATE ${OpenCV_LIBS} yaml-cpp)
-target_include_directories(sq_vision SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-set_target_properties(sq_vision PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+# Eigen (poses and points) and nlohmann-json (the documents of docs/design.md) are the public
+# interface of every module; everything else stays private to the module that needs it.
+sq_add_module(core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
+sq_add_module(io PUBLIC sq_core PRIVATE liblzf::liblzf)
+sq_add_module(solver PRIVATE Eigen3::Eigen PkgConfig::IPOPT LAPACK::LAPACK)
+# sq_solver kept as a dependency although fit calls nothing in it: its Ipopt clocks
+# (solver/src/ipopt_clock.cpp) must be loaded ahead of libipopt for the fit's Ipopt solves too.
+sq_add_module(fit PUBLIC sq_core PRIVATE sq_io -Wl,--no-as-needed sq_solver -Wl,--as-needed Ceres::ceres
+              PkgConfig::IPOPT ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
+target_include_directories(sq_fit SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(sq_fit PRIVATE ${PCL_DEFINITIONS})
+sq_add_module(grasp PUBLIC sq_core PRIVATE sq_io sq_solver PkgConfig::IPOPT yaml-cpp)
+sq_add_module(filter PUBLIC sq_core PRIVATE sq_io
+              ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES}
+              ${PCL_SAMPLE_CONSENSUS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES})
+target_include_directories(sq_filter SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(sq_filter PRIVATE ${PCL_DEFINITIONS})
+sq_add_module(stereo PUBLIC sq_core PRIVATE sq_io ${OpenCV_LIBS} yaml-cpp)
+target_include_directories(sq_stereo SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+sq_add_module(eval PUBLIC sq_core sq_fit sq_grasp sq_filter PRIVATE sq_io)
+sq_add_module(render PUBLIC sq_core sq_eval PRIVATE ${OpenCV_LIBS})
+target_include_directories(sq_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
-install(TARGETS sq sq_vision EXPORT sqTargets
+# sq::sq: every module, for programs that want the whole library (the tests, the benchmarks).
+get_property(SQ_MODULES GLOBAL PROPERTY SQ_MODULES)
+add_library(sq INTERFACE)
+add_library(sq::sq ALIAS sq)
+target_link_libraries(sq INTERFACE ${SQ_MODULES})
+
+install(TARGETS sq ${SQ_MODULES} EXPORT sqTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/sq DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 
 include(CMakePackageConfigHelpers)
 install(EXPORT sqTargets NAMESPACE sq:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sq)

@@ -1,4 +1,4 @@
-#include "sq/accuracy_scenes.h"
+#include "sq/eval/accuracy_scenes.h"
 
 #include <cmath>
 #include <string>
@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "sq/fit_support.h"
-#include "sq/plane.h"
+#include "sq/core/plane.h"
+#include "sq/fit/fit_support.h"
 
 namespace sq {
 namespace {

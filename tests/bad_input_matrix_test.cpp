@@ -9,9 +9,9 @@
 
 #include <gtest/gtest.h>
 
-#include "sq/cloud_io.h"
-#include "sq/json_io.h"
-#include "sq/synthetic_view.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/io/cloud_io.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

@@ -1,10 +1,10 @@
-#include "sq/cloud_io.h"
+#include "sq/io/cloud_io.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "sq/file_io.h"
+#include "sq/io/file_io.h"
 #include "test_support.h"
 
 namespace sq {

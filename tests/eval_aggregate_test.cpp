@@ -1,9 +1,9 @@
 // Aggregation of score files, the report, plots and pictures.
 #include <gtest/gtest.h>
 
-#include "sq/aggregate.h"
-#include "sq/plot.h"
-#include "sq/render.h"
+#include "sq/eval/aggregate.h"
+#include "sq/render/plot.h"
+#include "sq/render/render.h"
 
 namespace sq {
 namespace {

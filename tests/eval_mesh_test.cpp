@@ -3,9 +3,9 @@
 
 #include <cstring>
 
-#include "sq/file_io.h"
-#include "sq/mesh_inside.h"
-#include "sq/mesh_io.h"
+#include "sq/eval/mesh_inside.h"
+#include "sq/io/file_io.h"
+#include "sq/io/mesh_io.h"
 #include "test_support.h"
 
 namespace sq {

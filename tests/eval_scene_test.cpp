@@ -3,8 +3,8 @@
 
 #include <set>
 
-#include "sq/raycast.h"
-#include "sq/scene.h"
+#include "sq/eval/raycast.h"
+#include "sq/eval/scene.h"
 
 namespace sq {
 namespace {

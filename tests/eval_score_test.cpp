@@ -1,7 +1,7 @@
 // Scores against the truth, on hand-made cases whose answers are known: a wrong formula fails them.
 #include <gtest/gtest.h>
 
-#include "sq/score.h"
+#include "sq/eval/score.h"
 
 namespace sq {
 namespace {

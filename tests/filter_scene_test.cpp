@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "filter_test_scene.h"
-#include "sq/filter.h"
+#include "sq/filter/filter.h"
 
 namespace sq {
 namespace {

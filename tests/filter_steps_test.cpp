@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sq/filter.h"
+#include "sq/filter/filter.h"
 
 namespace sq {
 namespace {

@@ -10,10 +10,10 @@
 
 #include <Eigen/Geometry>
 
-#include "sq/cloud.h"
-#include "sq/plane.h"
-#include "sq/superquadric.h"
-#include "sq/synthetic_view.h"
+#include "sq/core/cloud.h"
+#include "sq/core/plane.h"
+#include "sq/core/superquadric.h"
+#include "sq/eval/synthetic_view.h"
 
 namespace sq::test {
 

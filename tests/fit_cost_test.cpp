@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sq/fit_cost.h"
+#include "sq/fit/fit_cost.h"
 
 namespace sq {
 namespace {

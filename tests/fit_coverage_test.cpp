@@ -1,4 +1,4 @@
-// The visible-coverage term of FitOptions::viewpoint (lib/src/fit_coverage.h): exact derivatives
+// The visible-coverage term of FitOptions::viewpoint (lib/fit/src/fit_coverage.h): exact derivatives
 // of the samples and residuals, the term at the truth and off it, noisy views that the viewpoint
 // rescues, the PCD VIEWPOINT round trip and sq-fit's --viewpoint.
 #include <algorithm>
@@ -10,15 +10,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "../lib/src/fit_coverage.h"
-#include "../lib/src/fit_grid.h"
-#include "sq/accuracy_scenes.h"
-#include "sq/cloud_io.h"
-#include "sq/filter.h"
-#include "sq/fit.h"
-#include "sq/metrics.h"
-#include "sq/scene.h"
-#include "sq/synthetic_view.h"
+#include "../lib/fit/src/fit_coverage.h"
+#include "../lib/fit/src/fit_grid.h"
+#include "sq/eval/accuracy_scenes.h"
+#include "sq/eval/scene.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/filter/filter.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/metrics.h"
+#include "sq/io/cloud_io.h"
 #include "test_support.h"
 
 namespace sq {
@@ -117,7 +117,7 @@ TEST(FitCoverage, TermIsSmallestNearTheTruthAndBounded) {
 }
 
 // Noisy views (2 mm, 1,000 points) of three of fit_accuracy_bench's tuning shapes (seeds=tune:
-// box_3, cylinder_3, cylinder_5, sq/accuracy_scenes.h) whose hidden side the data term alone
+// box_3, cylinder_3, cylinder_5, sq/eval/accuracy_scenes.h) whose hidden side the data term alone
 // gets wrong by 17-61 mm: with the camera known they come within a few millimetres.
 TEST(FitCoverage, ViewpointRescuesNoisyViews) {
   const std::vector<AccuracyScene> scenes = AccuracyBenchScenes(kAccuracyTuneSeed);

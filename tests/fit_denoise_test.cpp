@@ -1,16 +1,16 @@
-// The denoising step of the fit (lib/src/fit_denoise.cpp, FitOptions::denoise_neighbours).
+// The denoising step of the fit (lib/fit/src/fit_denoise.cpp, FitOptions::denoise_neighbours).
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
 
-#include "../lib/src/fit_problem.h"
-#include "sq/accuracy_scenes.h"
-#include "sq/fit.h"
-#include "sq/metrics.h"
-#include "sq/superquadric.h"
-#include "sq/synthetic_view.h"
+#include "../lib/fit/src/fit_problem.h"
+#include "sq/core/superquadric.h"
+#include "sq/eval/accuracy_scenes.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/metrics.h"
 
 namespace sq {
 namespace {

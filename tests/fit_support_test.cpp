@@ -1,14 +1,14 @@
-// The support function of a superquadric (sq/fit_support.h) against dense surface samples, its
+// The support function of a superquadric (sq/fit/fit_support.h) against dense surface samples, its
 // derivatives against finite differences, and the support-plane constraint of the fit on a view
 // from above of a box standing on a table.
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "sq/fit.h"
-#include "sq/fit_support.h"
-#include "sq/geometry.h"
-#include "sq/synthetic_view.h"
+#include "sq/core/geometry.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/fit_support.h"
 
 namespace sq {
 namespace {

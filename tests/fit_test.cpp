@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "sq/accuracy_scenes.h"
-#include "sq/fit.h"
-#include "sq/metrics.h"
-#include "sq/synthetic_view.h"
+#include "sq/eval/accuracy_scenes.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/metrics.h"
 
 namespace sq {
 namespace {

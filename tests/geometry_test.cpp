@@ -1,4 +1,4 @@
-#include "sq/geometry.h"
+#include "sq/core/geometry.h"
 
 #include <gtest/gtest.h>
 

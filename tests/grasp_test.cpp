@@ -4,11 +4,11 @@
 #include <iostream>
 #include <random>
 
-#include "sq/grasp.h"
-#include "sq/grasp_eval.h"
-#include "sq/fit.h"
-#include "sq/robot.h"
-#include "sq/scene.h"
+#include "sq/eval/grasp_eval.h"
+#include "sq/eval/scene.h"
+#include "sq/fit/fit.h"
+#include "sq/grasp/grasp.h"
+#include "sq/grasp/robot.h"
 #include "test_support.h"
 
 namespace sq {

@@ -1,4 +1,4 @@
-#include "sq/json_io.h"
+#include "sq/io/json_io.h"
 
 #include <gtest/gtest.h>
 

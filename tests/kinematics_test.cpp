@@ -2,8 +2,8 @@
 
 #include <random>
 
-#include "sq/kinematics.h"
-#include "sq/robot.h"
+#include "sq/grasp/kinematics.h"
+#include "sq/grasp/robot.h"
 #include "test_support.h"
 
 namespace sq {

@@ -1,12 +1,12 @@
-#include "sq/parts_model.h"
+#include "sq/fit/parts_model.h"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-#include "sq/json_io.h"
-#include "sq/score.h"
-#include "sq/true_shape.h"
+#include "sq/eval/score.h"
+#include "sq/eval/true_shape.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

@@ -1,10 +1,10 @@
-#include "sq/parts.h"
+#include "sq/fit/parts.h"
 
 #include <algorithm>
 
 #include <gtest/gtest.h>
 
-#include "sq/fit.h"
+#include "sq/fit/fit.h"
 
 namespace sq {
 namespace {

@@ -6,11 +6,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sq/cloud_io.h"
-#include "sq/grasp_parts.h"
-#include "sq/json_io.h"
-#include "sq/parts_model.h"
-#include "sq/robot.h"
+#include "sq/fit/parts_model.h"
+#include "sq/grasp/grasp_parts.h"
+#include "sq/grasp/robot.h"
+#include "sq/io/cloud_io.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

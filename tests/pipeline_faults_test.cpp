@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "sq/json_io.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

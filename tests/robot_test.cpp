@@ -2,7 +2,7 @@
 
 #include <string>
 
-#include "sq/robot.h"
+#include "sq/grasp/robot.h"
 #include "test_support.h"
 
 namespace sq {

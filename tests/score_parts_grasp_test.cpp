@@ -3,8 +3,8 @@
 // judge using the wrong centroid, the wrong part or the whole object's width fails these.
 #include <gtest/gtest.h>
 
-#include "sq/json_io.h"
-#include "sq/score.h"
+#include "sq/eval/score.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "filter_test_scene.h"
-#include "sq/cloud_io.h"
-#include "sq/json_io.h"
+#include "sq/io/cloud_io.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "sq/cloud_io.h"
-#include "sq/fit.h"
-#include "sq/synthetic_view.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
+#include "sq/io/cloud_io.h"
 #include "test_support.h"
 
 namespace sq {

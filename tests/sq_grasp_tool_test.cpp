@@ -2,8 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sq/grasp_eval.h"
-#include "sq/json_io.h"
+#include "sq/eval/grasp_eval.h"
+#include "sq/io/json_io.h"
 #include "test_support.h"
 
 namespace sq {

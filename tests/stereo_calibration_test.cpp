@@ -2,8 +2,8 @@
 // Q), malformed files naming the field, and the rigid transform parser for --extrinsics.
 #include <gtest/gtest.h>
 
-#include "sq/stereo_calibration.h"
-#include "sq/stereo_evaluation.h"
+#include "sq/stereo/stereo_calibration.h"
+#include "sq/stereo/stereo_evaluation.h"
 #include "test_support.h"
 
 namespace sq {

@@ -2,8 +2,8 @@
 // a board that is not there.
 #include <gtest/gtest.h>
 
-#include "sq/stereo_chessboard.h"
-#include "sq/stereo_synthetic.h"
+#include "sq/stereo/stereo_chessboard.h"
+#include "sq/stereo/stereo_synthetic.h"
 #include "test_support.h"
 
 namespace sq {

@@ -4,8 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sq/cloud_io.h"
-#include "sq/stereo_image.h"
+#include "sq/io/cloud_io.h"
+#include "sq/stereo/stereo_image.h"
 #include "test_support.h"
 
 namespace sq {

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "sq/stereo_evaluation.h"
-#include "sq/stereo_match.h"
+#include "sq/stereo/stereo_evaluation.h"
+#include "sq/stereo/stereo_match.h"
 #include "test_support.h"
 
 namespace sq {

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sq/stereo_cloud.h"
-#include "sq/stereo_synthetic.h"
+#include "sq/stereo/stereo_cloud.h"
+#include "sq/stereo/stereo_synthetic.h"
 
 namespace sq {
 namespace {

@@ -1,11 +1,11 @@
-#include "sq/superquadric.h"
+#include "sq/core/superquadric.h"
 
 #include <cmath>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "sq/metrics.h"
+#include "sq/fit/metrics.h"
 
 namespace sq {
 namespace {

@@ -1,4 +1,4 @@
-#include "sq/synthetic_view.h"
+#include "sq/eval/synthetic_view.h"
 
 #include <gtest/gtest.h>
 

@@ -4,8 +4,8 @@
 #include <string>
 #include <vector>
 
-#include "sq/robot.h"
-#include "sq/superquadric.h"
+#include "sq/core/superquadric.h"
+#include "sq/grasp/robot.h"
 
 namespace sq::test {
 

@@ -1,8 +1,16 @@
 # The shared option layer over getopt_long, used by every tool.
 add_library(sq_cli STATIC common/cli.cpp common/tool_io.cpp)
 target_include_directories(sq_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_link_libraries(sq_cli PUBLIC sq::sq)
+target_link_libraries(sq_cli PUBLIC sq::sq_io)
 target_compile_definitions(sq_cli PRIVATE SQ_VERSION="${PROJECT_VERSION}")
+
+# The library modules each tool calls.
+set(SQ_TOOL_MODULES_stereo-cloud sq::sq_stereo)
+set(SQ_TOOL_MODULES_sq-filter sq::sq_filter)
+set(SQ_TOOL_MODULES_sq-fit sq::sq_fit)
+set(SQ_TOOL_MODULES_sq-grasp sq::sq_grasp sq::sq_fit)
+set(SQ_TOOL_MODULES_sq-eval sq::sq_eval)
+set(SQ_TOOL_MODULES_sq-eval-report sq::sq_render)
 
 # Every folder tools/<name>/ with a main.cpp becomes the program <name>.
 file(GLOB SQ_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -11,8 +19,10 @@ foreach(dir ${SQ_TOOL_DIRS})
     get_filename_component(tool ${dir} NAME)
     file(GLOB tool_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     add_executable(${tool} ${tool_sources})
-    # --as-needed: a tool that uses nothing of sq_vision does not load it (nor OpenCV).
-    target_link_libraries(${tool} PRIVATE sq_cli sq::sq_vision)
+    # Each tool links the modules it calls (SQ_TOOL_MODULES_<tool> below) and, with --as-needed,
+    # loads nothing else: only sq-filter loads PCL's filters, only stereo-cloud and sq-eval-report
+    # load OpenCV.
+    target_link_libraries(${tool} PRIVATE sq_cli ${SQ_TOOL_MODULES_${tool}})
     target_link_options(${tool} PRIVATE -Wl,--as-needed)
     target_compile_options(${tool} PRIVATE -Wall -Wextra)
     install(TARGETS ${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

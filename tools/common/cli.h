@@ -14,8 +14,8 @@
 #include <utility>
 #include <vector>
 
-#include "sq/geometry.h"
-#include "sq/status.h"
+#include "sq/core/geometry.h"
+#include "sq/core/status.h"
 
 namespace sq::cli {
 

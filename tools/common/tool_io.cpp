@@ -1,7 +1,7 @@
 #include "tool_io.h"
 
 #include "cli.h"
-#include "sq/file_io.h"
+#include "sq/io/file_io.h"
 
 namespace sq::cli {
 

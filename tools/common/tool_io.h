@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "sq/cloud_io.h"
-#include "sq/status.h"
+#include "sq/core/status.h"
+#include "sq/io/cloud_io.h"
 
 namespace sq::cli {
 

@@ -8,15 +8,15 @@
 #include <sstream>
 
 #include "cli.h"
+#include "sq/eval/aggregate.h"
+#include "sq/eval/scene.h"
+#include "sq/eval/score.h"
+#include "sq/fit/parts_model.h"
+#include "sq/io/file_io.h"
+#include "sq/io/json_io.h"
+#include "sq/render/plot.h"
+#include "sq/render/render.h"
 #include "tool_io.h"
-#include "sq/aggregate.h"
-#include "sq/file_io.h"
-#include "sq/json_io.h"
-#include "sq/parts_model.h"
-#include "sq/plot.h"
-#include "sq/render.h"
-#include "sq/scene.h"
-#include "sq/score.h"
 
 namespace {
 

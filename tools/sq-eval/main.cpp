@@ -13,14 +13,14 @@
 
 #include "batch.h"
 #include "cli.h"
+#include "sq/eval/scene.h"
+#include "sq/eval/score.h"
+#include "sq/fit/parts_model.h"
+#include "sq/io/cloud_io.h"
+#include "sq/io/file_io.h"
+#include "sq/io/json_io.h"
+#include "sq/io/mesh_io.h"
 #include "tool_io.h"
-#include "sq/cloud_io.h"
-#include "sq/file_io.h"
-#include "sq/json_io.h"
-#include "sq/mesh_io.h"
-#include "sq/parts_model.h"
-#include "sq/scene.h"
-#include "sq/score.h"
 
 namespace {
 

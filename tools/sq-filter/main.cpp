@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "cli.h"
-#include "sq/file_io.h"
-#include "sq/filter.h"
-#include "sq/json_io.h"
+#include "sq/filter/filter.h"
+#include "sq/io/file_io.h"
+#include "sq/io/json_io.h"
 #include "tool_io.h"
 
 namespace {

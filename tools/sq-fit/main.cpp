@@ -1,17 +1,17 @@
 // sq-fit: fit one superquadric to a single-view point cloud (paper Eq. 2) and write the
 // fitted-model JSON of docs/design.md; optionally a PLY mesh of the fitted surface. With --parts,
-// also a multi-superquadric model (sq/parts.h): the "parts" list beside the single fit.
+// also a multi-superquadric model (sq/fit/parts.h): the "parts" list beside the single fit.
 #include <string>
 #include <vector>
 
 #include "cli.h"
-#include "sq/file_io.h"
-#include "sq/fit.h"
-#include "sq/json_io.h"
-#include "sq/mesh.h"
-#include "sq/parts.h"
-#include "sq/parts_model.h"
-#include "sq/plane.h"
+#include "sq/core/mesh.h"
+#include "sq/core/plane.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/parts.h"
+#include "sq/fit/parts_model.h"
+#include "sq/io/file_io.h"
+#include "sq/io/json_io.h"
 #include "tool_io.h"
 
 int main(int argc, char** argv) {

@@ -1,16 +1,16 @@
 // sq-grasp: the hand pose for a fitted superquadric (paper Eq. 3), per hand of a robot file; on a
-// multi-part model (sq-fit --parts), per part within the hand's aperture (sq/grasp_parts.h).
+// multi-part model (sq-fit --parts), per part within the hand's aperture (sq/grasp/grasp_parts.h).
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include "cli.h"
-#include "sq/file_io.h"
-#include "sq/grasp.h"
-#include "sq/grasp_parts.h"
-#include "sq/json_io.h"
-#include "sq/parts_model.h"
-#include "sq/robot.h"
+#include "sq/fit/parts_model.h"
+#include "sq/grasp/grasp.h"
+#include "sq/grasp/grasp_parts.h"
+#include "sq/grasp/robot.h"
+#include "sq/io/file_io.h"
+#include "sq/io/json_io.h"
 
 namespace {
 

@@ -6,12 +6,12 @@
 #include <sstream>
 
 #include "cli.h"
-#include "sq/cloud_io.h"
-#include "sq/file_io.h"
-#include "sq/stereo_chessboard.h"
-#include "sq/stereo_cloud.h"
-#include "sq/stereo_evaluation.h"
-#include "sq/stereo_synthetic.h"
+#include "sq/io/cloud_io.h"
+#include "sq/io/file_io.h"
+#include "sq/stereo/stereo_chessboard.h"
+#include "sq/stereo/stereo_cloud.h"
+#include "sq/stereo/stereo_evaluation.h"
+#include "sq/stereo/stereo_synthetic.h"
 
 namespace {
 

@@ -1,0 +1,85 @@
+#include <algorithm>
+#include <cmath>
+
+#include "fit_coverage.h"
+#include "fit_problem.h"
+#include "sq/fit/fit_support.h"
+
+namespace sq::internal {
+
+Eigen::Index FitResidualCount(const FitProblem& problem) {
+  return static_cast<Eigen::Index>(problem.points->size()) + 2 +
+         (problem.coverage != nullptr ? static_cast<Eigen::Index>(problem.coverage->active_count()) : 0);
+}
+
+double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorXd* residuals,
+                   FitJacobian* jacobian) {
+  const std::vector<Vector3d>& q = *problem.points;
+  const Eigen::Index n = static_cast<Eigen::Index>(q.size());
+  const double weight = 1.0 / std::sqrt(static_cast<double>(n));
+  problem.point_evaluations += q.size();
+  const Eigen::Index rows = FitResidualCount(problem);
+  if (residuals != nullptr) residuals->resize(rows);
+  if (jacobian != nullptr) jacobian->resize(rows, kFitParameterCount);
+  double sum = 0.0;
+  FitJacobianRow row;
+  const FitFrame frame(x);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    // kEuclidean is the radial residual with a frozen per-point factor.
+    const FitCost form = problem.cost == FitCost::kEuclidean ? FitCost::kRadial : problem.cost;
+    double r = FitResidual(form, frame, q[i], jacobian != nullptr ? &row : nullptr);
+    if (!problem.weights.empty()) {
+      r *= problem.weights[i];
+      if (jacobian != nullptr) row *= problem.weights[i];
+    }
+    RobustifyResidual(problem.loss, problem.loss_scale, &r, jacobian != nullptr ? &row : nullptr);
+    r *= weight;
+    sum += r * r;
+    if (residuals != nullptr) (*residuals)[i] = r;
+    if (jacobian != nullptr) jacobian->row(i) = weight * row;
+  }
+  // The size prior: sqrt(lambda) (a1 + a2 + a3) / 3.
+  const double root = std::sqrt(problem.size_penalty);
+  const double r = root * x.segment<3>(kFitSize).sum() / 3.0;
+  sum += r * r;
+  if (residuals != nullptr) (*residuals)[n] = r;
+  if (jacobian != nullptr) {
+    jacobian->row(n).setZero();
+    jacobian->row(n).segment<3>(kFitSize).setConstant(root / 3.0);
+  }
+  // The support plane: a one-sided quadratic penalty mu min(0, g)^2 on the lowest point's height.
+  double plane_r = 0.0;
+  FitJacobianRow plane_row = FitJacobianRow::Zero();
+  if (problem.plane.has_value()) {
+    const double g = LowestPointHeight(x, *problem.plane, jacobian != nullptr ? &plane_row : nullptr);
+    const double root_mu = std::sqrt(problem.plane_weight);
+    if (g < 0.0) {
+      plane_r = root_mu * g;
+      plane_row *= root_mu;
+    } else {
+      plane_row.setZero();
+    }
+  }
+  sum += plane_r * plane_r;
+  if (residuals != nullptr) (*residuals)[n + 1] = plane_r;
+  if (jacobian != nullptr) jacobian->row(n + 1) = plane_row;
+  if (problem.coverage != nullptr) sum += problem.coverage->Evaluate(frame, n + 2, residuals, jacobian);
+  return sum;
+}
+
+std::vector<double> EuclideanWeights(const std::vector<Vector3d>& points, const FitVector& x) {
+  const FitFrame frame(x);
+  std::vector<double> w(points.size(), 1.0);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vector3d p = frame.rotation.transpose() * (points[i] - frame.center);
+    const double norm = p.norm();
+    if (!(norm > 0.0)) continue;
+    const Vector3d on_surface = RadialSurfacePoint(frame.size, frame.epsilon, p);
+    const Vector3d n = SurfaceNormal(frame.size, frame.epsilon, on_surface);
+    const double c = std::abs(n.dot(p) / norm);
+    w[i] = std::isfinite(c) ? std::clamp(c, 0.1, 1.0) : 1.0;
+  }
+  return w;
+}
+
+}  // namespace sq::internal

@@ -1,0 +1,225 @@
+// The grasp pose (paper Eq. 3-5): the hand pose that puts the palm-side half of the hand ellipsoid H
+// on the object's superquadric surface, with the palm outside the object, every sampled point of H
+// above the support plane, the hand axes inside the robot's approach cones, the palm inside the
+// workspace box and clear of optional superquadric obstacles. Solved with Ipopt from several starts,
+// with analytic first derivatives; each candidate is then checked for reachability by inverse
+// kinematics on the arm's chain.
+//
+// Frames: everything here is in the robot's root frame (see robot.h); the hand pose is
+// root_from_hand, hand axes as the columns of its rotation.
+//
+// Cost (mean over the L points p_i(x) of H's palm-side half; paper Eq. 3 up to the constant volume
+// factor, which does not move the minimiser and is kept only in the reported `cost`):
+//     kInsideOutside:         a1 a2 a3 / L * sum (F_O(p_i) - 1)^2          (the paper's form)
+//     kInsideOutsidePowerE1:  a1 a2 a3 / L * sum (F_O(p_i)^e1 - 1)^2       (the reference code's)
+// F^e1 grows like the squared radial scale whatever the exponents, where F itself grows like its
+// 2/e1-th power (e1 = 0.1: the 20th), so the second form is far better conditioned for boxes and
+// cylinders; bench/grasp_bench.cpp measures both.
+//
+// Rotation: R = R_start Exp(w), w a rotation vector about each start's orientation (re-centred per
+// start, |w| well below pi in practice): no gimbal lock. With J_r(w) the right Jacobian of SO(3),
+// d(R h)/dw = -R [h]x J_r(w).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "sq/core/plane.h"
+#include "sq/core/status.h"
+#include "sq/core/superquadric.h"
+#include "sq/grasp/kinematics.h"
+#include "sq/grasp/robot.h"
+
+namespace sq {
+
+enum class GraspCost { kInsideOutside, kInsideOutsidePowerE1 };
+const char* GraspCostName(GraspCost cost);  // "inside_outside", "inside_outside_e1"
+// The Hessian of the Lagrangian Ipopt gets: forward differences of the analytic gradient of every
+// term, or the cost's Gauss-Newton matrix plus forward differences of the constraints' Jacobian.
+enum class GraspHessian { kFiniteDifference, kGaussNewton };
+
+struct GraspOptions {
+  // Cost form (see the file comment). Default kInsideOutsidePowerE1 (measured better, README).
+  GraspCost cost = GraspCost::kInsideOutsidePowerE1;
+  // L, points on H's palm-side half; 0 takes the hand's `points` from the robot file. >= 3 or 0.
+  int num_points = 0;
+  // Ipopt starts per hand (>= 1): orientations aligning H's stretch axis and the palm normal with
+  // the object's axes, ranked by how well they meet the approach cones. Default 8.
+  int num_starts = 8;
+  // The hand's aperture [m]: the fingers close along the palm normal, so a grasp is only useful
+  // when the model's width along the palm normal (twice its support function there) is at most
+  // this. Starts with the palm normal along an object axis that fits are tried first (then by the
+  // cones), and within a hand and for `best` a fitting candidate wins over a non-fitting one of
+  // the same feasibility and reachability; when nothing fits, the choice is as without it.
+  // 0 turns the preference off. Default 0.09 (the iCub aperture sq-eval score assumes).
+  double aperture_m = 0.09;
+  // Stop trying starts once this many gave feasible, reachable candidates (0: try them all).
+  // Default 1: with the centring constraint the first reachable start passes as often as the
+  // better of two, at about half the time (README).
+  int stop_after_reachable = 1;
+  // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
+  // III-C-3, centring the hand for lifting), less the table margin when there is a table (so that
+  // a centred hand clears the table on an upright object). Default true.
+  bool stretch_for_lifting = true;
+  // Clearance of every sampled point above the table [m]; negative takes the robot file's
+  // table.margin_m. Default -1.
+  double table_margin_m = -1.0;
+  // The table as ONE constraint, the exact height of the lowest point of H's continuous palm-side
+  // half (closed form for an ellipsoid H, exponents 1, 1; C1 in the pose), instead of one row per
+  // sampled point (always used when H is not an ellipsoid). Stronger than the per-point rows and
+  // far cheaper: the KKT system shrinks from ~80 to ~14 rows (README). Default true.
+  bool exact_table_constraint = true;
+  // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m]
+  // (>= 0): room for the model's error, since the palm is checked against the true shape.
+  // Default 0.015 (measured on sq-fit's models of partial views: 0.01 left the palm inside the
+  // true shape in 3-6 % of the scenes at 1-2 mm noise, 0.015 in none; README).
+  double palm_clearance_m = 0.015;
+  // Weight of the centring term added to the cost: w |P (c_H - c_O)|^2 / s^2, the offset of H's
+  // centre from the object's centre perpendicular to the palm normal, s = H's smallest semi-axis.
+  // Eq. 3 alone fixes only the stretched axis (III-C-3); this centres the hand along the fingers
+  // too, which lifting needs. 0 turns it off (the paper's cost). Default 10 (measured, README).
+  double centring_weight = 10.0;
+  // And as a constraint: that offset at most this [m] (>= 0; 0: no constraint). With the term
+  // alone the solver traded centring for the surface fit or reachability on large objects
+  // (off-centre by 3-7 cm on tall boxes, README). Default 0.01 (the check allows 0.02 against the
+  // true shape; the rest is room for the fit's error).
+  double centring_tolerance_m = 0.01;
+  // The camera that saw the object (root frame [m]), when known: the approach is then chosen
+  // robust to the fit's error on the side the camera did not see. A fit of a partial view gets
+  // the visible surface right but not the hidden depth (measured: boxes grow by 2-6 cm behind),
+  // which moves the model's centre along the viewing direction d. With the palm normal n along d
+  // (the hand approaching from the seen side), that error lies along n, which neither the
+  // across-palm centring (P = I - n n^T) nor the palm on the seen surface depends on.
+  // d is the direction from the viewpoint to the model's centre, projected onto the support
+  // plane when there is one (the plane pins the model's bottom, so the hidden-depth error lies
+  // in it). Unset (the default): no preference.
+  std::optional<Vector3d> viewpoint_root;
+  // With a viewpoint: the palm normal within this angle of d [rad], (0, pi], as one more
+  // approach cone (the starts are ranked by it too). When it leaves no hand a feasible, reachable
+  // grasp (the iCub's arm cannot turn its palm away from its own eyes for every object), every
+  // hand is solved again without it; `best` prefers view-aligned candidates. Default 0.785
+  // (45 deg; 30 and 60 deg were measured no better, README).
+  double view_half_angle_rad = 0.7853981633974483;
+  // With a viewpoint: the starts tried with the view cone (the best-ranked num_starts) before
+  // giving up on it (1..24). Default 2 (as good as 8 on the fitted-model rows, at a fraction of
+  // the time the unreachable ones cost; README).
+  int view_starts = 2;
+  // Extra obstacles, root frame: every sampled point and the palm keep F^e1 >= 1 for each.
+  std::vector<Superquadric> obstacles;
+  // Ipopt: tolerance on the scaled NLP error, constraint violation tolerance, iteration cap.
+  double tolerance = 1e-6;
+  double constraint_tolerance = 1e-6;
+  int max_iterations = 200;
+  // Hessian of the Lagrangian (see GraspHessian; measured in bench/grasp_bench.cpp).
+  GraspHessian hessian = GraspHessian::kFiniteDifference;
+  // Ipopt's barrier parameter update: adaptive (quality-function oracle, true) or monotone
+  // Fiacco-McCormick (false).
+  bool adaptive_mu = true;
+  // A start's result counts as feasible when no constraint or bound is violated by more than this
+  // (metres for the table, cosine for cones, F^e1 for the palm and obstacles). Default 1e-4.
+  double feasibility_tolerance = 1e-4;
+  // Ipopt's linear solver: the dense one of ipopt_dense_solver.h (true) or Debian's MUMPS.
+  // Default true (about 5x less time per iteration, bench/grasp_bench.cpp).
+  bool dense_kkt_solver = true;
+  // Run IK on each start's result and prefer reachable ones (within a hand and for `best`).
+  bool check_reachability = true;
+  IkOptions ik;
+};
+
+// Ok when every field is in range; the message names the field.
+Status ValidateGraspOptions(const GraspOptions& options);
+
+struct ConeValue {
+  std::string axis;
+  double angle_rad = 0.0;       // between the hand axis and the cone's direction
+  double half_angle_rad = 0.0;  // the cone's
+};
+
+struct GraspCandidate {
+  std::string hand;
+  Isometry3d root_from_hand = Isometry3d::Identity();
+  Superquadric hand_ellipsoid;  // H as posed (after stretching), root frame
+  bool stretched = false;
+  Isometry3d root_from_pregrasp = Isometry3d::Identity();
+  double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
+  double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
+  double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
+  double width_m = 0.0;          // the model's width along the palm normal (what the hand closes on) [m]
+  // With GraspOptions::viewpoint_root: whether the view cone was applied (false: dropped for this
+  // hand because it left no feasible, reachable grasp), and the palm normal's angle from d [rad].
+  bool view_aligned = false;
+  std::optional<double> view_angle_rad;  // set only with a viewpoint
+  std::string cost_form;
+  std::string status;          // Ipopt's return status of the chosen start
+  bool feasible = false;       // all constraints and bounds hold (feasibility_tolerance)
+  double time_ms = 0.0;        // the whole hand: every start, its solve and its IK
+  double solve_time_ms = 0.0;  // Ipopt only, all starts
+  int iterations = 0;          // Ipopt iterations of the chosen start
+  int starts_tried = 0;
+  int starts_feasible = 0;
+  int start_chosen = -1;
+  // Constraint values at the solution.
+  double palm_clearance_m = 0.0;         // radial clearance of the palm from the model [m]
+  double table_clearance_m = 0.0;        // lowest point of H's palm-side half above the table: exact
+                                         // (ellipsoid H) or min over the sampled points (inf without plane)
+  std::vector<ConeValue> cones;
+  double obstacle_value = 0.0;           // min over obstacles and points of F^e1 - 1 (inf if none)
+  bool in_workspace = true;
+  std::optional<IkResult> reach;         // when check_reachability
+  std::vector<std::string> joint_names;
+  std::vector<Vector3d> points_root;     // the sampled points of H, root frame (for checks, meshes)
+};
+
+struct GraspResult {
+  Status status;                 // ok, kInfeasible (no feasible candidate), kInvalidInput ...
+  std::vector<GraspCandidate> grasps;  // one per hand tried, in the order asked
+  int best = -1;                 // index into grasps; -1 when none is feasible
+  std::string message;           // why, when not ok or when the best is not reachable
+  double time_ms = 0.0;
+};
+
+// Grasps for `hands` (names in the robot file) on `object` (root frame) standing on `table_root`
+// (required when robot.table_required). `best`: feasible and reachable first, then (with a
+// viewpoint) view-aligned, then lowest cost.
+GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
+                          const RobotDescription& robot, const std::vector<std::string>& hands,
+                          const GraspOptions& options);
+
+// The width of `object` along the unit direction `direction_root` [m]: twice its support function,
+// max over the surface of direction . (p - centre), in closed form (see grasp.cpp).
+double SuperquadricWidth(const Superquadric& object, const Vector3d& direction_root);
+
+// The points L on the palm-side half of H, in H's own frame, scaled by `size`: a Fibonacci spiral
+// on the unit hemisphere around `towards_palm` (uniform in area on the sphere, distinct), mapped by
+// the semi-axes.
+std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count);
+
+// One hand's optimisation problem at x = (t, w) with R = r_start Exp(w), as Ipopt sees it: for
+// checking the analytic derivatives. Constraint order: palm clearance, the table (one exact row,
+// or one per point; when a plane is given), the cones, the centring (when its tolerance is > 0),
+// the obstacles per point and palm.
+struct GraspProblemEvaluation {
+  double objective = 0.0;
+  Eigen::Matrix<double, 6, 1> gradient = Eigen::Matrix<double, 6, 1>::Zero();
+  Eigen::VectorXd constraints, lower, upper;
+  Eigen::Matrix<double, Eigen::Dynamic, 6> jacobian;
+};
+Expected<GraspProblemEvaluation> EvaluateGraspProblem(const Superquadric& object, const std::optional<Plane>& table,
+                                                       const RobotDescription& robot, const HandDescription& hand,
+                                                       const GraspOptions& options, const Matrix3d& r_start,
+                                                       const Eigen::Matrix<double, 6, 1>& x);
+
+// The grasp document of docs/design.md. Poses are written in the input frame
+// (input_from_root = root_from_input^-1); when that is not the identity each candidate also
+// carries a "root" block and the document the "root_from_input" matrix.
+nlohmann::json GraspResultToJson(const GraspResult& result, const Superquadric& object_input,
+                                 const std::optional<Plane>& table_input, const Isometry3d& root_from_input);
+
+// The posed hand ellipsoid of a candidate and its frame axes (x red, y green, z blue, 0.1 m),
+// in the input frame, for viewing.
+TriangleMesh GraspMesh(const GraspCandidate& candidate, const Isometry3d& input_from_root);
+
+}  // namespace sq

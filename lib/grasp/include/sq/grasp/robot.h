@@ -1,0 +1,73 @@
+// A robot description for grasping, read from a YAML file (robot/icub.yaml; the schema is in the
+// README, "sq-grasp"): for each hand the graspable ellipsoid H and its pose in the hand frame, the
+// palm normal, how many points are sampled on H's palm-side half, the workspace bounds and the
+// approach-direction cones in the root frame, the pre-grasp offset, and the arm's DH chain. Another
+// robot is another file, with no code change.
+//
+// Frames: the hand frame is the end frame of the arm chain (iCub: x towards the fingers, y across
+// the palm, z the palm normal, out of the palm for the right hand and out of the back of the left
+// hand). Everything else is in the robot's root frame; `root_from_camera`, when given, maps the
+// frame of the clouds and fitted models into it.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sq/core/geometry.h"
+#include "sq/core/plane.h"
+#include "sq/core/status.h"
+#include "sq/grasp/kinematics.h"
+
+namespace sq {
+
+// The hand axis `axis_hand` (unit, hand frame) must stay within `half_angle_rad` of `direction_root`
+// (unit, root frame): (R axis_hand) . direction_root >= cos(half_angle_rad).
+struct ApproachCone {
+  std::string axis_name;  // "x", "y", "z" or "-x" ... as written in the file
+  Vector3d axis_hand = Vector3d::UnitX();
+  Vector3d direction_root = Vector3d::UnitX();
+  double half_angle_rad = 0.5;
+};
+
+struct HandDescription {
+  std::string name;  // "right", "left", ...
+  // The graspable volume H, an ellipsoid-like superquadric fixed to the hand.
+  Vector3d ellipsoid_size_m{0.03, 0.06, 0.03};      // semi-axes, in H's own frame
+  Eigen::Vector2d ellipsoid_epsilon{1.0, 1.0};      // exponents (e1, e2), (0, 2)
+  Vector3d ellipsoid_center_hand = Vector3d::Zero();  // H's centre in the hand frame [m]
+  Matrix3d hand_from_ellipsoid = Matrix3d::Identity();
+  // H's semi-axis (0, 1, 2, in H's frame) stretched to the object's largest semi-axis for lifting
+  // (paper III-C-3), or -1 for none.
+  int stretch_axis = 1;
+  Vector3d palm_normal_hand = Vector3d::UnitZ();  // unit, out of the palm, hand frame
+  int num_points = 32;  // L, points on the palm-side half of H (>= 3)
+  Vector3d workspace_min_root{-1, -1, -1};  // bounds on the hand (palm) position [m]
+  Vector3d workspace_max_root{1, 1, 1};
+  std::vector<ApproachCone> cones;
+  Vector3d pregrasp_offset_hand = Vector3d::Zero();  // pre-grasp position = grasp + R * offset [m]
+  DhChain arm;  // root_from_hand(q)
+};
+
+struct RobotDescription {
+  std::string name;
+  std::string source;  // the file it came from, for messages
+  std::optional<Isometry3d> root_from_camera;
+  // The support plane in the root frame when the robot knows it (iCub: z = -0.19 m).
+  std::optional<Plane> table_root;
+  // True when a grasp needs a table plane (from the file, --table or --plane).
+  bool table_required = true;
+  // Clearance of every sampled point of H above the table [m].
+  double table_margin_m = 0.01;
+  std::vector<HandDescription> hands;  // in file order
+
+  const HandDescription* FindHand(const std::string& name) const;
+};
+
+// Parses the YAML text; `source` names it in messages ("robot/icub.yaml: hands.right.ellipsoid.size:
+// expected 3 numbers"). Never throws.
+Expected<RobotDescription> ParseRobotYaml(const std::string& text, const std::string& source);
+Expected<RobotDescription> ReadRobotFile(const std::string& path);
+
+}  // namespace sq

@@ -1,0 +1,260 @@
+#include "sq/grasp/robot.h"
+
+#include <cmath>
+
+#include <yaml-cpp/yaml.h>
+
+#include "sq/io/file_io.h"
+
+namespace sq {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+// Reading helpers: every failure is an InvalidInput naming the field path ("hands.right.points").
+// yaml-cpp throws on conversions; the helpers check types first and catch what is left, so nothing
+// escapes ParseRobotYaml.
+std::string Join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+Expected<double> Number(const YAML::Node& n, const std::string& path) {
+  if (!n || !n.IsScalar()) return InvalidInput(path + ": expected a number");
+  double v;
+  if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v))
+    return InvalidInput(path + ": expected a finite number, got '" + n.Scalar() + "'");
+  return v;
+}
+
+Expected<Eigen::VectorXd> Numbers(const YAML::Node& n, int count, const std::string& path) {
+  if (!n || !n.IsSequence() || static_cast<int>(n.size()) != count)
+    return InvalidInput(path + ": expected " + std::to_string(count) + " numbers");
+  Eigen::VectorXd v(count);
+  for (int i = 0; i < count; ++i) {
+    auto x = Number(n[i], path + "[" + std::to_string(i) + "]");
+    if (!x.ok()) return x.status();
+    v[i] = *x;
+  }
+  return v;
+}
+
+// A rigid transform as 4 rows of 4 numbers (last row 0 0 0 1) whose 3x3 block is a rotation.
+Expected<Isometry3d> Transform(const YAML::Node& n, const std::string& path) {
+  if (!n || !n.IsSequence() || n.size() != 4) return InvalidInput(path + ": expected 4 rows of 4 numbers");
+  Eigen::Matrix4d m;
+  for (int r = 0; r < 4; ++r) {
+    auto row = Numbers(n[r], 4, path + "[" + std::to_string(r) + "]");
+    if (!row.ok()) return row.status();
+    m.row(r) = row->transpose();
+  }
+  if ((m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9)
+    return InvalidInput(path + ": last row must be 0 0 0 1");
+  const Matrix3d r = m.topLeftCorner<3, 3>();
+  if (!IsRotation(r, 1e-4)) return InvalidInput(path + ": the 3x3 block is not a rotation (orthonormal, det +1)");
+  Isometry3d t = Isometry3d::Identity();
+  t.linear() = NearestRotation(r);
+  t.translation() = m.topRightCorner<3, 1>();
+  return t;
+}
+
+Expected<Vector3d> UnitVector(const YAML::Node& n, const std::string& path) {
+  auto v = Numbers(n, 3, path);
+  if (!v.ok()) return v.status();
+  if (v->norm() < 1e-9) return InvalidInput(path + ": expected a non-zero direction");
+  return Vector3d(v->normalized());
+}
+
+Expected<Vector3d> AxisByName(const std::string& name, const std::string& path) {
+  const bool neg = !name.empty() && name[0] == '-';
+  const std::string a = neg ? name.substr(1) : name;
+  Vector3d v;
+  if (a == "x") v = Vector3d::UnitX();
+  else if (a == "y") v = Vector3d::UnitY();
+  else if (a == "z") v = Vector3d::UnitZ();
+  else return InvalidInput(path + ": expected one of x, y, z, -x, -y, -z, got '" + name + "'");
+  return neg ? Vector3d(-v) : v;
+}
+
+Status Require(const YAML::Node& parent, const std::string& key, const std::string& path) {
+  if (!parent.IsMap() || !parent[key]) return InvalidInput(Join(path, key) + ": missing");
+  return Status::Ok();
+}
+
+#define SQ_ASSIGN_OR_RETURN(lhs, expr)      \
+  do {                                      \
+    auto sq_value_ = (expr);                \
+    if (!sq_value_.ok()) return sq_value_.status(); \
+    lhs = std::move(*sq_value_);            \
+  } while (0)
+
+Status ParseChain(const YAML::Node& n, const std::string& path, DhChain* chain) {
+  if (!n.IsMap()) return InvalidInput(path + ": expected a map with base, joints");
+  if (n["base"]) SQ_ASSIGN_OR_RETURN(chain->base, Transform(n["base"], Join(path, "base")));
+  if (n["tool"]) SQ_ASSIGN_OR_RETURN(chain->tool, Transform(n["tool"], Join(path, "tool")));
+  SQ_RETURN_IF_ERROR(Require(n, "joints", path));
+  const YAML::Node js = n["joints"];
+  const std::string jp = Join(path, "joints");
+  if (!js.IsSequence() || js.size() == 0) return InvalidInput(jp + ": expected a list of joints");
+  for (std::size_t i = 0; i < js.size(); ++i) {
+    const std::string p = jp + "[" + std::to_string(i) + "]";
+    const YAML::Node j = js[i];
+    if (!j.IsMap()) return InvalidInput(p + ": expected a map {name, a, d, alpha_deg, offset_deg, min_deg, max_deg}");
+    DhLink link;
+    link.name = j["name"] && j["name"].IsScalar() ? j["name"].Scalar() : "joint" + std::to_string(i);
+    for (const char* key : {"a", "d", "alpha_deg", "offset_deg", "min_deg", "max_deg"})
+      SQ_RETURN_IF_ERROR(Require(j, key, p));
+    SQ_ASSIGN_OR_RETURN(link.a_m, Number(j["a"], p + ".a"));
+    SQ_ASSIGN_OR_RETURN(link.d_m, Number(j["d"], p + ".d"));
+    double v;
+    SQ_ASSIGN_OR_RETURN(v, Number(j["alpha_deg"], p + ".alpha_deg"));
+    link.alpha_rad = v * kDeg;
+    SQ_ASSIGN_OR_RETURN(v, Number(j["offset_deg"], p + ".offset_deg"));
+    link.offset_rad = v * kDeg;
+    SQ_ASSIGN_OR_RETURN(v, Number(j["min_deg"], p + ".min_deg"));
+    link.min_rad = v * kDeg;
+    SQ_ASSIGN_OR_RETURN(v, Number(j["max_deg"], p + ".max_deg"));
+    link.max_rad = v * kDeg;
+    if (link.min_rad > link.max_rad) return InvalidInput(p + ": min_deg must not exceed max_deg");
+    chain->links.push_back(link);
+  }
+  return Status::Ok();
+}
+
+Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* hand) {
+  if (!n.IsMap()) return InvalidInput(path + ": expected a map");
+  for (const char* key : {"ellipsoid", "palm_normal", "points", "workspace", "arm"})
+    SQ_RETURN_IF_ERROR(Require(n, key, path));
+
+  const YAML::Node e = n["ellipsoid"];
+  const std::string ep = Join(path, "ellipsoid");
+  SQ_RETURN_IF_ERROR(Require(e, "size", ep));
+  SQ_RETURN_IF_ERROR(Require(e, "center", ep));
+  SQ_ASSIGN_OR_RETURN(hand->ellipsoid_size_m, Numbers(e["size"], 3, Join(ep, "size")));
+  if (hand->ellipsoid_size_m.minCoeff() <= 0.0) return InvalidInput(Join(ep, "size") + ": semi-axes must be > 0");
+  if (e["epsilon"]) {
+    SQ_ASSIGN_OR_RETURN(hand->ellipsoid_epsilon, Numbers(e["epsilon"], 2, Join(ep, "epsilon")));
+    if (hand->ellipsoid_epsilon.minCoeff() <= 0.0 || hand->ellipsoid_epsilon.maxCoeff() >= 2.0)
+      return InvalidInput(Join(ep, "epsilon") + ": exponents must be in (0, 2)");
+  }
+  SQ_ASSIGN_OR_RETURN(hand->ellipsoid_center_hand, Numbers(e["center"], 3, Join(ep, "center")));
+  if (e["rpy_deg"]) {
+    Vector3d rpy;
+    SQ_ASSIGN_OR_RETURN(rpy, Numbers(e["rpy_deg"], 3, Join(ep, "rpy_deg")));
+    hand->hand_from_ellipsoid = RotationFromRpy(rpy * kDeg);
+  }
+  if (e["stretch_axis"]) {
+    const std::string sp = Join(ep, "stretch_axis");
+    const std::string s = e["stretch_axis"].IsScalar() ? e["stretch_axis"].Scalar() : "";
+    if (s == "x" || s == "0") hand->stretch_axis = 0;
+    else if (s == "y" || s == "1") hand->stretch_axis = 1;
+    else if (s == "z" || s == "2") hand->stretch_axis = 2;
+    else if (s == "none") hand->stretch_axis = -1;
+    else return InvalidInput(sp + ": expected x, y, z or none");
+  }
+
+  SQ_ASSIGN_OR_RETURN(hand->palm_normal_hand, UnitVector(n["palm_normal"], Join(path, "palm_normal")));
+  double points;
+  SQ_ASSIGN_OR_RETURN(points, Number(n["points"], Join(path, "points")));
+  if (points < 3 || points > 10000 || points != std::floor(points))
+    return InvalidInput(Join(path, "points") + ": expected an integer in [3, 10000]");
+  hand->num_points = static_cast<int>(points);
+
+  const YAML::Node w = n["workspace"];
+  const std::string wp = Join(path, "workspace");
+  SQ_RETURN_IF_ERROR(Require(w, "min", wp));
+  SQ_RETURN_IF_ERROR(Require(w, "max", wp));
+  SQ_ASSIGN_OR_RETURN(hand->workspace_min_root, Numbers(w["min"], 3, Join(wp, "min")));
+  SQ_ASSIGN_OR_RETURN(hand->workspace_max_root, Numbers(w["max"], 3, Join(wp, "max")));
+  if ((hand->workspace_min_root.array() >= hand->workspace_max_root.array()).any())
+    return InvalidInput(wp + ": every min must be below its max");
+
+  if (n["approach_cones"]) {
+    const YAML::Node cs = n["approach_cones"];
+    const std::string cp = Join(path, "approach_cones");
+    if (!cs.IsSequence()) return InvalidInput(cp + ": expected a list of {axis, direction, half_angle_deg}");
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      const std::string p = cp + "[" + std::to_string(i) + "]";
+      for (const char* key : {"axis", "direction", "half_angle_deg"}) SQ_RETURN_IF_ERROR(Require(cs[i], key, p));
+      ApproachCone c;
+      c.axis_name = cs[i]["axis"].IsScalar() ? cs[i]["axis"].Scalar() : "";
+      SQ_ASSIGN_OR_RETURN(c.axis_hand, AxisByName(c.axis_name, p + ".axis"));
+      SQ_ASSIGN_OR_RETURN(c.direction_root, UnitVector(cs[i]["direction"], p + ".direction"));
+      double deg;
+      SQ_ASSIGN_OR_RETURN(deg, Number(cs[i]["half_angle_deg"], p + ".half_angle_deg"));
+      if (deg <= 0.0 || deg > 180.0) return InvalidInput(p + ".half_angle_deg: expected an angle in (0, 180]");
+      c.half_angle_rad = deg * kDeg;
+      hand->cones.push_back(c);
+    }
+  }
+  if (n["pregrasp_offset"])
+    SQ_ASSIGN_OR_RETURN(hand->pregrasp_offset_hand, Numbers(n["pregrasp_offset"], 3, Join(path, "pregrasp_offset")));
+  SQ_RETURN_IF_ERROR(ParseChain(n["arm"], Join(path, "arm"), &hand->arm));
+  return Status::Ok();
+}
+
+Status ParseRobot(const YAML::Node& root, RobotDescription* robot) {
+  if (!root.IsMap()) return InvalidInput("expected a YAML map with name, hands");
+  if (root["name"] && root["name"].IsScalar()) robot->name = root["name"].Scalar();
+  if (root["root_from_camera"])
+    SQ_ASSIGN_OR_RETURN(robot->root_from_camera, Transform(root["root_from_camera"], "root_from_camera"));
+  if (root["table"]) {
+    const YAML::Node t = root["table"];
+    if (!t.IsMap()) return InvalidInput("table: expected a map {plane, margin_m, required}");
+    if (t["plane"]) {
+      Eigen::VectorXd abcd;
+      SQ_ASSIGN_OR_RETURN(abcd, Numbers(t["plane"], 4, "table.plane"));
+      auto plane = PlaneFromCoefficients(Vector4d(abcd));
+      if (!plane.ok()) return plane.status().WithContext("table.plane");
+      robot->table_root = *plane;
+    }
+    if (t["margin_m"]) {
+      SQ_ASSIGN_OR_RETURN(robot->table_margin_m, Number(t["margin_m"], "table.margin_m"));
+      if (robot->table_margin_m < 0.0) return InvalidInput("table.margin_m: expected >= 0");
+    }
+    if (t["required"]) {
+      bool b;
+      if (!t["required"].IsScalar() || !YAML::convert<bool>::decode(t["required"], b))
+        return InvalidInput("table.required: expected true or false");
+      robot->table_required = b;
+    }
+  }
+  SQ_RETURN_IF_ERROR(Require(root, "hands", ""));
+  const YAML::Node hands = root["hands"];
+  if (!hands.IsMap() || hands.size() == 0) return InvalidInput("hands: expected a map of hand name to hand");
+  for (const auto& kv : hands) {
+    HandDescription hand;
+    hand.name = kv.first.Scalar();
+    SQ_RETURN_IF_ERROR(ParseHand(kv.second, "hands." + hand.name, &hand));
+    robot->hands.push_back(std::move(hand));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+const HandDescription* RobotDescription::FindHand(const std::string& hand_name) const {
+  for (const auto& h : hands)
+    if (h.name == hand_name) return &h;
+  return nullptr;
+}
+
+Expected<RobotDescription> ParseRobotYaml(const std::string& text, const std::string& source) {
+  RobotDescription robot;
+  robot.source = source;
+  try {
+    const YAML::Node root = YAML::Load(text);
+    Status st = ParseRobot(root, &robot);
+    if (!st.ok()) return st.WithContext(source);
+  } catch (const YAML::ParserException& e) {
+    return InvalidInput(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    return InvalidInput(source + ": " + e.what());
+  }
+  return robot;
+}
+
+Expected<RobotDescription> ReadRobotFile(const std::string& path) {
+  auto bytes = ReadFileBytes(path, std::size_t(16) << 20);
+  if (!bytes.ok()) return bytes.status();
+  return ParseRobotYaml(*bytes, DisplayName(path));
+}
+
+}  // namespace sq

@@ -1,0 +1,45 @@
+// Private to the stereo module: conversions between the public stereo types and OpenCV's, so that OpenCV
+// stays out of the public headers.
+#pragma once
+
+#include <cstring>
+
+#include <opencv2/core.hpp>
+
+#include "sq/core/geometry.h"
+#include "sq/stereo/stereo_image.h"
+
+namespace sq::internal {
+
+// A cv::Mat header over the image's bytes (no copy; valid while `image` lives unchanged).
+inline cv::Mat MatView(const Image& image) {
+  return cv::Mat(image.height, image.width, image.channels == 1 ? CV_8UC1 : CV_8UC3,
+                 const_cast<std::uint8_t*>(image.data.data()));
+}
+
+inline Image ImageFromMat(const cv::Mat& mat) {
+  Image image;
+  image.width = mat.cols;
+  image.height = mat.rows;
+  image.channels = mat.channels();
+  image.data.resize(std::size_t(mat.cols) * mat.rows * mat.channels());
+  const std::size_t row_bytes = std::size_t(mat.cols) * mat.channels();
+  for (int y = 0; y < mat.rows; ++y) std::memcpy(image.row(y), mat.ptr<std::uint8_t>(y), row_bytes);
+  return image;
+}
+
+inline cv::Matx33d ToCv(const Matrix3d& m) {
+  cv::Matx33d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m(i, j);
+  return r;
+}
+
+inline Matrix3d FromCv(const cv::Mat& m) {
+  Matrix3d r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r(i, j) = m.at<double>(i, j);
+  return r;
+}
+
+}  // namespace sq::internal
