@@ -17,4 +17,18 @@ Expected<PointCloud> LoadCloud(const std::string& path, const CloudReadOptions& 
   return std::move(read->cloud);
 }
 
+void AddCloudFormatOption(OptionTable* table, std::string* format) {
+  table->Choice("format", 0, "output format (auto: from the file name, PCD binary on stdout)",
+                {"auto", "pcd", "pcd-ascii", "pcd-binary", "pcd-compressed", "ply", "ply-ascii", "ply-binary", "txt"},
+                format);
+}
+
+CloudFormat OutputCloudFormat(const std::string& format, const std::string& output) {
+  if (format != "auto") {
+    auto parsed = ParseCloudFormat(format);
+    if (parsed.ok()) return *parsed;
+  }
+  return output == "-" ? CloudFormat::kPcdBinary : CloudFormat::kAuto;
+}
+
 }  // namespace sq::cli

@@ -1,5 +1,5 @@
 // sq-filter: a raw single-view scene cloud in, the object's points (and the support plane) out.
-// The chain and its order are documented in lib/include/sq/filter.h.
+// The chain and its order are documented in lib/filter/include/sq/filter/filter.h.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -42,8 +42,7 @@ int Main(int argc, char** argv) {
                       "  sq-filter scene.pcd --all -o objects.pcd      # objects_0.pcd, objects_1.pcd, ...\n"
                       "  sq-filter cleanser.txt --plane off -o cleanser_clean.txt"});
   t.Output(&output, "output cloud, '-' for stdout; with --all the stem of the numbered files");
-  t.Choice("format", 0, "output format (auto: from the file name, PCD binary on stdout)",
-           {"auto", "pcd", "pcd-ascii", "pcd-binary", "pcd-compressed", "ply", "ply-ascii", "ply-binary", "txt"}, &format);
+  cli::AddCloudFormatOption(&t, &format);
   t.String("table", 0, "FILE", "write the support plane {\"plane\": [a,b,c,d]} here (needs a plane)", &table);
   t.String("report", 0, "FILE", "write per-step counts and timings, the plane and the clusters as JSON", &report);
   t.Flag("all", 0, "write every cluster, largest first, to numbered files (needs -o FILE)", &all);
@@ -90,9 +89,7 @@ int Main(int argc, char** argv) {
   if (!table.empty() && o.plane_mode == PlaneMode::kOff) return cli::Fail(InvalidArgument("--table needs --plane on"));
   if (!table.empty()) o.plane_mode = PlaneMode::kRequired;
   if (all && (output == "-" || no_cluster)) return cli::Fail(InvalidArgument("--all needs -o FILE and clustering"));
-  CloudFormat out_format = CloudFormat::kAuto;
-  if (format != "auto") out_format = *ParseCloudFormat(format);
-  if (out_format == CloudFormat::kAuto && output == "-") out_format = CloudFormat::kPcdBinary;
+  const CloudFormat out_format = cli::OutputCloudFormat(format, output);
   if (auto s = ValidateFilterOptions(o); !s.ok()) return cli::Fail(s);
 
   const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];

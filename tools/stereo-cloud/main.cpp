@@ -12,6 +12,7 @@
 #include "sq/stereo/stereo_cloud.h"
 #include "sq/stereo/stereo_evaluation.h"
 #include "sq/stereo/stereo_synthetic.h"
+#include "tool_io.h"
 
 namespace {
 
@@ -145,6 +146,8 @@ int Body(int argc, char** argv) {
   t.String("make-synthetic", 0, "DIR", "render the synthetic pair into DIR (left.png right.png mask.png calib.yaml world_from_left.txt truth.json)", &synthetic_dir);
   t.Double("synthetic-yaw", 0, "DEG", "toe-in of the synthetic right camera [deg]; non-zero makes the pair unrectified", &synthetic_yaw_deg, -10, 10);
   t.Output(&output);
+  std::string format = "auto";
+  AddCloudFormatOption(&t, &format);
   OptionTable::Outcome parsed = t.Parse(argc, argv, std::size_t(1) << 20);
   if (parsed.exit_now) return parsed.exit_code;
   const std::vector<std::string>& args = parsed.positional;
@@ -200,7 +203,7 @@ int Body(int argc, char** argv) {
        "), disparities 0.." + std::to_string(r->num_disparities) + ", " + std::to_string(r->filled_pixels) +
        " filled; rectify " + std::to_string(int(r->rectify_ms)) + " ms, match " + std::to_string(int(r->match_ms)) +
        " ms, cloud " + std::to_string(int(r->cloud_ms)) + " ms");
-  return Finish(WriteCloud(r->cloud, output, CloudFormatForPath(output)));
+  return Finish(WriteCloud(r->cloud, output, OutputCloudFormat(format, output)));
 }
 
 }  // namespace
