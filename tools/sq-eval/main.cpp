@@ -13,6 +13,7 @@
 
 #include "batch.h"
 #include "cli.h"
+#include "compare_command.h"
 #include "sq/eval/scene.h"
 #include "sq/eval/score.h"
 #include "sq/fit/parts_model.h"
@@ -34,6 +35,7 @@ const char* kSubcommands =
     "  aggregate  many score files -> CSV, Markdown report, PNG plots (runs sq-eval-report)\n"
     "  render     PNG picture of a cloud, its fitted superquadric and the hand poses (runs sq-eval-report)\n"
     "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines\n"
+    "  compare    two documents (fits, grasps, planes, clouds, scores, reports) within tolerances; exit 6 if they differ\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
 
 // aggregate and render draw PNGs with OpenCV, which costs every process that loads it about 0.25 s
@@ -229,7 +231,7 @@ int main(int argc, char** argv) {
       return t.Parse(argc, argv, 0).exit_code;
     }
     if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0) return RunReportTool(argv);
-    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}}))
+    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}, {"compare", RunCompare}}))
       return *code;
     std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;
     return kExitUsage;
