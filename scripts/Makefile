@@ -8,7 +8,7 @@
 #   make -C scripts eval TRIALS=3 OUT=/tmp/e  # smaller, elsewhere
 #   make -C scripts scores SHARD=1 NSHARDS=4  # one quarter of the scenes (for GNU parallel / Slurm)
 #   make -C scripts report                    # aggregate whatever scores exist
-#   make -C scripts golden                    # regenerate tests/golden/expected (review the diff!)
+#   make -C scripts golden                    # regenerate tests/golden/expected and chain/ (review the diff!)
 #   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
 #   make -C scripts parts-batch               # the same in one program (sq-eval batch --parts)
 #
@@ -181,11 +181,23 @@ parts-batch:
 	  --title "sq-eval batch --parts: single vs multi-superquadric fits" -o $(PARTS_OUT)/batch/report.md
 	@$(progress) "parts-batch: $(PARTS_OUT)/batch/report.md"
 
+# The golden cases of the chain (scripts/golden_chain.sh): each case's outputs, without its inputs.
+# A case that needs ../shared/data keeps its committed files when the data is absent. The stereo
+# cloud is committed with its finite points only (149 KB instead of the organized 4.9 MB): compare
+# compares the finite points.
+GOLDEN_CASES := stereo-cloud sq-filter sq-filter-mug sq-fit sq-grasp
 golden: $(EVAL)
 	rm -rf $(ROOT)/tests/golden/expected.new
 	$(ROOT)/scripts/golden.sh $(BUILD) $(ROOT)/tests/golden/expected.new
 	rm -rf $(ROOT)/tests/golden/expected && mv $(ROOT)/tests/golden/expected.new $(ROOT)/tests/golden/expected
-	@echo "golden: regenerated tests/golden/expected; review with: git diff --stat tests/golden"
+	set -e; for c in $(GOLDEN_CASES); do \
+	  tmp=$$(mktemp -d); rc=0; $(ROOT)/scripts/golden_chain.sh $(BUILD) $$tmp $$c || rc=$$?; \
+	  if [ $$rc -eq 77 ]; then rm -rf $$tmp; continue; fi; [ $$rc -eq 0 ]; \
+	  if [ $$c = stereo-cloud ]; then $(FILTER) -q $$tmp/cloud.pcd --voxel 0 --density-min 0 --outlier-k 0 \
+	    --plane off --no-cluster --format pcd-compressed -o $$tmp/cloud.pcd; fi; \
+	  rm -rf $$tmp/inputs $(ROOT)/tests/golden/chain/$$c; mkdir -p $(ROOT)/tests/golden/chain; \
+	  mv $$tmp $(ROOT)/tests/golden/chain/$$c; chmod 755 $(ROOT)/tests/golden/chain/$$c; done
+	@echo "golden: regenerated tests/golden/expected and tests/golden/chain; review with: git diff --stat tests/golden"
 
 clean:
 	rm -rf $(OUT)

@@ -18,3 +18,12 @@ if(SQ_TOOLS)
   add_dependencies(sq_tests ${SQ_TOOLS})
 endif()
 gtest_discover_tests(sq_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Golden outputs of every tool of the chain (tests/golden/check_chain.sh), labelled `golden`:
+#   ctest --test-dir build -L golden
+foreach(case stereo-cloud sq-filter sq-filter-mug sq-fit sq-grasp)
+  add_test(NAME golden.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/golden/check_chain.sh ${PROJECT_BINARY_DIR} ${case}
+                   ${CMAKE_CURRENT_BINARY_DIR}/golden-scratch/${case})
+  set_tests_properties(golden.${case} PROPERTIES LABELS golden SKIP_RETURN_CODE 77 TIMEOUT 600)
+endforeach()
