@@ -18,3 +18,14 @@ if(SQ_TOOLS)
   add_dependencies(sq_tests ${SQ_TOOLS})
 endif()
 gtest_discover_tests(sq_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The tool pages in docs/ and the tools' --help list the same long options (every option of
+# --help in the page's options tables, no option in the tables that --help does not list).
+if(SQ_TOOLS)
+  set(SQ_TOOL_FILES "")
+  foreach(tool ${SQ_TOOLS})
+    list(APPEND SQ_TOOL_FILES $<TARGET_FILE:${tool}>)
+  endforeach()
+  add_test(NAME DocsMatchToolHelp
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_help_check.sh ${PROJECT_SOURCE_DIR}/docs ${SQ_TOOL_FILES})
+endif()
