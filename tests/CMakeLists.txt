@@ -27,3 +27,14 @@ foreach(case stereo-cloud sq-filter sq-filter-mug sq-fit sq-grasp)
                    ${CMAKE_CURRENT_BINARY_DIR}/golden-scratch/${case})
   set_tests_properties(golden.${case} PROPERTIES LABELS golden SKIP_RETURN_CODE 77 TIMEOUT 600)
 endforeach()
+
+# The tool pages in docs/ and the tools' --help list the same long options (every option of
+# --help in the page's options tables, no option in the tables that --help does not list).
+if(SQ_TOOLS)
+  set(SQ_TOOL_FILES "")
+  foreach(tool ${SQ_TOOLS})
+    list(APPEND SQ_TOOL_FILES $<TARGET_FILE:${tool}>)
+  endforeach()
+  add_test(NAME DocsMatchToolHelp
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_help_check.sh ${PROJECT_SOURCE_DIR}/docs ${SQ_TOOL_FILES})
+endif()
