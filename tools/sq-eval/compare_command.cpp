@@ -22,7 +22,7 @@ int RunCompare(int argc, char** argv) {
                  "Other JSON (scores, truth): numbers within --tolerance-rel, fields ending in _ms (timings) "
                  "skipped. Other text (CSV, Markdown): token by token. The kind is read from EXPECTED's content. "
                  "Exit 0 when they match, 6 when they differ.",
-                 "sq-eval compare tests/golden/expected/fit_ceres.json fit.json\n"
+                 "sq-eval compare tests/golden/chain/sq-fit/fit_ceres.json fit.json\n"
                  "sq-fit cloud.pcd | sq-eval compare --tolerance-mm 2 golden_fit.json -"});
   CompareOptions o;
   double tolerance_mm = o.tolerance_m * 1e3, tolerance_deg = o.tolerance_rad * 180.0 / M_PI;
