@@ -1,4 +1,4 @@
-#include "sq/fit/parts_model.h"
+#include "sq/core/superquadric_union.h"
 
 #include <cmath>
 

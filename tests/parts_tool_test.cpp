@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "sq/fit/parts_model.h"
+#include "sq/core/superquadric_union.h"
 #include "sq/grasp/grasp_parts.h"
 #include "sq/grasp/robot.h"
 #include "sq/io/cloud_io.h"

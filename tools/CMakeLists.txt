@@ -8,7 +8,7 @@ target_compile_definitions(sq_cli PRIVATE SQ_VERSION="${PROJECT_VERSION}")
 set(SQ_TOOL_MODULES_stereo-cloud sq::sq_stereo)
 set(SQ_TOOL_MODULES_sq-filter sq::sq_filter)
 set(SQ_TOOL_MODULES_sq-fit sq::sq_fit)
-set(SQ_TOOL_MODULES_sq-grasp sq::sq_grasp sq::sq_fit)
+set(SQ_TOOL_MODULES_sq-grasp sq::sq_grasp)
 set(SQ_TOOL_MODULES_sq-eval sq::sq_eval)
 set(SQ_TOOL_MODULES_sq-eval-report sq::sq_render)
 
@@ -19,7 +19,7 @@ foreach(dir ${SQ_TOOL_DIRS})
     get_filename_component(tool ${dir} NAME)
     file(GLOB tool_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     add_executable(${tool} ${tool_sources})
-    # Each tool links the modules it calls (SQ_TOOL_MODULES_<tool> below) and, with --as-needed,
+    # Each tool links the modules it calls (SQ_TOOL_MODULES_<tool> above) and, with --as-needed,
     # loads nothing else: only sq-filter loads PCL's filters, only stereo-cloud and sq-eval-report
     # load OpenCV.
     target_link_libraries(${tool} PRIVATE sq_cli ${SQ_TOOL_MODULES_${tool}})

@@ -11,7 +11,6 @@
 #include "sq/eval/aggregate.h"
 #include "sq/eval/scene.h"
 #include "sq/eval/score.h"
-#include "sq/fit/parts_model.h"
 #include "sq/io/file_io.h"
 #include "sq/io/json_io.h"
 #include "sq/render/plot.h"

@@ -16,7 +16,6 @@
 #include "compare_command.h"
 #include "sq/eval/scene.h"
 #include "sq/eval/score.h"
-#include "sq/fit/parts_model.h"
 #include "sq/io/cloud_io.h"
 #include "sq/io/file_io.h"
 #include "sq/io/json_io.h"

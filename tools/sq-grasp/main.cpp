@@ -5,7 +5,6 @@
 #include <vector>
 
 #include "cli.h"
-#include "sq/fit/parts_model.h"
 #include "sq/grasp/grasp.h"
 #include "sq/grasp/grasp_parts.h"
 #include "sq/grasp/robot.h"

@@ -3,7 +3,6 @@
 
 #include "compare_format.h"
 #include "compare_internal.h"
-#include "sq/fit/parts_model.h"
 #include "sq/io/json_io.h"
 
 namespace sq::compare_internal {

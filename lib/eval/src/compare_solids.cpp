@@ -6,7 +6,8 @@
 
 #include "compare_format.h"
 #include "compare_internal.h"
-#include "sq/fit/parts_model.h"
+#include "sq/core/superquadric_union.h"
+#include "sq/io/json_io.h"
 
 namespace sq {
 namespace {

@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <ctime>
 
-#include "sq/fit/parts_model.h"
 #include "sq/io/json_io.h"
 
 namespace sq {

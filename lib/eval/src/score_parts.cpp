@@ -5,9 +5,9 @@
 #include <numeric>
 #include <string>
 
+#include "sq/core/superquadric_union.h"
 #include "sq/eval/score.h"
 #include "sq/fit/metrics.h"
-#include "sq/fit/parts_model.h"
 #include "sq/io/json_io.h"
 
 namespace sq {

@@ -8,6 +8,8 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include "sq/core/superquadric_union.h"
+
 namespace sq {
 
 std::vector<double> NearestNeighbourDistances(const std::vector<Eigen::Vector3d>& reference,
@@ -56,6 +58,13 @@ ChamferDistance SuperquadricChamfer(const Superquadric& a, const Superquadric& b
   c.b_to_a_mean = std::accumulate(ba.begin(), ba.end(), 0.0) / std::max<std::size_t>(ba.size(), 1);
   c.symmetric = 0.5 * (c.a_to_b_mean + c.b_to_a_mean);
   return c;
+}
+
+double MeanDistanceToUnion(const std::vector<Superquadric>& parts, const std::vector<Vector3d>& points,
+                           std::size_t surface_samples, std::uint64_t seed) {
+  if (points.empty()) return 0.0;
+  const auto d = NearestNeighbourDistances(SampleUnionSurface(parts, surface_samples, seed), points);
+  return std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
 }
 
 }  // namespace sq

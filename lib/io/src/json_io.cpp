@@ -129,4 +129,26 @@ Status WriteJsonFile(const nlohmann::json& j, const std::string& path) {
   return WriteFileAtomically(path, text);
 }
 
+Expected<std::vector<Superquadric>> ModelPartsFromJson(const nlohmann::json& doc, const std::string& context) {
+  std::vector<Superquadric> parts;
+  if (doc.is_object() && doc.contains("parts")) {
+    const nlohmann::json& list = doc["parts"];
+    if (!list.is_array()) return InvalidInput(context + ": parts: expected a list of {\"superquadric\": {...}}");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string where = context + ": parts[" + std::to_string(i) + "]";
+      const nlohmann::json& entry = list[i];
+      const bool wrapped = entry.is_object() && entry.contains("superquadric");
+      auto s = SuperquadricFromJson(wrapped ? entry["superquadric"] : entry, wrapped ? where + ": superquadric" : where);
+      if (!s.ok()) return s.status();
+      parts.push_back(*s);
+    }
+    if (!parts.empty()) return parts;
+  }
+  const bool wrapped = doc.is_object() && doc.contains("superquadric");
+  auto s = SuperquadricFromJson(wrapped ? doc["superquadric"] : doc, wrapped ? context + ": superquadric" : context);
+  if (!s.ok()) return s.status();
+  parts.push_back(*s);
+  return parts;
+}
+
 }  // namespace sq

@@ -52,7 +52,7 @@ Status ValidateFitScoreOptions(const FitScoreOptions& options);
 // (or too few) draws them (seed options.seed).
 FitScore ScoreFit(const TrueShape& truth, const Superquadric& fit, const FitScoreOptions& options,
                   const std::vector<Vector3d>* truth_samples = nullptr);
-// A multi-superquadric model (sq/fit/parts_model.h) scored as the union of its parts: the Chamfer
+// A multi-superquadric model (sq/core/superquadric_union.h) scored as the union of its parts: the Chamfer
 // distance against samples of the union's surface (each part's samples outside the other parts),
 // the IoU with the union's solid. The canonical size and centre are the half extents and centre
 // of the union's surface along the true box axes (no single part's semi-axes describe the

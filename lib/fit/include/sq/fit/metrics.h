@@ -29,4 +29,9 @@ ChamferDistance SuperquadricChamfer(const Superquadric& a, const Superquadric& b
                                     std::size_t query_samples = 20000, std::size_t reference_samples = 100000,
                                     std::uint64_t seed = 7);
 
+// Mean distance from each point to the union's surface, approximated by the nearest of
+// `surface_samples` union samples (sampling floor about 0.5 sqrt(area / surface_samples)) [m].
+double MeanDistanceToUnion(const std::vector<Superquadric>& parts, const std::vector<Vector3d>& points,
+                           std::size_t surface_samples = 50000, std::uint64_t seed = 5);
+
 }  // namespace sq

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -18,6 +19,11 @@ nlohmann::json SuperquadricToJson(const Superquadric& sq);
 // "rpy" (else identity). Values are validated (ValidateSuperquadric); `context` prefixes messages,
 // e.g. "fit.json: superquadric".
 Expected<Superquadric> SuperquadricFromJson(const nlohmann::json& j, const std::string& context);
+
+// The parts of a fitted-model document (docs/design.md): the "parts" list (each entry
+// {"superquadric": {...}, ...} or a bare block) when it is present and not empty, else the single
+// "superquadric" block, else the document read as a bare block. `context` prefixes messages.
+Expected<std::vector<Superquadric>> ModelPartsFromJson(const nlohmann::json& doc, const std::string& context);
 
 // {"plane": [a, b, c, d]}.
 nlohmann::json PlaneToJson(const Plane& plane);

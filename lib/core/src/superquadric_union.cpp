@@ -1,4 +1,4 @@
-#include "sq/fit/parts_model.h"
+#include "sq/core/superquadric_union.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,32 +6,8 @@
 #include <random>
 
 #include "sq/core/mesh.h"
-#include "sq/fit/metrics.h"
-#include "sq/io/json_io.h"
 
 namespace sq {
-
-Expected<std::vector<Superquadric>> ModelPartsFromJson(const nlohmann::json& doc, const std::string& context) {
-  std::vector<Superquadric> parts;
-  if (doc.is_object() && doc.contains("parts")) {
-    const nlohmann::json& list = doc["parts"];
-    if (!list.is_array()) return InvalidInput(context + ": parts: expected a list of {\"superquadric\": {...}}");
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string where = context + ": parts[" + std::to_string(i) + "]";
-      const nlohmann::json& entry = list[i];
-      const bool wrapped = entry.is_object() && entry.contains("superquadric");
-      auto s = SuperquadricFromJson(wrapped ? entry["superquadric"] : entry, wrapped ? where + ": superquadric" : where);
-      if (!s.ok()) return s.status();
-      parts.push_back(*s);
-    }
-    if (!parts.empty()) return parts;
-  }
-  const bool wrapped = doc.is_object() && doc.contains("superquadric");
-  auto s = SuperquadricFromJson(wrapped ? doc["superquadric"] : doc, wrapped ? context + ": superquadric" : context);
-  if (!s.ok()) return s.status();
-  parts.push_back(*s);
-  return parts;
-}
 
 bool InsideAnyPart(const std::vector<Superquadric>& parts, const Vector3d& p, int skip) {
   for (int k = 0; k < static_cast<int>(parts.size()); ++k)
@@ -67,13 +43,6 @@ std::vector<Vector3d> SampleUnionSurface(const std::vector<Superquadric>& parts,
   std::shuffle(kept.begin(), kept.end(), rng);
   if (kept.size() > count) kept.resize(count);
   return kept;
-}
-
-double MeanDistanceToUnion(const std::vector<Superquadric>& parts, const std::vector<Vector3d>& points,
-                           std::size_t surface_samples, std::uint64_t seed) {
-  if (points.empty()) return 0.0;
-  const auto d = NearestNeighbourDistances(SampleUnionSurface(parts, surface_samples, seed), points);
-  return std::accumulate(d.begin(), d.end(), 0.0) / static_cast<double>(d.size());
 }
 
 }  // namespace sq
