@@ -20,7 +20,7 @@
 // views, tuned on by nobody); the rows pool every view of every seed.
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
 // and in front, looking down 60 degrees from 0.3-0.5 m (the iCub's view of a table top); plane=1
-// then gives the fit that table (FitOptions::support_plane).
+// then gives the fit that table (FitOptions::support.plane).
 // Prints one row per (points, condition): median / 90th percentile / max Chamfer [mm], median
 // and 90th percentile wall time of a fit [ms], median thread CPU time of a fit [ms] (the better
 // figure on a loaded machine), median iterations. shapes=1 adds the Chamfer of every shape.
@@ -98,48 +98,48 @@ int main(int argc, char** argv) {
     }
     return *e;
   };
-  options.solver = check(sq::ParseFitSolver(args["solver"]));
-  options.cost = check(sq::ParseFitCost(args["cost"]));
-  options.loss = check(sq::ParseFitLoss(args["loss"]));
-  options.restarts = args["restarts"] != "0";
-  if (args.count("loss_scale")) options.loss_scale = std::atof(args["loss_scale"].c_str());
-  if (args.count("max_points")) options.max_points = std::strtoul(args["max_points"].c_str(), nullptr, 10);
+  options.solve.solver = check(sq::ParseFitSolver(args["solver"]));
+  options.solve.cost = check(sq::ParseFitCost(args["cost"]));
+  options.loss.kind = check(sq::ParseFitLoss(args["loss"]));
+  options.candidates.restarts = args["restarts"] != "0";
+  if (args.count("loss_scale")) options.loss.scale = std::atof(args["loss_scale"].c_str());
+  if (args.count("max_points")) options.sampling.max_points = std::strtoul(args["max_points"].c_str(), nullptr, 10);
   if (args.count("candidate_points"))
-    options.candidate_points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
-  if (args.count("start_e1")) options.start_epsilon1 = std::atof(args["start_e1"].c_str());
-  if (args.count("start_e2")) options.start_epsilon2 = std::atof(args["start_e2"].c_str());
+    options.candidates.points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
+  if (args.count("start_e1")) options.candidates.start_epsilon1 = std::atof(args["start_e1"].c_str());
+  if (args.count("start_e2")) options.candidates.start_epsilon2 = std::atof(args["start_e2"].c_str());
   if (args.count("candidate_iterations"))
-    options.candidate_iterations = std::atoi(args["candidate_iterations"].c_str());
-  if (args.count("size_penalty")) options.size_penalty = std::atof(args["size_penalty"].c_str());
+    options.candidates.iterations = std::atoi(args["candidate_iterations"].c_str());
+  if (args.count("size_penalty")) options.size_prior.weight = std::atof(args["size_penalty"].c_str());
   if (args.count("viewpoint_size_penalty"))
-    options.viewpoint_size_penalty = std::atof(args["viewpoint_size_penalty"].c_str());
-  if (args.count("denoise_k")) options.denoise_neighbours = std::atoi(args["denoise_k"].c_str());
-  if (args.count("denoise_min")) options.denoise_min_noise = std::atof(args["denoise_min"].c_str());
-  if (args.count("tie")) options.candidate_tie = std::atof(args["tie"].c_str());
-  if (args.count("sparse_k")) options.sparse_neighbours = std::atoi(args["sparse_k"].c_str());
-  if (args.count("sparse_factor")) options.sparse_factor = std::atof(args["sparse_factor"].c_str());
-  if (args.count("rounds")) options.euclidean_rounds = std::atoi(args["rounds"].c_str());
-  if (args.count("hessian")) options.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
-  if (args.count("noise_tolerance")) options.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
-  if (args.count("tolerance")) options.tolerance = std::atof(args["tolerance"].c_str());
-  if (args.count("candidate_tolerance")) options.candidate_tolerance = std::atof(args["candidate_tolerance"].c_str());
-  if (args.count("screen")) options.candidate_screen_iterations = std::atoi(args["screen"].c_str());
-  if (args.count("robust")) options.robust = args["robust"] == "1";
-  if (args.count("robust_rounds")) options.robust_rounds = std::atoi(args["robust_rounds"].c_str());
-  if (args.count("robust_iterations")) options.robust_iterations = std::atoi(args["robust_iterations"].c_str());
-  if (args.count("core_factor")) options.robust_core_factor = std::atof(args["core_factor"].c_str());
-  if (args.count("core_k")) options.robust_core_neighbours = std::atoi(args["core_k"].c_str());
-  if (args.count("core_min")) options.robust_core_min_share = std::atof(args["core_min"].c_str());
-  if (args.count("keep_loss")) options.robust_keep_loss = args["keep_loss"] == "1";
-  if (args.count("switch")) options.robust_switch_candidates = std::atoi(args["switch"].c_str());
-  if (args.count("keep")) options.candidate_keep = std::atoi(args["keep"].c_str());
-  // viewpoint=1 (default): every fit gets its scene's camera (FitOptions::viewpoint).
+    options.size_prior.viewpoint_weight = std::atof(args["viewpoint_size_penalty"].c_str());
+  if (args.count("denoise_k")) options.denoise.neighbours = std::atoi(args["denoise_k"].c_str());
+  if (args.count("denoise_min")) options.denoise.min_noise = std::atof(args["denoise_min"].c_str());
+  if (args.count("tie")) options.candidates.tie = std::atof(args["tie"].c_str());
+  if (args.count("sparse_k")) options.sparse.neighbours = std::atoi(args["sparse_k"].c_str());
+  if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
+  if (args.count("rounds")) options.solve.euclidean_rounds = std::atoi(args["rounds"].c_str());
+  if (args.count("hessian")) options.solve.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
+  if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
+  if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
+  if (args.count("candidate_tolerance")) options.candidates.tolerance = std::atof(args["candidate_tolerance"].c_str());
+  if (args.count("screen")) options.candidates.screen_iterations = std::atoi(args["screen"].c_str());
+  if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
+  if (args.count("robust_rounds")) options.robust.rounds = std::atoi(args["robust_rounds"].c_str());
+  if (args.count("robust_iterations")) options.robust.iterations = std::atoi(args["robust_iterations"].c_str());
+  if (args.count("core_factor")) options.robust.core_factor = std::atof(args["core_factor"].c_str());
+  if (args.count("core_k")) options.robust.core_neighbours = std::atoi(args["core_k"].c_str());
+  if (args.count("core_min")) options.robust.core_min_share = std::atof(args["core_min"].c_str());
+  if (args.count("keep_loss")) options.robust.keep_loss = args["keep_loss"] == "1";
+  if (args.count("switch")) options.robust.switch_candidates = std::atoi(args["switch"].c_str());
+  if (args.count("keep")) options.candidates.keep = std::atoi(args["keep"].c_str());
+  // viewpoint=1 (default): every fit gets its scene's camera (FitOptions::coverage.viewpoint).
   const bool use_viewpoint = !args.count("viewpoint") || args["viewpoint"] == "1";
-  if (args.count("coverage_weight")) options.coverage_weight = std::atof(args["coverage_weight"].c_str());
-  if (args.count("coverage_samples")) options.coverage_samples = std::atoi(args["coverage_samples"].c_str());
-  if (args.count("coverage_dead_zone")) options.coverage_dead_zone = std::atof(args["coverage_dead_zone"].c_str());
-  if (args.count("coverage_cap")) options.coverage_cap = std::atof(args["coverage_cap"].c_str());
-  if (args.count("clamp")) options.coverage_clamp_factor = std::atof(args["clamp"].c_str());
+  if (args.count("coverage_weight")) options.coverage.weight = std::atof(args["coverage_weight"].c_str());
+  if (args.count("coverage_samples")) options.coverage.samples = std::atoi(args["coverage_samples"].c_str());
+  if (args.count("coverage_dead_zone")) options.coverage.dead_zone = std::atof(args["coverage_dead_zone"].c_str());
+  if (args.count("coverage_cap")) options.coverage.cap = std::atof(args["coverage_cap"].c_str());
+  if (args.count("clamp")) options.solve.clamp_factor = std::atof(args["clamp"].c_str());
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views); a list pools several draws.
   std::vector<std::uint64_t> seeds;
@@ -173,12 +173,15 @@ int main(int argc, char** argv) {
       scenes.push_back(std::move(sc));
     }
   }
-  if (args["plane"] == "1") options.support_plane = sq::Plane{};  // z = 0, normal +z
+  if (args["plane"] == "1") options.support.plane = sq::Plane{};  // z = 0, normal +z
   std::printf("# scenes=%s plane=%s\n", table ? "table" : "random", args["plane"].c_str());
-  std::printf("# %zu views, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu hessian=%s robust=%d viewpoint=%d\n",
-              scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solver), sq::FitCostName(options.cost),
-              sq::FitLossName(options.loss), options.loss_scale, options.size_penalty, options.restarts ? 1 : 0, options.max_points,
-              sq::FitHessianName(options.ipopt_hessian), options.robust ? 1 : 0, use_viewpoint ? 1 : 0);
+  std::printf(
+      "# %zu views, seeds=%s solver=%s cost=%s loss=%s loss_scale=%g size_penalty=%g restarts=%d max_points=%zu "
+      "hessian=%s robust=%d viewpoint=%d\n",
+      scenes.size(), args["seeds"].c_str(), sq::FitSolverName(options.solve.solver),
+      sq::FitCostName(options.solve.cost), sq::FitLossName(options.loss.kind), options.loss.scale,
+      options.size_prior.weight, options.candidates.restarts ? 1 : 0, options.sampling.max_points,
+      sq::FitHessianName(options.solve.ipopt_hessian), options.robust.enabled ? 1 : 0, use_viewpoint ? 1 : 0);
   const bool per_shape = args["shapes"] == "1";
   // quick=1: 4,000 / 20,000 Chamfer samples (as the tests) instead of 20,000 / 100,000, for
   // tuning runs; reported figures use the default.
@@ -196,7 +199,7 @@ int main(int argc, char** argv) {
         const sq::PartialView pv =
             sq::AccuracyBenchView(sc, std::strtoul(pts.c_str(), nullptr, 10),
                                   (cond == "noise" || cond == "both") ? 0.002 : 0.0, OutlierFraction(cond));
-        if (use_viewpoint) options.viewpoint = sc.camera;
+        if (use_viewpoint) options.coverage.viewpoint = sc.camera;
         const double cpu_start = ThreadCpuMs();
         auto fit = sq::FitSuperquadric(pv.cloud, options);
         const double cpu = ThreadCpuMs() - cpu_start;
@@ -224,9 +227,9 @@ int main(int argc, char** argv) {
         // cheaper than the fit means the solver stopped in a local minimum.
         auto robust_cost = [&](const sq::Superquadric& m) {
           double sum = 0.0;
-          const double c = options.loss_scale * fit->scale_m;
+          const double c = options.loss.scale * fit->scale_m;
           for (const auto& p : pv.cloud.points)
-            sum += sq::RobustLoss(options.loss, c, sq::RadialDistance(m.size, m.epsilon, m.ObjectFromWorld(p)));
+            sum += sq::RobustLoss(options.loss.kind, c, sq::RadialDistance(m.size, m.epsilon, m.ObjectFromWorld(p)));
           return sum / pv.cloud.size() / (fit->scale_m * fit->scale_m);
         };
         if (verbose)

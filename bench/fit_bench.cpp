@@ -1,7 +1,7 @@
 // Speed and peak memory of FitSuperquadric (README, "sq-fit"), single thread, on partial views of
 // a posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise) with 200 / 1,000 / 5,000 / 50,000
 // points, for both solvers, with or without restarts, and with the mixture outlier model
-// (`FitOptions::robust`), and with the camera known (`FitOptions::viewpoint`, the visible-coverage
+// (`FitOptions::robust`), and with the camera known (`FitOptions::coverage.viewpoint`, the visible-coverage
 // term).
 //
 // Counters: peak_heap_kB is the high-water mark of live heap bytes allocated through operator new
@@ -70,10 +70,10 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool r
             bool viewpoint = false) {
   const sq::PointCloud cloud = MakeCloud(static_cast<std::size_t>(state.range(0)));
   sq::FitOptions options;
-  options.solver = solver;
-  options.restarts = restarts;
-  options.robust = robust;
-  if (viewpoint) options.viewpoint = kCamera;
+  options.solve.solver = solver;
+  options.candidates.restarts = restarts;
+  options.robust.enabled = robust;
+  if (viewpoint) options.coverage.viewpoint = kCamera;
   std::size_t peak_heap = 0;
   int iterations = 0;
   for (auto _ : state) {

@@ -76,7 +76,7 @@ Superquadric FittedModel(const Superquadric& truth, double sigma_m, std::uint64_
   v.noise_sigma_m = sigma_m;
   v.seed = seed;
   FitOptions fo;
-  fo.support_plane = IcubTable();  // as sq-fit --table
+  fo.support.plane = IcubTable();  // as sq-fit --table
   auto fit = FitSuperquadric(MakePartialView(truth, v).cloud, fo);
   return fit.ok() ? fit->superquadric : truth;
 }
@@ -153,7 +153,7 @@ std::vector<ShapeSpec> FitShapes(const std::string& set) {
 }
 
 // `viewpoint`: GraspOptions::viewpoint_root = the scene's camera position (as sq-grasp --viewpoint);
-// `fit_viewpoint`: FitOptions::viewpoint = the same camera (as sq-fit --viewpoint).
+// `fit_viewpoint`: FitOptions::coverage.viewpoint = the same camera (as sq-fit --viewpoint).
 // Grasps on models FITTED by sq-fit's library (defaults, with the scene's table as the support
 // plane, as `sq-fit --table`) to generated partial views (scene.h: the iCub's eye camera, exact ray
 // casting, Gaussian noise), judged against the TRUE shape. Failures go to stderr with the checks
@@ -179,8 +179,8 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
         continue;
       }
       FitOptions fo;
-      fo.support_plane = scene->table;
-      if (fit_viewpoint) fo.viewpoint = scene->camera.position();
+      fo.support.plane = scene->table;
+      if (fit_viewpoint) fo.coverage.viewpoint = scene->camera.position();
       auto fit = FitSuperquadric(scene->cloud, fo);
       if (!fit.ok()) {
         ++no_fit;

@@ -1,4 +1,4 @@
-// The visible-coverage term of FitOptions::viewpoint (lib/fit/src/fit_coverage.h): exact derivatives
+// The visible-coverage term of FitOptions::coverage.viewpoint (lib/fit/src/fit_coverage.h): exact derivatives
 // of the samples and residuals, the term at the truth and off it, noisy views that the viewpoint
 // rescues, the PCD VIEWPOINT round trip and sq-fit's --viewpoint.
 #include <algorithm>
@@ -125,11 +125,11 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
     const Superquadric& truth = scenes[k].truth;
     const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
-    o.denoise_neighbours = 0;  // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
-    o.coverage_clamp_factor = 0.0;  // and the cut-back start another (the next tests)
+    o.denoise.neighbours = 0;    // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
+    o.solve.clamp_factor = 0.0;  // and the cut-back start another (the next tests)
     auto plain = FitSuperquadric(cloud, o);
-    o.viewpoint = scenes[k].camera;
-    o.coverage_clamp_factor = FitOptions().coverage_clamp_factor;
+    o.coverage.viewpoint = scenes[k].camera;
+    o.solve.clamp_factor = FitOptions().solve.clamp_factor;
     auto seen = FitSuperquadric(cloud, o);
     ASSERT_TRUE(plain.ok() && seen.ok());
     const double without = 1e3 * SuperquadricChamfer(plain->superquadric, truth, 4000, 20000).symmetric;
@@ -154,8 +154,8 @@ TEST(FitCoverage, RayCastViewsAreFittedExactly) {
     auto scene = MakeScene(shape, so);
     ASSERT_TRUE(scene.ok()) << scene.status().message();
     FitOptions o;
-    o.support_plane = scene->table;
-    o.viewpoint = scene->camera.position();
+    o.support.plane = scene->table;
+    o.coverage.viewpoint = scene->camera.position();
     auto fit = FitSuperquadric(scene->cloud, o);
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     const Superquadric& truth = scene->truth.superquadric();
@@ -170,7 +170,7 @@ TEST(FitCoverage, RayCastViewsAreFittedExactly) {
 // 44 and 56, the paper batch's cereal_box/43 and /55): the candidates, solved without the coverage
 // term, grow the hidden 6 cm depth far behind the data, where the term's bounded loss cannot pull
 // it back (85 and 47 mm Chamfer); the second start cut back to the data
-// (FitOptions::coverage_clamp_factor) recovers the box (6.6 and 6.8 mm).
+// (FitOptions::solve.clamp_factor) recovers the box (6.6 and 6.8 mm).
 TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
   for (std::uint64_t seed : {44u, 56u}) {
     auto shape = PaperObject("cereal_box");
@@ -189,12 +189,12 @@ TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
     auto filtered = FilterScene(scene->cloud, fo);
     ASSERT_TRUE(filtered.ok() && filtered->plane.has_value()) << filtered.status().message();
     FitOptions o;
-    o.denoise_neighbours = 0;  // denoising alone keeps these depths within 5 mm (fit_denoise_test.cpp)
-    o.support_plane = filtered->plane;
-    o.viewpoint = scene->camera.position();
+    o.denoise.neighbours = 0;  // denoising alone keeps these depths within 5 mm (fit_denoise_test.cpp)
+    o.support.plane = filtered->plane;
+    o.coverage.viewpoint = scene->camera.position();
     const Superquadric& truth = scene->truth.superquadric();
     auto cut = FitSuperquadric(filtered->object, o);
-    o.coverage_clamp_factor = 0.0;
+    o.solve.clamp_factor = 0.0;
     auto grown = FitSuperquadric(filtered->object, o);
     ASSERT_TRUE(cut.ok() && grown.ok());
     const double with_mm = 1e3 * SuperquadricChamfer(cut->superquadric, truth, 4000, 20000).symmetric;
@@ -215,7 +215,7 @@ TEST(FitCoverage, HiddenDepthIsCutBackWithoutACameraToo) {
   ASSERT_EQ(scene.name, "cylinder_1");
   FitOptions o;
   auto cut = FitSuperquadric(AccuracyBenchView(scene, 1000, 0.002).cloud, o);
-  o.coverage_clamp_factor = 0.0;
+  o.solve.clamp_factor = 0.0;
   auto grown = FitSuperquadric(AccuracyBenchView(scene, 1000, 0.002).cloud, o);
   ASSERT_TRUE(cut.ok() && grown.ok());
   const double with_mm = 1e3 * SuperquadricChamfer(cut->superquadric, scene.truth, 4000, 20000).symmetric;
@@ -261,14 +261,14 @@ TEST(FitCoverage, GridSearchIsExact) {
 
 TEST(FitCoverage, OptionsAreValidated) {
   FitOptions o;
-  o.viewpoint = Vector3d(0.0, std::nan(""), 0.0);
+  o.coverage.viewpoint = Vector3d(0.0, std::nan(""), 0.0);
   EXPECT_FALSE(ValidateFitOptions(o).ok());
-  o.viewpoint = Vector3d::Zero();
+  o.coverage.viewpoint = Vector3d::Zero();
   EXPECT_TRUE(ValidateFitOptions(o).ok());
-  o.coverage_cap = 0.0;
+  o.coverage.cap = 0.0;
   EXPECT_FALSE(ValidateFitOptions(o).ok());
-  o.coverage_cap = 0.05;
-  o.coverage_samples = 0;
+  o.coverage.cap = 0.05;
+  o.coverage.samples = 0;
   EXPECT_FALSE(ValidateFitOptions(o).ok());
 }
 

@@ -1,4 +1,4 @@
-// The denoising step of the fit (lib/fit/src/fit_denoise.cpp, FitOptions::denoise_neighbours).
+// The denoising step of the fit (lib/fit/src/fit_denoise.cpp, FitOptions::denoise).
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -87,9 +87,9 @@ TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
     const Superquadric& truth = scenes[k].truth;
     const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
-    o.coverage_clamp_factor = 0.0;  // the denoising alone: the cut-back start rescues another (fit_coverage_test.cpp)
+    o.solve.clamp_factor = 0.0;  // the denoising alone: the cut-back start rescues another (fit_coverage_test.cpp)
     auto denoised = FitSuperquadric(cloud, o);
-    o.denoise_neighbours = 0;
+    o.denoise.neighbours = 0;
     auto raw = FitSuperquadric(cloud, o);
     ASSERT_TRUE(denoised.ok() && raw.ok());
     EXPECT_TRUE(denoised->denoised);

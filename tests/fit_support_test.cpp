@@ -101,15 +101,15 @@ TEST(FitSupportPlane, KeepsTheModelAboveTheTable) {
   const TableScene scene = MakeTableScene(0.3, 0.001);
   for (FitSolver solver : {FitSolver::kCeres, FitSolver::kIpopt}) {
     FitOptions o;
-    o.solver = solver;
-    o.size_penalty = 0.0;
-    o.denoise_neighbours = 0;  // denoised, this free fit stays above the table on its own
+    o.solve.solver = solver;
+    o.size_prior.weight = 0.0;
+    o.denoise.neighbours = 0;  // denoised, this free fit stays above the table on its own
     auto free_fit = FitSuperquadric(scene.cloud, o);
     ASSERT_TRUE(free_fit.ok()) << free_fit.status().message();
     // Without the plane the hidden bottom grows through the table (the test can fail).
     EXPECT_LT(LowestPointHeight(free_fit->superquadric, scene.table), -0.005) << FitSolverName(solver);
 
-    o.support_plane = scene.table;
+    o.support.plane = scene.table;
     auto fit = FitSuperquadric(scene.cloud, o);
     ASSERT_TRUE(fit.ok()) << fit.status().message();
     const Superquadric& m = fit->superquadric;

@@ -78,14 +78,14 @@ void ExpectRejected(const char* what, Change change) {
 TEST(Fit, DefaultOptionsValidate) { EXPECT_TRUE(ValidateFitOptions(FitOptions{}).ok()); }
 
 TEST(Fit, RejectsBadOptions) {
-  ExpectRejected("loss_scale 0", [](FitOptions& o) { o.loss_scale = 0.0; });
-  ExpectRejected("max_points 5", [](FitOptions& o) { o.max_points = 5; });
-  ExpectRejected("min_epsilon above max_epsilon", [](FitOptions& o) {
-    o.min_epsilon = 1.5;
-    o.max_epsilon = 1.0;
+  ExpectRejected("loss.scale 0", [](FitOptions& o) { o.loss.scale = 0.0; });
+  ExpectRejected("sampling.max_points 5", [](FitOptions& o) { o.sampling.max_points = 5; });
+  ExpectRejected("exponents.min above exponents.max", [](FitOptions& o) {
+    o.exponents.min = 1.5;
+    o.exponents.max = 1.0;
   });
-  ExpectRejected("start_epsilon1 0", [](FitOptions& o) { o.start_epsilon1 = 0.0; });
-  ExpectRejected("start_epsilon2 2", [](FitOptions& o) { o.start_epsilon2 = 2.0; });
+  ExpectRejected("candidates.start_epsilon1 0", [](FitOptions& o) { o.candidates.start_epsilon1 = 0.0; });
+  ExpectRejected("candidates.start_epsilon2 2", [](FitOptions& o) { o.candidates.start_epsilon2 = 2.0; });
   EXPECT_FALSE(ParseFitCost("volume").ok());
   EXPECT_EQ(*ParseFitSolver("ipopt"), FitSolver::kIpopt);
 }
@@ -136,9 +136,9 @@ TEST(Fit, CandidatesStartHalfWayToFlatEnds) {
     ASSERT_EQ(scene.name, "cylinder_4");
     const PointCloud cloud = AccuracyBenchView(scene, 1000, 0.002).cloud;
     FitOptions o;
-    o.viewpoint = scene.camera;
+    o.coverage.viewpoint = scene.camera;
     auto ellipsoid = FitSuperquadric(cloud, o);
-    o.start_epsilon1 = 0.5;
+    o.candidates.start_epsilon1 = 0.5;
     auto half_way = FitSuperquadric(cloud, o);
     ASSERT_TRUE(half_way.ok() && ellipsoid.ok());
     const double with = 1e3 * SuperquadricChamfer(half_way->superquadric, scene.truth, 4000, 20000).symmetric;
@@ -194,8 +194,8 @@ TEST(Fit, BothSolversAndAllCostFormsFitACleanView) {
   for (FitSolver solver : {FitSolver::kIpopt, FitSolver::kCeres}) {
     for (FitCost cost : {FitCost::kFe1, FitCost::kEq2, FitCost::kRadial, FitCost::kEuclidean}) {
       FitOptions o;
-      o.solver = solver;
-      o.cost = cost;
+      o.solve.solver = solver;
+      o.solve.cost = cost;
       auto fit = FitSuperquadric(cloud, o);
       ASSERT_TRUE(fit.ok()) << FitSolverName(solver) << " " << FitCostName(cost);
       EXPECT_LT(ChamferMm(fit->superquadric, truth), 1.0) << FitSolverName(solver) << " " << FitCostName(cost);
@@ -209,7 +209,7 @@ TEST(Fit, PriorsBoundTheExponents) {
   const PointCloud cloud = View(kCases[3], 500, 0.0, 0.0);
   for (FitPrior prior : {FitPrior::kBox, FitPrior::kCylinder, FitPrior::kSphere}) {
     FitOptions o;
-    o.prior = prior;
+    o.exponents.prior = prior;
     auto fit = FitSuperquadric(cloud, o);
     ASSERT_TRUE(fit.ok()) << FitPriorName(prior);
     const Eigen::Vector2d e = fit->superquadric.epsilon;
@@ -222,7 +222,7 @@ TEST(Fit, PriorsBoundTheExponents) {
 TEST(Fit, DownsamplesDeterministically) {
   const PointCloud cloud = View(kCases[1], 3000, 0.001, 0.0);
   FitOptions o;
-  o.max_points = 500;
+  o.sampling.max_points = 500;
   auto a = FitSuperquadric(cloud, o);
   auto b = FitSuperquadric(cloud, o);
   ASSERT_TRUE(a.ok() && b.ok());
@@ -282,7 +282,7 @@ TEST(FitRobust, FortyPercentOutliers) {
   for (const Case& c : kCases) {
     const Superquadric truth = Truth(c);
     FitOptions o;
-    o.robust = true;
+    o.robust.enabled = true;
     auto fit = FitSuperquadric(View(c, 1000, 0.0, 0.4), o);
     ASSERT_TRUE(fit.ok()) << c.name << ": " << fit.status().message();
     mm.push_back(ChamferMm(fit->superquadric, truth));
@@ -298,7 +298,7 @@ TEST(FitRobust, FortyPercentOutliers) {
   }
   std::sort(mm.begin(), mm.end());
   EXPECT_LT(0.5 * (mm[1] + mm[2]), 1.0) << mm[0] << " " << mm[1] << " " << mm[2] << " " << mm[3];
-  // The box was 8.8 mm before the dense-core start (FitOptions::robust_core_factor).
+  // The box was 8.8 mm before the dense-core start (FitOptions::robust.core_factor).
   EXPECT_LT(mm[3], 2.0) << mm[0] << " " << mm[1] << " " << mm[2] << " " << mm[3];
 }
 
@@ -310,7 +310,7 @@ TEST(FitRobust, DenseCoreStartEscapesTheOutliersBasin) {
   for (const auto& [k, seed] : views) {
     const Case& c = kCases[k];
     FitOptions o;
-    o.robust = true;
+    o.robust.enabled = true;
     auto fit = FitSuperquadric(View(c, 1000, 0.0, 0.4, seed), o);
     ASSERT_TRUE(fit.ok()) << c.name << ": " << fit.status().message();
     EXPECT_LT(ChamferMm(fit->superquadric, Truth(c)), 1.5) << c.name;
@@ -320,13 +320,13 @@ TEST(FitRobust, DenseCoreStartEscapesTheOutliersBasin) {
 }
 
 TEST(FitRobust, RejectsBadCoreOptions) {
-  ExpectRejected("robust_core_factor 1", [](FitOptions& o) { o.robust_core_factor = 1.0; });
-  ExpectRejected("robust_core_min_share 1", [](FitOptions& o) { o.robust_core_min_share = 1.0; });
-  ExpectRejected("robust_core_neighbours 0", [](FitOptions& o) { o.robust_core_neighbours = 0; });
+  ExpectRejected("robust.core_factor 1", [](FitOptions& o) { o.robust.core_factor = 1.0; });
+  ExpectRejected("robust.core_min_share 1", [](FitOptions& o) { o.robust.core_min_share = 1.0; });
+  ExpectRejected("robust.core_neighbours 0", [](FitOptions& o) { o.robust.core_neighbours = 0; });
   // Off: the neighbour count is then unused, but still checked.
-  ExpectRejected("robust_core_neighbours 0, core off", [](FitOptions& o) {
-    o.robust_core_neighbours = 0;
-    o.robust_core_factor = 0.0;
+  ExpectRejected("robust.core_neighbours 0, core off", [](FitOptions& o) {
+    o.robust.core_neighbours = 0;
+    o.robust.core_factor = 0.0;
   });
 }
 

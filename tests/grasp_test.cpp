@@ -161,7 +161,7 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
     auto scene = MakeScene(shape, so);
     ASSERT_TRUE(scene.ok()) << scene.status().message();
     FitOptions fo;
-    fo.support_plane = scene->table;
+    fo.support.plane = scene->table;
     auto fit = FitSuperquadric(scene->cloud, fo);
     ASSERT_TRUE(fit.ok()) << shape.name << ": " << fit.status().message();
     const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, robot, {"right", "left"}, GraspOptions{});
@@ -169,7 +169,7 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
       // The chain's default: the fit is given the scene's camera (sq-fit --viewpoint auto on the
       // scene's PCD VIEWPOINT).
       FitOptions co = fo;
-      co.viewpoint = scene->camera.position();
+      co.coverage.viewpoint = scene->camera.position();
       auto camera_fit = FitSuperquadric(scene->cloud, co);
       ASSERT_TRUE(camera_fit.ok()) << shape.name << ": " << camera_fit.status().message();
       const GraspResult rc = ComputeGrasps(camera_fit->superquadric, scene->table, robot, {"right", "left"}, GraspOptions{});

@@ -33,7 +33,7 @@ TEST(Parts, SplitsAnLShapeIntoItsTwoBoxesAndKeepsOneBoxWhole) {
   PartFitter fitter;
   {
     FitOptions o;
-    o.max_points = 400;
+    o.sampling.max_points = 400;
     fitter = PartFitterFor(o);  // outlives `o`: the fitter holds its own copy
   }
   auto result = FitParts(cloud, fitter);

@@ -18,8 +18,9 @@ int main(int argc, char** argv) {
   return sq::cli::RunTool("sq-fit", [&]() -> int {
     using namespace sq;
     FitOptions o;
-    std::string output = "-", mesh_path, solver = FitSolverName(o.solver), cost = FitCostName(o.cost),
-                loss = FitLossName(o.loss), prior = FitPriorName(o.prior), hessian = FitHessianName(o.ipopt_hessian);
+    std::string output = "-", mesh_path, solver = FitSolverName(o.solve.solver), cost = FitCostName(o.solve.cost),
+                loss = FitLossName(o.loss.kind), prior = FitPriorName(o.exponents.prior),
+                hessian = FitHessianName(o.solve.ipopt_hessian);
     bool no_restarts = false, parts = false;
     PartsOptions po;
     std::string table_path, viewpoint = "auto";
@@ -38,38 +39,39 @@ int main(int argc, char** argv) {
     t.Flag("robust", 0,
            "outlier model: Gaussian-plus-uniform mixture fitted by EM, with candidate switching and a start from "
            "the densest points (--loss stays on top of the mixture's weights)",
-           &o.robust);
+           &o.robust.enabled);
     t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &loss);
-    t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss_scale,
-             1e-6, 1.0);
+    t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss.scale, 1e-6,
+             1.0);
     t.Double("size-prior", 0, "K", "weight of the smallest-model prior (scaled by the noise level; 0 = off)",
-             &o.size_penalty, 0.0, 1e6);
+             &o.size_prior.weight, 0.0, 1e6);
     t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &prior);
-    t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.min_epsilon, 0.01, 1.99);
-    t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.max_epsilon, 0.01, 1.99);
+    t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.exponents.min, 0.01, 1.99);
+    t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.exponents.max, 0.01, 1.99);
     t.Int("denoise-neighbours", 0, "K",
           "moving-least-squares denoising: move each point onto a quadric fitted to its K nearest neighbours "
           "when the measured noise exceeds --denoise-min-noise x the point spacing (0 = off; not with --robust)",
-          &o.denoise_neighbours, 0, 1000);
+          &o.denoise.neighbours, 0, 1000);
     t.Double("denoise-min-noise", 0, "R", "least measured noise, as a share of the point spacing, that is denoised",
-             &o.denoise_min_noise, 0.0, 1e6);
-    t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.max_points);
+             &o.denoise.min_noise, 0.0, 1e6);
+    t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.sampling.max_points);
     t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &no_restarts);
-    t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidate_points, 11);
+    t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidates.points, 11);
     t.Doubles("start-epsilon", 0, "e1,e2", "exponents every candidate starts from, each in (0, 2) (default 1,1; 0.5,1 finds more cylinders seen from the side, README)", 2,
               &start_epsilon);
     t.Int("candidate-screen", 0, "N",
           "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
-          &o.candidate_screen_iterations, 0, 100000);
-    t.Double("candidate-tie", 0, "T",
-             "also give the runner-up candidate a final solve when its cost is within (1 + T) of the best's (0 = never)",
-             &o.candidate_tie, 0.0, 1e6);
-    t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.max_iterations, 1, 100000);
-    t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.tolerance, 1e-14, 1.0);
+          &o.candidates.screen_iterations, 0, 100000);
+    t.Double(
+        "candidate-tie", 0, "T",
+        "also give the runner-up candidate a final solve when its cost is within (1 + T) of the best's (0 = never)",
+        &o.candidates.tie, 0.0, 1e6);
+    t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.solve.max_iterations, 1, 100000);
+    t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.solve.tolerance, 1e-14, 1.0);
     t.Double("noise-tolerance", 0, "K",
              "also stop the final Ceres solve when an iteration gains less than K x the noise level / N "
              "(speed for accuracy: 0.3 about halves noisy fits, README)",
-             &o.noise_tolerance, 0.0, 100.0);
+             &o.solve.noise_tolerance, 0.0, 100.0);
     t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &hessian);
     t.String("table", 0, "FILE",
              "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",
@@ -81,7 +83,7 @@ int main(int argc, char** argv) {
              "input is a PCD whose VIEWPOINT is not at the origin (a zero VIEWPOINT is what tools write that do "
              "not know the sensor; for a cloud in the camera frame give 0,0,0); 'none': no camera",
              &viewpoint);
-    t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support_weight, 1e-6, 1e12);
+    t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support.weight, 1e-6, 1e12);
     t.Flag("parts", 0,
            "also split the cloud into parts, one superquadric each, merging parts one superquadric explains: "
            "\"parts\" list in the JSON (\"superquadric\" stays the single fit of the whole cloud)",
@@ -94,36 +96,37 @@ int main(int argc, char** argv) {
              &po.merge_tolerance, 0.0, 10.0);
     t.Output(&output, "fitted-model JSON, '-' for stdout");
     t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh (--parts: every part's)", &mesh_path);
-    t.Seed(&o.seed);
+    t.Seed(&o.sampling.seed);
     const auto parsed = t.Parse(argc, argv, 1);
     if (parsed.exit_now) return parsed.exit_code;
-    o.solver = *ParseFitSolver(solver);
-    o.cost = *ParseFitCost(cost);
-    o.loss = *ParseFitLoss(loss);
-    o.prior = *ParseFitPrior(prior);
-    o.ipopt_hessian = *ParseFitHessian(hessian);
-    o.restarts = !no_restarts;
+    o.solve.solver = *ParseFitSolver(solver);
+    o.solve.cost = *ParseFitCost(cost);
+    o.loss.kind = *ParseFitLoss(loss);
+    o.exponents.prior = *ParseFitPrior(prior);
+    o.solve.ipopt_hessian = *ParseFitHessian(hessian);
+    o.candidates.restarts = !no_restarts;
     if (!start_epsilon.empty()) {
       if (!(start_epsilon[0] > 0.0 && start_epsilon[0] < 2.0 && start_epsilon[1] > 0.0 && start_epsilon[1] < 2.0))
         return cli::Fail(InvalidArgument("--start-epsilon: expected two exponents in (0, 2)"));
-      o.start_epsilon1 = start_epsilon[0];
-      o.start_epsilon2 = start_epsilon[1];
+      o.candidates.start_epsilon1 = start_epsilon[0];
+      o.candidates.start_epsilon2 = start_epsilon[1];
     }
     if (!plane.empty() && !table_path.empty()) return cli::Fail(InvalidArgument("give --table or --plane, not both"));
     if (!plane.empty()) {
       auto p = PlaneFromCoefficients(Eigen::Vector4d(plane[0], plane[1], plane[2], plane[3]));
       if (!p.ok()) return cli::Fail(p.status().WithContext("--plane"));
-      o.support_plane = *p;
+      o.support.plane = *p;
     } else if (!table_path.empty()) {
       auto doc = ReadJsonFile(table_path);
       if (!doc.ok()) return cli::Fail(doc.status());
       auto p = PlaneFromJson(*doc, DisplayName(table_path));
       if (!p.ok()) return cli::Fail(p.status());
-      o.support_plane = *p;
+      o.support.plane = *p;
     }
     const auto camera = cli::ParsePointOrKeyword("viewpoint", viewpoint, {"auto", "pcd", "none"});
     if (!camera.ok()) return cli::Fail(camera.status());
-    if (camera->keyword.empty()) o.viewpoint = Eigen::Vector3d(camera->point[0], camera->point[1], camera->point[2]);
+    if (camera->keyword.empty())
+      o.coverage.viewpoint = Eigen::Vector3d(camera->point[0], camera->point[1], camera->point[2]);
     if (const Status s = ValidateFitOptions(o); !s.ok()) return cli::Fail(s);
 
     const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
@@ -132,9 +135,9 @@ int main(int argc, char** argv) {
     if (camera->keyword == "pcd") {
       if (!cloud->sensor_origin.has_value())
         return cli::Fail(InvalidInput(DisplayName(input) + ": --viewpoint pcd: the input has no PCD VIEWPOINT line"));
-      o.viewpoint = *cloud->sensor_origin;
+      o.coverage.viewpoint = *cloud->sensor_origin;
     } else if (camera->keyword == "auto" && cloud->sensor_origin.has_value() && !cloud->sensor_origin->isZero()) {
-      o.viewpoint = *cloud->sensor_origin;
+      o.coverage.viewpoint = *cloud->sensor_origin;
     }
     auto fit = FitSuperquadric(*cloud, o);
     if (!fit.ok()) return cli::Fail(fit.status().WithContext(DisplayName(input)));

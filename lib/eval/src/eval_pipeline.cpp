@@ -59,7 +59,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
                          SceneEvaluation* ev) {
   StageTimes st;
   CpuLap lap;
-  const std::string solver = std::string(FitSolverName(fit_options.solver)) + "+parts";
+  const std::string solver = std::string(FitSolverName(fit_options.solve.solver)) + "+parts";
   Expected<PartsResult> split = single.ok() ? Expected<PartsResult>(Infeasible("no parts")) : single.status();
   if (single.ok()) split = FitParts(*cloud, PartFitterFor(fit_options), o.parts_options);
   std::vector<Superquadric> models;
@@ -161,9 +161,9 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
   for (std::size_t k = 0; k < o.solvers.size(); ++k) {
     StageTimes st;
     FitOptions fit_options = o.fit;
-    fit_options.solver = o.solvers[k];
-    fit_options.support_plane = o.fit_above_table ? plane : std::nullopt;
-    if (o.fit_viewpoint) fit_options.viewpoint = scene->camera.position();
+    fit_options.solve.solver = o.solvers[k];
+    fit_options.support.plane = o.fit_above_table ? plane : std::nullopt;
+    if (o.fit_viewpoint) fit_options.coverage.viewpoint = scene->camera.position();
     Expected<FitResult> fit = filter_failure.empty()
                                   ? FitSuperquadric(*object_cloud, fit_options)
                                   : Expected<FitResult>(Infeasible("sq-filter: " + filter_failure));

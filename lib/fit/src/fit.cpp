@@ -84,51 +84,57 @@ Expected<FitHessian> ParseFitHessian(const std::string& n) {
 }
 
 Status ValidateFitOptions(const FitOptions& o) {
-  if (!(o.loss_scale > 0.0 && o.loss_scale <= 1.0)) return InvalidArgument("loss_scale: expected a value in (0, 1]");
-  if (!(o.min_epsilon > 0.0 && o.min_epsilon < o.max_epsilon && o.max_epsilon < 2.0))
-    return InvalidArgument("min_epsilon, max_epsilon: expected 0 < min < max < 2");
-  if (o.max_points != 0 && o.max_points < 11) return InvalidArgument("max_points: expected 0 (all) or >= 11");
-  if (o.candidate_points < 11) return InvalidArgument("candidate_points: expected >= 11");
-  if (!(o.start_epsilon1 > 0.0 && o.start_epsilon1 < 2.0 && o.start_epsilon2 > 0.0 && o.start_epsilon2 < 2.0))
-    return InvalidArgument("start_epsilon1, start_epsilon2: expected values in (0, 2)");
-  if (o.sparse_neighbours < 0) return InvalidArgument("sparse_neighbours: expected >= 0");
-  if (!(o.sparse_factor > 1.0)) return InvalidArgument("sparse_factor: expected > 1");
-  if (!(o.denoise_neighbours == 0 || o.denoise_neighbours >= 6))
-    return InvalidArgument("denoise_neighbours: expected 0 (off) or >= 6");
-  if (!(o.denoise_min_noise >= 0.0)) return InvalidArgument("denoise_min_noise: expected >= 0");
-  if (!(o.candidate_tie >= 0.0)) return InvalidArgument("candidate_tie: expected >= 0");
-  if (!(o.size_penalty >= 0.0)) return InvalidArgument("size_penalty: expected >= 0");
-  if (o.euclidean_rounds < 1) return InvalidArgument("euclidean_rounds: expected >= 1");
-  if (o.candidate_iterations < 1) return InvalidArgument("candidate_iterations: expected >= 1");
-  if (o.candidate_screen_iterations < 0) return InvalidArgument("candidate_screen_iterations: expected >= 0");
-  if (o.candidate_keep < 1) return InvalidArgument("candidate_keep: expected >= 1");
-  if (!(o.candidate_tolerance > 0.0)) return InvalidArgument("candidate_tolerance: expected > 0");
-  if (o.robust && o.cost == FitCost::kEuclidean)
-    return InvalidArgument("robust: not available with the euclidean cost (both weight the residuals)");
-  if (o.robust_rounds < 1) return InvalidArgument("robust_rounds: expected >= 1");
-  if (o.robust_iterations < 1) return InvalidArgument("robust_iterations: expected >= 1");
-  if (!(o.robust_tolerance > 0.0)) return InvalidArgument("robust_tolerance: expected > 0");
-  if (o.robust_core_neighbours < 1) return InvalidArgument("robust_core_neighbours: expected >= 1");
-  if (!(o.robust_core_factor == 0.0 || o.robust_core_factor > 1.0))
-    return InvalidArgument("robust_core_factor: expected 0 (off) or > 1");
-  if (!(o.robust_core_min_share >= 0.0 && o.robust_core_min_share < 1.0))
-    return InvalidArgument("robust_core_min_share: expected a value in [0, 1)");
-  if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
-  if (!(o.tolerance > 0.0)) return InvalidArgument("tolerance: expected > 0");
-  if (!(o.noise_tolerance >= 0.0)) return InvalidArgument("noise_tolerance: expected >= 0");
-  if (!(o.support_weight > 0.0)) return InvalidArgument("support_weight: expected > 0");
-  if (o.support_plane.has_value() &&
-      !(o.support_plane->normal.allFinite() && std::isfinite(o.support_plane->offset) &&
-        std::abs(o.support_plane->normal.norm() - 1.0) < 1e-6))
-    return InvalidArgument("support_plane: expected a unit normal and a finite offset");
-  if (o.viewpoint.has_value() && !o.viewpoint->allFinite()) return InvalidArgument("viewpoint: expected a finite point");
-  if (!(o.viewpoint_size_penalty >= 0.0)) return InvalidArgument("viewpoint_size_penalty: expected >= 0");
-  if (!(o.coverage_weight > 0.0)) return InvalidArgument("coverage_weight: expected > 0");
-  if (!(o.coverage_clamp_factor == 0.0 || o.coverage_clamp_factor > 1.0))
-    return InvalidArgument("coverage_clamp_factor: expected 0 or > 1");
-  if (o.coverage_samples < 1 || o.coverage_samples > 32) return InvalidArgument("coverage_samples: expected 1 to 32");
-  if (!(o.coverage_dead_zone >= 0.0)) return InvalidArgument("coverage_dead_zone: expected >= 0");
-  if (!(o.coverage_cap > 0.0 && o.coverage_cap <= 1.0)) return InvalidArgument("coverage_cap: expected a value in (0, 1]");
+  const FitOptions::Solve& solve = o.solve;
+  const FitOptions::Candidates& candidates = o.candidates;
+  const FitOptions::Robust& robust = o.robust;
+  const FitOptions::Coverage& coverage = o.coverage;
+  if (!(o.loss.scale > 0.0 && o.loss.scale <= 1.0)) return InvalidArgument("loss.scale: expected a value in (0, 1]");
+  if (!(o.exponents.min > 0.0 && o.exponents.min < o.exponents.max && o.exponents.max < 2.0))
+    return InvalidArgument("exponents.min, exponents.max: expected 0 < min < max < 2");
+  if (o.sampling.max_points != 0 && o.sampling.max_points < 11)
+    return InvalidArgument("sampling.max_points: expected 0 (all) or >= 11");
+  if (candidates.points < 11) return InvalidArgument("candidates.points: expected >= 11");
+  if (!(candidates.start_epsilon1 > 0.0 && candidates.start_epsilon1 < 2.0 && candidates.start_epsilon2 > 0.0 &&
+        candidates.start_epsilon2 < 2.0))
+    return InvalidArgument("candidates.start_epsilon1, candidates.start_epsilon2: expected values in (0, 2)");
+  if (o.sparse.neighbours < 0) return InvalidArgument("sparse.neighbours: expected >= 0");
+  if (!(o.sparse.factor > 1.0)) return InvalidArgument("sparse.factor: expected > 1");
+  if (!(o.denoise.neighbours == 0 || o.denoise.neighbours >= 6))
+    return InvalidArgument("denoise.neighbours: expected 0 (off) or >= 6");
+  if (!(o.denoise.min_noise >= 0.0)) return InvalidArgument("denoise.min_noise: expected >= 0");
+  if (!(candidates.tie >= 0.0)) return InvalidArgument("candidates.tie: expected >= 0");
+  if (!(o.size_prior.weight >= 0.0)) return InvalidArgument("size_prior.weight: expected >= 0");
+  if (solve.euclidean_rounds < 1) return InvalidArgument("solve.euclidean_rounds: expected >= 1");
+  if (candidates.iterations < 1) return InvalidArgument("candidates.iterations: expected >= 1");
+  if (candidates.screen_iterations < 0) return InvalidArgument("candidates.screen_iterations: expected >= 0");
+  if (candidates.keep < 1) return InvalidArgument("candidates.keep: expected >= 1");
+  if (!(candidates.tolerance > 0.0)) return InvalidArgument("candidates.tolerance: expected > 0");
+  if (robust.enabled && solve.cost == FitCost::kEuclidean)
+    return InvalidArgument("robust.enabled: not available with the euclidean cost (both weight the residuals)");
+  if (robust.rounds < 1) return InvalidArgument("robust.rounds: expected >= 1");
+  if (robust.iterations < 1) return InvalidArgument("robust.iterations: expected >= 1");
+  if (!(robust.tolerance > 0.0)) return InvalidArgument("robust.tolerance: expected > 0");
+  if (robust.core_neighbours < 1) return InvalidArgument("robust.core_neighbours: expected >= 1");
+  if (!(robust.core_factor == 0.0 || robust.core_factor > 1.0))
+    return InvalidArgument("robust.core_factor: expected 0 (off) or > 1");
+  if (!(robust.core_min_share >= 0.0 && robust.core_min_share < 1.0))
+    return InvalidArgument("robust.core_min_share: expected a value in [0, 1)");
+  if (solve.max_iterations < 1) return InvalidArgument("solve.max_iterations: expected >= 1");
+  if (!(solve.tolerance > 0.0)) return InvalidArgument("solve.tolerance: expected > 0");
+  if (!(solve.noise_tolerance >= 0.0)) return InvalidArgument("solve.noise_tolerance: expected >= 0");
+  if (!(o.support.weight > 0.0)) return InvalidArgument("support.weight: expected > 0");
+  if (o.support.plane.has_value() && !(o.support.plane->normal.allFinite() && std::isfinite(o.support.plane->offset) &&
+                                       std::abs(o.support.plane->normal.norm() - 1.0) < 1e-6))
+    return InvalidArgument("support.plane: expected a unit normal and a finite offset");
+  if (coverage.viewpoint.has_value() && !coverage.viewpoint->allFinite())
+    return InvalidArgument("coverage.viewpoint: expected a finite point");
+  if (!(o.size_prior.viewpoint_weight >= 0.0)) return InvalidArgument("size_prior.viewpoint_weight: expected >= 0");
+  if (!(coverage.weight > 0.0)) return InvalidArgument("coverage.weight: expected > 0");
+  if (!(solve.clamp_factor == 0.0 || solve.clamp_factor > 1.0))
+    return InvalidArgument("solve.clamp_factor: expected 0 or > 1");
+  if (coverage.samples < 1 || coverage.samples > 32) return InvalidArgument("coverage.samples: expected 1 to 32");
+  if (!(coverage.dead_zone >= 0.0)) return InvalidArgument("coverage.dead_zone: expected >= 0");
+  if (!(coverage.cap > 0.0 && coverage.cap <= 1.0)) return InvalidArgument("coverage.cap: expected a value in (0, 1]");
   return Status::Ok();
 }
 
@@ -192,8 +198,11 @@ std::vector<std::size_t> RandomSubset(std::size_t n, std::size_t count, std::uin
 }
 
 void EpsilonBounds(const FitOptions& o, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
-  switch (o.prior) {
-    case FitPrior::kNone: *lo << o.min_epsilon, o.min_epsilon; *hi << o.max_epsilon, o.max_epsilon; return;
+  switch (o.exponents.prior) {
+    case FitPrior::kNone:
+      *lo << o.exponents.min, o.exponents.min;
+      *hi << o.exponents.max, o.exponents.max;
+      return;
     case FitPrior::kBox: *lo << 0.05, 0.05; *hi << 0.6, 0.6; return;
     case FitPrior::kCylinder: *lo << 0.05, 0.8; *hi << 0.3, 1.2; return;
     case FitPrior::kSphere: *lo << 1.0 - 1e-6, 1.0 - 1e-6; *hi << 1.0 + 1e-6, 1.0 + 1e-6; return;
@@ -286,19 +295,19 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   SQ_RETURN_IF_ERROR(ValidateFitCloud(cloud.points));
 
   FitResult result;
-  result.solver = o.solver;
-  result.outlier_model = FitLossName(o.loss);
-  result.cost_form = o.cost;
+  result.solver = o.solve.solver;
+  result.outlier_model = FitLossName(o.loss.kind);
+  result.cost_form = o.solve.cost;
   result.points_in = cloud.size();
-  result.viewpoint = o.viewpoint;
+  result.viewpoint = o.coverage.viewpoint;
 
   // 1. Deterministic subsets: the points of the final solve, and the smaller candidate set.
-  const std::size_t n_use = o.max_points == 0 ? cloud.size() : std::min(o.max_points, cloud.size());
+  const std::size_t n_use = o.sampling.max_points == 0 ? cloud.size() : std::min(o.sampling.max_points, cloud.size());
   std::vector<Vector3d> used;
   used.reserve(n_use);
-  for (std::size_t i : RandomSubset(cloud.size(), n_use, o.seed)) used.push_back(cloud.points[i]);
-  if (o.sparse_neighbours > 0) {
-    const std::vector<bool> sparse = internal::SparsePoints(used, o.sparse_neighbours, o.sparse_factor);
+  for (std::size_t i : RandomSubset(cloud.size(), n_use, o.sampling.seed)) used.push_back(cloud.points[i]);
+  if (o.sparse.neighbours > 0) {
+    const std::vector<bool> sparse = internal::SparsePoints(used, o.sparse.neighbours, o.sparse.factor);
     std::vector<Vector3d> dense;
     dense.reserve(used.size());
     for (std::size_t i = 0; i < used.size(); ++i)
@@ -310,11 +319,11 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     }
   }
   result.points_used = used.size();
-  // Denoising (FitOptions::denoise_neighbours): the solves see the moved points; `given` keeps
+  // Denoising (FitOptions::denoise): the solves see the moved points; `given` keeps
   // the points as given for the reported distances (empty when nothing was moved).
   std::vector<Vector3d> given;
-  if (o.denoise_neighbours > 0 && !o.robust) {
-    internal::DenoisedPoints denoised = internal::DenoisePoints(used, o.denoise_neighbours, o.denoise_min_noise);
+  if (o.denoise.neighbours > 0 && !o.robust.enabled) {
+    internal::DenoisedPoints denoised = internal::DenoisePoints(used, o.denoise.neighbours, o.denoise.min_noise);
     result.noise_sigma = denoised.noise_sigma;
     result.denoised = denoised.applied;
     if (denoised.applied) {
@@ -324,12 +333,12 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   }
 
   // With the outlier model, the initial frame, extents and candidates come from the dense core
-  // (FitOptions::robust_core_factor); the mixture then weighs all the used points.
+  // (FitOptions::robust.core_factor); the mixture then weighs all the used points.
   std::vector<Vector3d> core;
-  if (o.robust && o.robust_core_factor > 0.0) {
-    core = internal::DenseCore(used, o.robust_core_neighbours, o.robust_core_factor);
+  if (o.robust.enabled && o.robust.core_factor > 0.0) {
+    core = internal::DenseCore(used, o.robust.core_neighbours, o.robust.core_factor);
     if (core.size() < 11 || !ValidateFitCloud(core).ok() ||
-        static_cast<double>(used.size() - core.size()) < o.robust_core_min_share * static_cast<double>(used.size()))
+        static_cast<double>(used.size() - core.size()) < o.robust.core_min_share * static_cast<double>(used.size()))
       core.clear();
   }
   const std::vector<Vector3d>& init = core.empty() ? used : core;
@@ -350,26 +359,26 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   mid /= scale;
 
   internal::FitProblem problem;
-  problem.cost = o.cost;
-  problem.loss = o.loss;
-  problem.loss_scale = o.loss_scale;
-  problem.max_iterations = o.max_iterations;
-  problem.tolerance = o.tolerance;
-  problem.hessian = o.ipopt_hessian;
-  if (o.support_plane.has_value()) {
+  problem.cost = o.solve.cost;
+  problem.loss = o.loss.kind;
+  problem.loss_scale = o.loss.scale;
+  problem.max_iterations = o.solve.max_iterations;
+  problem.tolerance = o.solve.tolerance;
+  problem.hessian = o.solve.ipopt_hessian;
+  if (o.support.plane.has_value()) {
     // n . p + d with p = c0 + s A q: n' = A^T n, d' = (n . c0 + d) / s.
-    const Plane& plane = *o.support_plane;
+    const Plane& plane = *o.support.plane;
     problem.plane = Plane{pa.axes.transpose() * plane.normal, (plane.SignedDistance(pa.centroid)) / scale};
-    problem.plane_weight = o.support_weight;
+    problem.plane_weight = o.support.weight;
   }
   // The visible-coverage term (fit_coverage.h) over all the used points. The candidates are solved
   // without it (from the crude starts, frozen visible samples led them into worse basins: README)
   // but ranked with it; the final solve has it.
   std::unique_ptr<internal::CoverageTerm> coverage;
-  if (o.viewpoint.has_value())
-    coverage = std::make_unique<internal::CoverageTerm>(q, pa.axes.transpose() * (*o.viewpoint - pa.centroid) / scale,
-                                                        o.coverage_samples, o.coverage_dead_zone, o.coverage_cap,
-                                                        o.coverage_weight);
+  if (o.coverage.viewpoint.has_value())
+    coverage = std::make_unique<internal::CoverageTerm>(
+        q, pa.axes.transpose() * (*o.coverage.viewpoint - pa.centroid) / scale, o.coverage.samples,
+        o.coverage.dead_zone, o.coverage.cap, o.coverage.weight);
   Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
   EpsilonBounds(o, &eps_lo, &eps_hi);
   // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
@@ -377,7 +386,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   problem.lower << Vector3d::Constant(1e-3), eps_lo, mid - Vector3d::Constant(2.0), Vector3d::Constant(-2 * M_PI);
   problem.upper << Vector3d::Constant(2.0), eps_hi, mid + Vector3d::Constant(2.0), Vector3d::Constant(2 * M_PI);
   const Eigen::Vector2d eps_start =
-      Eigen::Vector2d(o.start_epsilon1, o.start_epsilon2).cwiseMax(eps_lo).cwiseMin(eps_hi);
+      Eigen::Vector2d(o.candidates.start_epsilon1, o.candidates.start_epsilon2).cwiseMax(eps_lo).cwiseMin(eps_hi);
   // Partial views see only a shell: a zero extent along the view direction is no size guess.
   const Vector3d size_start = half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
 
@@ -385,10 +394,11 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     problem.start = start.cwiseMax(problem.lower).cwiseMin(problem.upper);
     internal::SolveOutcome s;
     int iterations = 0;
-    for (int round = 0; round < (o.cost == FitCost::kEuclidean ? rounds : 1); ++round) {
-      if (o.cost == FitCost::kEuclidean) problem.weights = internal::EuclideanWeights(*problem.points, problem.start);
+    for (int round = 0; round < (o.solve.cost == FitCost::kEuclidean ? rounds : 1); ++round) {
+      if (o.solve.cost == FitCost::kEuclidean)
+        problem.weights = internal::EuclideanWeights(*problem.points, problem.start);
       if (problem.coverage != nullptr) coverage->Refresh(problem.start);
-      s = o.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
+      s = o.solve.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
       iterations += s.iterations;
       if (!s.usable) break;
       problem.start = s.x;
@@ -414,19 +424,19 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   };
   std::vector<Candidate> candidates;
   const auto by_cost = [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; };
-  if (o.restarts) {
+  if (o.candidates.restarts) {
     std::vector<Vector3d> q_small;
-    for (std::size_t i : RandomSubset(q_init.size(), std::min(o.candidate_points, q_init.size()), o.seed + 1))
+    for (std::size_t i : RandomSubset(q_init.size(), std::min(o.candidates.points, q_init.size()), o.sampling.seed + 1))
       q_small.push_back(q_init[i]);
     problem.points = &q_small;
-    problem.max_iterations = o.candidate_iterations;
-    problem.tolerance = o.candidate_tolerance;
+    problem.max_iterations = o.candidates.iterations;
+    problem.tolerance = o.candidates.tolerance;
     // Each candidate first gets `screen` iterations; only the `keep` cheapest then continue to
     // `candidate_iterations` (successive halving: a basin that is clearly worse after a few
     // steps rarely wins, and most of the candidates' time went into converging losers).
-    const int screen = o.candidate_screen_iterations;
-    const int keep = o.candidate_keep;
-    problem.max_iterations = screen > 0 ? screen : o.candidate_iterations;
+    const int screen = o.candidates.screen_iterations;
+    const int keep = o.candidates.keep;
+    problem.max_iterations = screen > 0 ? screen : o.candidates.iterations;
     auto consider = [&](const FitVector& start) {
       Candidate c{solve(start, 1), result.restarts++};
       if (c.outcome.usable) candidates.push_back(c);
@@ -434,14 +444,14 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     };
     for (int k = 0; k < 3; ++k) {
       const internal::SolveOutcome s = consider(start_for_axis(k));
-      if (!s.usable || o.prior == FitPrior::kSphere) continue;
+      if (!s.usable || o.exponents.prior == FitPrior::kSphere) continue;
       if (const auto turned = TurnedCandidate(s.x)) consider(*turned);
     }
     // Stable order by cost (ties by index) so that the choice is deterministic.
     std::stable_sort(candidates.begin(), candidates.end(),
                      by_cost);
     if (screen > 0 && !candidates.empty()) {
-      problem.max_iterations = std::max(1, o.candidate_iterations - screen);
+      problem.max_iterations = std::max(1, o.candidates.iterations - screen);
       const std::size_t n_keep = std::min<std::size_t>(std::max(keep, 1), candidates.size());
       for (std::size_t i = 0; i < n_keep; ++i) {
         if (candidates[i].outcome.converged) continue;
@@ -474,17 +484,17 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   problem.points = &q;
   problem.coverage = coverage.get();
   internal::MixtureState mixture;
-  if (o.robust) {
+  if (o.robust.enabled) {
     // The Gaussian-plus-uniform outlier model (fit_mixture.cpp): EM rounds from the best
     // candidate, then candidate switching (EMS): the symmetric alternatives of the EM solution
     // and the runner-up candidate each get the same EM rounds, and the one whose points are
     // likeliest under the mixture wins.
-    if (!o.robust_keep_loss) problem.loss = FitLoss::kNone;
-    problem.max_iterations = o.robust_iterations;
-    problem.tolerance = o.robust_tolerance;
+    if (!o.robust.keep_loss) problem.loss = FitLoss::kNone;
+    problem.max_iterations = o.robust.iterations;
+    problem.tolerance = o.robust.tolerance;
     auto em = [&](const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
       FitVector x = start;
-      for (int round = 0; round < o.robust_rounds; ++round) {
+      for (int round = 0; round < o.robust.rounds; ++round) {
         internal::MixtureEStep(q, x, state);
         problem.weights.resize(q.size());
         for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(state->weights[i]);
@@ -507,10 +517,10 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
       return x;
     };
     const FitVector first = try_start(best);
-    if (o.restarts && o.prior != FitPrior::kSphere) {
+    if (o.candidates.restarts && o.exponents.prior != FitPrior::kSphere) {
       std::vector<FitVector> alternatives;
       if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
-      for (std::size_t i = 1; i < candidates.size() && i <= static_cast<std::size_t>(o.robust_switch_candidates); ++i)
+      for (std::size_t i = 1; i < candidates.size() && i <= static_cast<std::size_t>(o.robust.switch_candidates); ++i)
         alternatives.push_back(candidates[i].outcome.x);
       for (const FitVector& a : alternatives) try_start(a);
     }
@@ -528,8 +538,8 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     result.mixture_outlier_share = mixture.outlier_share;
     for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(mixture.weights[i]);
   }
-  const double size_penalty = o.viewpoint.has_value() ? o.viewpoint_size_penalty : o.size_penalty;
-  if (size_penalty > 0.0 && o.robust) {
+  const double size_penalty = o.coverage.viewpoint.has_value() ? o.size_prior.viewpoint_weight : o.size_prior.weight;
+  if (size_penalty > 0.0 && o.robust.enabled) {
     problem.size_penalty = size_penalty * mixture.sigma * mixture.sigma;
   } else if (size_penalty > 0.0) {
     std::vector<double> distance(q.size());
@@ -539,15 +549,15 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     const double sigma = 1.4826 * Quantile(distance, 0.5);
     problem.size_penalty = size_penalty * sigma * sigma;
   }
-  problem.max_iterations = o.max_iterations;
-  problem.tolerance = o.tolerance;
-  problem.noise_tolerance = o.robust ? 0.0 : o.noise_tolerance;  // FitOptions::noise_tolerance
-  internal::SolveOutcome final_solve = solve(best, o.euclidean_rounds);
-  // FitOptions::candidate_tie: a runner-up within the share gets its own final solve. Not with
+  problem.max_iterations = o.solve.max_iterations;
+  problem.tolerance = o.solve.tolerance;
+  problem.noise_tolerance = o.robust.enabled ? 0.0 : o.solve.noise_tolerance;  // FitOptions::solve.noise_tolerance
+  internal::SolveOutcome final_solve = solve(best, o.solve.euclidean_rounds);
+  // FitOptions::candidates.tie: a runner-up within the share gets its own final solve. Not with
   // the outlier model, whose candidate switching already polishes the runner-up.
-  if (!o.robust && o.candidate_tie > 0.0 && candidates.size() > 1 && final_solve.usable &&
-      candidates[1].outcome.cost < (1.0 + o.candidate_tie) * candidates[0].outcome.cost) {
-    const internal::SolveOutcome alternative = solve(candidates[1].outcome.x, o.euclidean_rounds);
+  if (!o.robust.enabled && o.candidates.tie > 0.0 && candidates.size() > 1 && final_solve.usable &&
+      candidates[1].outcome.cost < (1.0 + o.candidates.tie) * candidates[0].outcome.cost) {
+    const internal::SolveOutcome alternative = solve(candidates[1].outcome.x, o.solve.euclidean_rounds);
     result.tie_solved = true;
     // The margin keeps the choice stable when both land on the same solid (an axis permutation
     // of it, equal cost to rounding), so that a cloud in millimetres gives the same parameters.
@@ -556,9 +566,9 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
       result.best_candidate = candidates[1].index;
     }
   }
-  if (final_solve.usable && o.coverage_clamp_factor > 0.0) {
-    if (const auto clamped = ClampedToData(final_solve.x, q, o.coverage_clamp_factor)) {
-      const internal::SolveOutcome alternative = solve(*clamped, o.euclidean_rounds);
+  if (final_solve.usable && o.solve.clamp_factor > 0.0) {
+    if (const auto clamped = ClampedToData(final_solve.x, q, o.solve.clamp_factor)) {
+      const internal::SolveOutcome alternative = solve(*clamped, o.solve.euclidean_rounds);
       if (alternative.usable && alternative.cost < final_solve.cost) final_solve = alternative;
     }
   }
@@ -567,8 +577,9 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   result.converged = final_solve.converged;
   result.iterations = final_solve.iterations;
   result.cost = final_solve.cost;
-  if (!final_solve.usable) return SolverFailure("the " + std::string(FitSolverName(o.solver)) +
-                                               " solve failed (" + final_solve.status + ")");
+  if (!final_solve.usable)
+    return SolverFailure("the " + std::string(FitSolverName(o.solve.solver)) + " solve failed (" + final_solve.status +
+                         ")");
 
   // 5. Back to the cloud's frame and units: p = R0 (s q) + c0.
   const Superquadric n = SuperquadricFromFitVector(final_solve.x);
@@ -582,7 +593,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
 
   double sum2 = 0.0;
   std::size_t inliers = 0;
-  const double inlier_threshold = 3.0 * o.loss_scale * scale;
+  const double inlier_threshold = 3.0 * o.loss.scale * scale;
   for (const Vector3d& p : given.empty() ? used : given) {
     const double d = RadialDistance(out.size, out.epsilon, out.ObjectFromWorld(p));
     sum2 += d * d;
@@ -590,7 +601,7 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   }
   result.rms_distance = std::sqrt(sum2 / used.size());
   result.inlier_share = static_cast<double>(inliers) / used.size();
-  if (o.support_plane.has_value()) result.lowest_point_height = LowestPointHeight(out, *o.support_plane);
+  if (o.support.plane.has_value()) result.lowest_point_height = LowestPointHeight(out, *o.support.plane);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }

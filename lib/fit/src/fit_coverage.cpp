@@ -1,4 +1,4 @@
-// The visible-coverage term of FitOptions::viewpoint (fit_coverage.h).
+// The visible-coverage term of FitOptions::coverage.viewpoint (fit_coverage.h).
 //
 // The nearest observed point of each sample comes from PointGrid (fit_grid.h).
 #include "fit_coverage.h"

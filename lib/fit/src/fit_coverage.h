@@ -1,5 +1,5 @@
 // Private to the fit module: the viewpoint-aware model-to-data ("visible coverage") term of
-// FitOptions::viewpoint.
+// FitOptions::coverage.viewpoint.
 //
 // Every data term of the fit is data-to-model: it asks each observed point to lie near the
 // surface. Nothing there penalises model surface that the camera would have seen but where no

@@ -1,6 +1,6 @@
 // The Ipopt solve of the fitting problem (the paper's solver), through Ipopt's C++ TNLP interface.
 // No constraints, only bounds; exact analytic gradient; Hessian by L-BFGS or the Gauss-Newton
-// matrix 2 J^T J of the robustified residuals (FitOptions::ipopt_hessian, chosen by measurement).
+// matrix 2 J^T J of the robustified residuals (FitOptions::solve.ipopt_hessian, chosen by measurement).
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
 #include <coin/IpTNLP.hpp>

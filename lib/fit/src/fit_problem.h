@@ -26,7 +26,7 @@ struct FitProblem {
   int max_iterations = 200;
   double tolerance = 1e-7;
   // Ceres only: stop when an iteration lowers the objective by less than this many times the
-  // data's noise level over N (FitOptions::noise_tolerance, fit_ceres.cpp); 0 = `tolerance` only.
+  // data's noise level over N (FitOptions::solve.noise_tolerance, fit_ceres.cpp); 0 = `tolerance` only.
   double noise_tolerance = 0.0;
   FitHessian hessian = FitHessian::kGaussNewton;  // Ipopt only
   double size_penalty = 0.0;  // lambda: one extra residual sqrt(lambda) (a1 + a2 + a3) / 3
@@ -37,7 +37,7 @@ struct FitProblem {
   // (sq/fit/fit_support.h); zero when there is no plane.
   std::optional<Plane> plane;
   double plane_weight = 0.0;
-  // The visible-coverage term of FitOptions::viewpoint (fit_coverage.h): one extra residual per
+  // The visible-coverage term of FitOptions::coverage.viewpoint (fit_coverage.h): one extra residual per
   // active sample after the plane's; null = none.
   const CoverageTerm* coverage = nullptr;
   // Points evaluated so far (residual and Jacobian of one point = 1), the fit's unit of work.

@@ -33,15 +33,15 @@ struct ScenePipelineOptions {
   FilterOptions filter_options;
   // Give the fit the support plane (the filter's, or the scene's table without the filter: the
   // plane sq-filter would estimate), so that the model stays above the table (FitOptions::
-  // support_plane). Default true.
+  // support.plane). Default true.
   bool fit_above_table = true;
-  // Give the fit the scene's camera position (FitOptions::viewpoint, as `sq-fit --viewpoint`
+  // Give the fit the scene's camera position (FitOptions::coverage.viewpoint, as `sq-fit --viewpoint`
   // auto on the scene's PCD): its visible-coverage term. Default on (session 4: on 300 random
   // scenes at 2 mm noise Chamfer 3.86 / 8.67 -> 2.38 / 6.14 mm; the same at 0 and 1 mm; README).
   bool fit_viewpoint = true;
   // One fit (and its grasps and scores) per solver, in this order; at least one.
   std::vector<FitSolver> solvers = {FitSolver::kCeres};
-  FitOptions fit;  // `solver` and `support_plane` are set per run
+  FitOptions fit;  // `solve.solver` and `support.plane` are set per run
   // Also fit a multi-superquadric model per solver (FitParts, each part with that solver's
   // options, as `sq-fit --parts`), grasp it with ComputePartsGrasps and score it with
   // ScoreFitParts / ScorePartsGraspDocument: one more line per solver, right after its single-fit

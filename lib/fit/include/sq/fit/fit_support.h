@@ -1,5 +1,5 @@
 // The support function of a superquadric and the support-plane constraint of sq-fit
-// (FitOptions::support_plane): an object standing on a table must not reach below it.
+// (FitOptions::support.plane): an object standing on a table must not reach below it.
 //
 // For a unit direction u in the object frame, the farthest surface point along u is
 //   h(u) = max_{p on surface} u . p
