@@ -152,7 +152,7 @@ std::vector<ShapeSpec> FitShapes(const std::string& set) {
   return shapes;
 }
 
-// `viewpoint`: GraspOptions::viewpoint_root = the scene's camera position (as sq-grasp --viewpoint);
+// `viewpoint`: GraspOptions::viewpoint.position_root = the scene's camera position (as sq-grasp --viewpoint);
 // `fit_viewpoint`: FitOptions::viewpoint = the same camera (as sq-fit --viewpoint).
 // Grasps on models FITTED by sq-fit's library (defaults, with the scene's table as the support
 // plane, as `sq-fit --table`) to generated partial views (scene.h: the iCub's eye camera, exact ray
@@ -188,7 +188,7 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
         continue;
       }
       GraspOptions go = o;
-      if (viewpoint) go.viewpoint_root = scene->camera.position();  // as sq-grasp --viewpoint
+      if (viewpoint) go.viewpoint.position_root = scene->camera.position();  // as sq-grasp --viewpoint
       const double c0 = CpuMs();
       const GraspResult r = ComputeGrasps(fit->superquadric, scene->table, Icub(), {"right", "left"}, go);
       cpu_per_hand.push_back((CpuMs() - c0) / 2.0);
@@ -235,7 +235,7 @@ void FitSweep(const char* label, const GraspOptions& o, const std::string& set, 
 void BM_GraspPerHand(benchmark::State& state) {
   const std::vector<TableScene> scenes = MakeTableScenes(1);
   GraspOptions o;
-  o.num_starts = static_cast<int>(state.range(0));
+  o.starts.count = static_cast<int>(state.range(0));
   std::size_t k = 0;
   std::vector<double> times;
   for (auto _ : state) {
@@ -272,7 +272,7 @@ int main(int argc, char** argv) {
   if (defaults_only) {
     for (int noise : {0, 1, 2}) Sweep("defaults", GraspOptions{}, 4, noise);
     GraspOptions no_aperture;  // no width preference: the starts and `best` as before aperture_m
-    no_aperture.aperture_m = 0.0;
+    no_aperture.hand.aperture_m = 0.0;
     for (int noise : {0, 1, 2}) Sweep("defaults, aperture_m 0", no_aperture, 4, noise);
     return 0;
   }
@@ -304,8 +304,8 @@ int main(int argc, char** argv) {
                              Variant{"fitted, view cone 45 deg, 1 start", 45, 1},
                              Variant{"fitted, view cone 45 deg, 8 starts", 45, 8}}) {
       GraspOptions o;
-      o.view_half_angle_rad = v.cone_deg * M_PI / 180.0;
-      o.view_starts = v.view_starts;
+      o.viewpoint.half_angle_rad = v.cone_deg * M_PI / 180.0;
+      o.viewpoint.starts = v.view_starts;
       for (const char* set : {"sq", "ycb"})
         for (double noise : {0.0, 0.001, 0.002}) FitSweep((std::string(v.label) + " " + set).c_str(), o, set, 3, noise, true);
     }
@@ -313,11 +313,11 @@ int main(int argc, char** argv) {
   }
   if (fitted_variants) {
     GraspOptions no_c;
-    no_c.centring_tolerance_m = 0.0;
+    no_c.centring.tolerance_m = 0.0;
     GraspOptions palm15;
-    palm15.palm_clearance_m = 0.015;
+    palm15.hand.palm_clearance_m = 0.015;
     GraspOptions palm20;
-    palm20.palm_clearance_m = 0.02;
+    palm20.hand.palm_clearance_m = 0.02;
     const std::pair<const char*, GraspOptions> variants[] = {
         {"fitted: no centring constraint", no_c}, {"fitted: palm clearance 15 mm", palm15}, {"fitted: palm clearance 20 mm", palm20}};
     for (const auto& [label, o] : variants)
@@ -327,13 +327,13 @@ int main(int argc, char** argv) {
   }
   if (solver_rows) {
     GraspOptions gn;
-    gn.hessian = GraspHessian::kGaussNewton;
+    gn.solver.hessian = GraspHessian::kGaussNewton;
     GraspOptions mono;
-    mono.adaptive_mu = false;
+    mono.solver.adaptive_mu = false;
     GraspOptions rows;
-    rows.exact_table_constraint = false;
+    rows.table.exact_constraint = false;
     GraspOptions stop2;
-    stop2.stop_after_reachable = 2;
+    stop2.starts.stop_after_reachable = 2;
     for (int noise : {0, 1, 2}) Sweep("stop after 2 reachable starts", stop2, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("Hessian: Gauss-Newton cost", gn, 4, noise);
     for (int noise : {0, 1, 2}) Sweep("mu monotone", mono, 4, noise);
@@ -354,17 +354,17 @@ int main(int argc, char** argv) {
     Sweep("cost (F - 1)^2 (paper form)", f, 4, 1);
     for (int starts : {1, 2, 4}) {
       GraspOptions s = defaults;
-      s.num_starts = starts;
+      s.starts.count = starts;
       Sweep(("starts " + std::to_string(starts)).c_str(), s, 4, 1);
     }
     GraspOptions all = defaults;
-    all.stop_after_reachable = 0;
+    all.starts.stop_after_reachable = 0;
     Sweep("starts 8, no early stop", all, 4, 1);
     GraspOptions c = defaults;
-    c.centring_weight = 0.0;
+    c.centring.weight = 0.0;
     Sweep("no centring term (Eq. 3 alone)", c, 4, 1);
     GraspOptions m = defaults;
-    m.dense_kkt_solver = false;
+    m.solver.dense_kkt_solver = false;
     Sweep("MUMPS linear solver", m, 2, 1);
   }
   benchmark::RunSpecifiedBenchmarks();

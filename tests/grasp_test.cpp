@@ -49,7 +49,7 @@ TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
   for (int variant = 0; variant < 3; ++variant) {
     GraspOptions o;
     o.cost = variant == 0 ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
-    o.exact_table_constraint = variant != 2;
+    o.table.exact_constraint = variant != 2;
     o.obstacles = {obstacle};
     const Plane table{Vector3d(0.1, -0.05, 1.0).normalized(), 0.19};
     const Matrix3d r0 = RotationFromRpy(Vector3d(-1.2, 0.3, 2.9));
@@ -57,7 +57,7 @@ TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
     x << -0.29, 0.16, -0.08, 0.2, -0.1, 0.3;
     auto ev = EvaluateGraspProblem(obj, table, robot, *robot.FindHand("right"), o, r0, x);
     ASSERT_TRUE(ev.ok());
-    ASSERT_EQ(ev->constraints.size(), 1 + (o.exact_table_constraint ? 1 : 32) + 2 + 1 + 33);
+    ASSERT_EQ(ev->constraints.size(), 1 + (o.table.exact_constraint ? 1 : 32) + 2 + 1 + 33);
     for (int i = 0; i < 6; ++i) {
       const double h = 1e-6;
       Eigen::Matrix<double, 6, 1> xp = x, xm = x;
@@ -130,7 +130,7 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
       const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), scene.truth, table);
       // The optimiser's own constraints hold on the model.
       EXPECT_GE(g.table_clearance_m, robot.table_margin_m - 1e-4) << scene.name;
-      EXPECT_GE(g.palm_clearance_m, GraspOptions{}.palm_clearance_m - 1e-4) << scene.name;
+      EXPECT_GE(g.palm_clearance_m, GraspOptions{}.hand.palm_clearance_m - 1e-4) << scene.name;
       for (const auto& cone : g.cones) EXPECT_LE(cone.angle_rad, cone.half_angle_rad + 1e-3) << scene.name;
       EXPECT_TRUE(g.in_workspace);
       // The pre-grasp is 0.075 m back along the fingers and 0.015 m off the palm.
@@ -181,9 +181,9 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
         std::cout << "not ok with the camera: " << shape.name << ": centre offset " << cc.centre_offset_m << "\n";
     }
     {
-      // The same with the scene's camera as the viewpoint (GraspOptions::viewpoint_root).
+      // The same with the scene's camera as the viewpoint (GraspOptions::viewpoint.position_root).
       GraspOptions vo;
-      vo.viewpoint_root = scene->camera.position();
+      vo.viewpoint.position_root = scene->camera.position();
       const GraspResult rv = ComputeGrasps(fit->superquadric, scene->table, robot, {"right", "left"}, vo);
       ASSERT_GE(rv.best, 0) << shape.name << ": " << rv.message;
       const GraspCandidate& gv = rv.grasps[rv.best];
@@ -196,7 +196,7 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
     const GraspCandidate& g = r.grasps[r.best];
     const GraspCheck c = CheckGrasp(g, *robot.FindHand(g.hand), scene->truth, scene->table);
     EXPECT_TRUE(c.above_table) << shape.name;  // the table is known exactly: this must always hold
-    EXPECT_LE(g.centre_offset_m, GraspOptions{}.centring_tolerance_m + 1e-3) << shape.name;  // centred on the model
+    EXPECT_LE(g.centre_offset_m, GraspOptions{}.centring.tolerance_m + 1e-3) << shape.name;  // centred on the model
     if (c.ok) ++ok;
     else
       std::cout << "not ok: " << shape.name << ": palm outside " << c.palm_outside << ", clearance "
@@ -213,7 +213,7 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   EXPECT_EQ(ok_camera_fit, 6);
 }
 
-// GraspOptions::viewpoint_root: a box whose model has the error a fit of a partial view makes (the
+// GraspOptions::viewpoint.position_root: a box whose model has the error a fit of a partial view makes (the
 // side the camera does not see grown by 5 cm, so the model's centre is 2.5 cm too far from the
 // camera). With the camera position the palm faces the box along the viewing direction and the
 // grasp passes the checks against the TRUE box; the palm normal is within the view cone.
@@ -234,7 +234,7 @@ TEST(Grasp, ViewpointMakesTheGraspRobustToTheHiddenDepth) {
     model.center += 0.025 * d;  // the hidden side grown by 5 cm: the centre 2.5 cm farther
     model.size.x() += 0.025;
     GraspOptions o;
-    o.viewpoint_root = camera;
+    o.viewpoint.position_root = camera;
     const GraspResult r = ComputeGrasps(model, table, robot, {"right", "left"}, o);
     ASSERT_GE(r.best, 0) << r.message;
     const GraspCandidate& g = r.grasps[r.best];
@@ -242,7 +242,7 @@ TEST(Grasp, ViewpointMakesTheGraspRobustToTheHiddenDepth) {
     ASSERT_TRUE(g.view_angle_rad.has_value());
     if (g.view_aligned) {
       ++aligned;
-      EXPECT_LE(*g.view_angle_rad, o.view_half_angle_rad + 1e-3);
+      EXPECT_LE(*g.view_angle_rad, o.viewpoint.half_angle_rad + 1e-3);
     }
     EXPECT_TRUE(c.ok) << y << ": palm outside " << c.palm_outside << ", above table " << c.above_table
                       << ", centre offset " << c.centre_offset_m << ", reachable " << c.reachable;
@@ -264,21 +264,21 @@ TEST(Grasp, ViewpointThatNoHandCanFaceFallsBackToTheFreeGrasp) {
   const RobotDescription robot = Icub();
   const Superquadric obj = test::UprightCylinder(0.03, 0.06, Vector3d(-0.3, 0.1, -0.13));
   GraspOptions o;
-  o.viewpoint_root = Vector3d(-0.3, -0.5, 0.3);
+  o.viewpoint.position_root = Vector3d(-0.3, -0.5, 0.3);
   const GraspResult r = ComputeGrasps(obj, IcubTable(), robot, {"right"}, o);
   ASSERT_EQ(r.best, 0) << r.message;
   const GraspCandidate& g = r.grasps[0];
   EXPECT_FALSE(g.view_aligned);
   ASSERT_TRUE(g.view_angle_rad.has_value());
-  EXPECT_GT(*g.view_angle_rad, o.view_half_angle_rad);
+  EXPECT_GT(*g.view_angle_rad, o.viewpoint.half_angle_rad);
   EXPECT_TRUE(g.feasible);
   EXPECT_TRUE(CheckGrasp(g, *robot.FindHand("right"), obj, IcubTable()).ok);
   // Bad option values are refused with the field's name.
-  o.view_half_angle_rad = 0.0;
-  EXPECT_NE(ComputeGrasps(obj, IcubTable(), robot, {"right"}, o).status.message().find("view_half_angle_rad"),
+  o.viewpoint.half_angle_rad = 0.0;
+  EXPECT_NE(ComputeGrasps(obj, IcubTable(), robot, {"right"}, o).status.message().find("viewpoint.half_angle_rad"),
             std::string::npos);
-  o.view_half_angle_rad = 0.5;
-  o.viewpoint_root = Vector3d(std::nan(""), 0.0, 0.0);
+  o.viewpoint.half_angle_rad = 0.5;
+  o.viewpoint.position_root = Vector3d(std::nan(""), 0.0, 0.0);
   EXPECT_EQ(ComputeGrasps(obj, IcubTable(), robot, {"right"}, o).status.code(), StatusCode::kInvalidArgument);
 }
 
@@ -293,7 +293,7 @@ TEST(Grasp, StretchesTheHandEllipsoidForLongObjects) {
   // The stretched axis lines up with the bottle's (vertical) axis.
   EXPECT_GT(std::abs(r.grasps[0].hand_ellipsoid.rotation.col(1).z()), 0.9);
   GraspOptions no_stretch;
-  no_stretch.stretch_for_lifting = false;
+  no_stretch.hand.stretch_for_lifting = false;
   r = ComputeGrasps(tall, IcubTable(), robot, {"right"}, no_stretch);
   EXPECT_FALSE(r.grasps[0].stretched);
   EXPECT_NEAR(r.grasps[0].hand_ellipsoid.size.y(), 0.06, 1e-12);

@@ -216,7 +216,7 @@ TEST(GraspParts, RejectedPartIsSkippedUnlessAllAre) {
   auto parts = StandingHammer();
   parts.push_back(Box(Vector3d(0.01, 0.01, 0.01), Vector3d(3.0, 0.0, 0.0)));
   GraspOptions o;
-  o.check_reachability = false;
+  o.reachability.check = false;
   const PartsGraspResult r = ComputePartsGrasps(parts, robot->table_root, *robot, {"right"}, o);
   ASSERT_TRUE(r.result.status.ok()) << r.result.status.message();
   EXPECT_EQ(r.graspable, std::vector<int>{1});

@@ -79,11 +79,11 @@ int Run(int argc, char** argv) {
   t.Doubles("root-from-input", 0, "16 numbers", "4x4 row-major transform from the input frame to the robot root "
             "frame (default: the robot file's root_from_camera, else identity)", 16, &root_from_input);
   t.Choice("cost", 0, "cost form: e1 = (F^e1 - 1)^2, f = (F - 1)^2 (paper Eq. 3)", {"e1", "f"}, &cost);
-  t.Int("points", 'L', "N", "points on the palm-side half of the hand ellipsoid (0: robot file)", &options.num_points, 0,
-        10000);
-  t.Int("starts", 0, "N", "Ipopt starts per hand", &options.num_starts, 1, 24);
+  t.Int("points", 'L', "N", "points on the palm-side half of the hand ellipsoid (0: robot file)",
+        &options.hand.num_points, 0, 10000);
+  t.Int("starts", 0, "N", "Ipopt starts per hand", &options.starts.count, 1, 24);
   t.Double("table-margin", 0, "M", "clearance of the sampled points above the table [m] (negative: robot file)",
-           &options.table_margin_m);
+           &options.table.margin_m);
   t.Doubles("viewpoint", 0, "x,y,z", "position of the camera that saw the object (input frame) [m]: prefer the palm "
             "facing the object along the viewing direction, robust to the fit's error on the hidden side (README)",
             3, &viewpoint);
@@ -104,9 +104,9 @@ int Run(int argc, char** argv) {
   if (!plane.empty() && !table_path.empty()) return cli::Fail(InvalidArgument("give --table or --plane, not both"));
   const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
   options.cost = cost == "f" ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
-  options.stretch_for_lifting = !no_stretch;
-  options.check_reachability = !no_ik;
-  options.aperture_m = parts_options.aperture_m;
+  options.hand.stretch_for_lifting = !no_stretch;
+  options.reachability.check = !no_ik;
+  options.hand.aperture_m = parts_options.aperture_m;
 
   auto robot = ReadRobotFile(robot_path);
   if (!robot.ok()) return cli::Fail(robot.status());
@@ -118,8 +118,8 @@ int Run(int argc, char** argv) {
     root_from.matrix() = m;
     root_from.linear() = NearestRotation(m.topLeftCorner<3, 3>());
   }
-  if (const auto camera = cli::PointIfGiven(viewpoint)) options.viewpoint_root = root_from * *camera;
-  options.view_half_angle_rad = view_cone_deg * M_PI / 180.0;
+  if (const auto camera = cli::PointIfGiven(viewpoint)) options.viewpoint.position_root = root_from * *camera;
+  options.viewpoint.half_angle_rad = view_cone_deg * M_PI / 180.0;
   auto model = LoadModel(input);
   if (!model.ok()) return cli::Fail(model.status());
 

@@ -121,11 +121,11 @@ struct HandProblem {
   std::vector<ApproachCone> cones;
   std::vector<Superquadric> obstacles;
   Vector3d ws_min, ws_max;
-  // Centring term (GraspOptions::centring_weight): w / s^2 |P (c_H - c_O)|^2 with P the projector
+  // Centring term (GraspCentringOptions::weight): w / s^2 |P (c_H - c_O)|^2 with P the projector
   // perpendicular to the palm normal n = R n_hand and c_H = t + R c_hand.
   double centring_weight = 0.0;
   double centring_scale_m = 0.03;
-  // Centring constraint (GraspOptions::centring_tolerance_m): |P (c_H - c_O)|^2 / s^2 <= bound, in
+  // Centring constraint (GraspCentringOptions::tolerance_m): |P (c_H - c_O)|^2 / s^2 <= bound, in
   // units of s^2 so that Ipopt's and our feasibility tolerances mean the same as for the other
   // rows; no row when the tolerance is 0.
   double centring_bound = 0.0;
@@ -523,13 +523,13 @@ double Violation(const HandProblem& p, const Matrix3d& r_start, const double* x)
   return v;
 }
 
-// GraspOptions::viewpoint_root's direction d: from the viewpoint to the model's centre, in the
+// GraspViewpointOptions::position_root's direction d: from the viewpoint to the model's centre, in the
 // support plane when there is one; none without a viewpoint or when d is degenerate (the camera
 // straight above the object).
 std::optional<Vector3d> ViewDirection(const Superquadric& object, const std::optional<Plane>& table,
                                       const GraspOptions& o) {
-  if (!o.viewpoint_root) return std::nullopt;
-  Vector3d d = object.center - *o.viewpoint_root;
+  if (!o.viewpoint.position_root) return std::nullopt;
+  Vector3d d = object.center - *o.viewpoint.position_root;
   if (table) d -= d.dot(table->normal) * table->normal;
   if (d.norm() < 1e-6) return std::nullopt;
   return d.normalized();
@@ -543,9 +543,9 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   // Stretched to the object's largest semi-axis less the table margin: a hand centred on an
   // upright object as long as H would otherwise touch the table with H's end, which the table
   // constraint forbids, and the hand would have to move up by the margin, off-centre.
-  const double margin = o.table_margin_m >= 0.0 ? o.table_margin_m : robot.table_margin_m;
+  const double margin = o.table.margin_m >= 0.0 ? o.table.margin_m : robot.table_margin_m;
   const double stretch_to = object.size.maxCoeff() - (table ? margin : 0.0);
-  if (o.stretch_for_lifting && hand.stretch_axis >= 0 && stretch_to > h_size[hand.stretch_axis]) {
+  if (o.hand.stretch_for_lifting && hand.stretch_axis >= 0 && stretch_to > h_size[hand.stretch_axis]) {
     h_size[hand.stretch_axis] = stretch_to;
     *stretched = true;
   }
@@ -555,28 +555,28 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   // Towards the palm from H's centre, in H's frame (the palm is the hand frame's origin).
   Vector3d towards_palm = e.transpose() * (-c_hand);
   if (towards_palm.norm() < 1e-9) towards_palm = e.transpose() * (-hand.palm_normal_hand);
-  const int l = o.num_points > 0 ? o.num_points : hand.num_points;
+  const int l = o.hand.num_points > 0 ? o.hand.num_points : hand.num_points;
 
   HandProblem p;
   p.object = object;
   p.power = o.cost == GraspCost::kInsideOutsidePowerE1;
   for (const Vector3d& q : PalmSidePoints(h_size, towards_palm, l)) p.points_hand.push_back(c_hand + e * q);
   p.table = table;
-  p.table_margin_m = o.table_margin_m >= 0.0 ? o.table_margin_m : robot.table_margin_m;
-  p.table_exact = o.exact_table_constraint && hand.ellipsoid_epsilon.isApprox(Eigen::Vector2d(1.0, 1.0), 1e-12);
+  p.table_margin_m = o.table.margin_m >= 0.0 ? o.table.margin_m : robot.table_margin_m;
+  p.table_exact = o.table.exact_constraint && hand.ellipsoid_epsilon.isApprox(Eigen::Vector2d(1.0, 1.0), 1e-12);
   p.h_size = h_size;
   p.hand_from_ellipsoid = e;
   p.towards_palm_unit = towards_palm.normalized();
-  p.palm_clearance_m = o.palm_clearance_m;
+  p.palm_clearance_m = o.hand.palm_clearance_m;
   p.cones = hand.cones;
   if (const auto d = ViewDirection(object, table, o))
-    p.cones.push_back({"palm_normal (viewpoint)", hand.palm_normal_hand, *d, o.view_half_angle_rad});
+    p.cones.push_back({"palm_normal (viewpoint)", hand.palm_normal_hand, *d, o.viewpoint.half_angle_rad});
   p.obstacles = o.obstacles;
   p.ws_min = hand.workspace_min_root;
   p.ws_max = hand.workspace_max_root;
-  p.centring_weight = o.centring_weight;
+  p.centring_weight = o.centring.weight;
   p.centring_scale_m = hand.ellipsoid_size_m.minCoeff();
-  p.centring_bound = std::pow(o.centring_tolerance_m / p.centring_scale_m, 2);
+  p.centring_bound = std::pow(o.centring.tolerance_m / p.centring_scale_m, 2);
   p.c_hand = c_hand;
   p.n_hand = hand.palm_normal_hand;
   return p;
@@ -597,15 +597,15 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Vector3d c_hand = hand.ellipsoid_center_hand;
   const Matrix3d e = hand.hand_from_ellipsoid;
 
-  const std::vector<Matrix3d> starts = StartOrientations(hand, p.cones, object, o.num_starts, o.aperture_m);
+  const std::vector<Matrix3d> starts = StartOrientations(hand, p.cones, object, o.starts.count, o.hand.aperture_m);
   std::vector<StartOutcome> outcomes;
   int best = -1;
   auto fits = [&](const StartOutcome& a) {
-    return o.aperture_m <= 0.0 || SuperquadricWidth(object, a.r * hand.palm_normal_hand) <= o.aperture_m;
+    return o.hand.aperture_m <= 0.0 || SuperquadricWidth(object, a.r * hand.palm_normal_hand) <= o.hand.aperture_m;
   };
   auto better = [&](const StartOutcome& a, const StartOutcome& b) {
     // Feasible first, then reachable, then within the aperture, then lower cost.
-    const bool fa = a.violation <= o.feasibility_tolerance, fb = b.violation <= o.feasibility_tolerance;
+    const bool fa = a.violation <= o.solver.feasibility_tolerance, fb = b.violation <= o.solver.feasibility_tolerance;
     if (fa != fb) return fa;
     if (!fa) return a.violation < b.violation;
     const bool ra = a.reach && a.reach->reachable, rb = b.reach && b.reach->reachable;
@@ -620,7 +620,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     const auto ts = Clock::now();
     // A fresh TNLP per start: ReOptimizeTNLP on one object per hand was measured at 3x the
     // instructions per later start (they inherit the previous solve's state; README).
-    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.hessian);
+    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.solver.hessian);
     const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     c.solve_time_ms += MsSince(ts);
     StartOutcome out;
@@ -634,18 +634,19 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     p.Evaluate(starts[s], nlp->x_, &out.cost, nullptr, nullptr, nullptr);
     out.surface_cost = SurfaceCost(p, out.r, out.t);
     out.violation = std::isfinite(out.cost) ? Violation(p, starts[s], nlp->x_) : kInf;
-    if (out.violation <= o.feasibility_tolerance) {
+    if (out.violation <= o.solver.feasibility_tolerance) {
       ++c.starts_feasible;
-      if (o.check_reachability) {
+      if (o.reachability.check) {
         Isometry3d target = Isometry3d::Identity();
         target.linear() = out.r;
         target.translation() = out.t;
-        out.reach = SolveIk(hand.arm, target, o.ik);
+        out.reach = SolveIk(hand.arm, target, o.reachability.ik);
       }
     }
     outcomes.push_back(out);
     if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
-    if (out.reach && out.reach->reachable && ++reachable_found >= o.stop_after_reachable && o.stop_after_reachable > 0)
+    if (out.reach && out.reach->reachable && ++reachable_found >= o.starts.stop_after_reachable &&
+        o.starts.stop_after_reachable > 0)
       break;
   }
   c.starts_tried = static_cast<int>(outcomes.size());
@@ -660,7 +661,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.root_from_hand.translation() = b.t;
   c.status = b.status;
   c.iterations = iterations[best];
-  c.feasible = b.violation <= o.feasibility_tolerance;
+  c.feasible = b.violation <= o.solver.feasibility_tolerance;
   c.cost = b.surface_cost * object.size.prod();
   c.objective = b.cost;
   {
@@ -717,21 +718,23 @@ const char* GraspCostName(GraspCost cost) {
 }
 
 Status ValidateGraspOptions(const GraspOptions& o) {
-  if (o.num_points != 0 && (o.num_points < 3 || o.num_points > 10000))
-    return InvalidArgument("num_points: expected 0 (robot file) or 3..10000");
-  if (o.num_starts < 1 || o.num_starts > 24) return InvalidArgument("num_starts: expected 1..24");
-  if (!(o.palm_clearance_m >= 0.0)) return InvalidArgument("palm_clearance_m: expected >= 0");
-  if (!(o.aperture_m >= 0.0) || !std::isfinite(o.aperture_m)) return InvalidArgument("aperture_m: expected >= 0");
-  if (!(o.centring_weight >= 0.0)) return InvalidArgument("centring_weight: expected >= 0");
-  if (!(o.centring_tolerance_m >= 0.0)) return InvalidArgument("centring_tolerance_m: expected >= 0");
-  if (!(o.tolerance > 0.0) || !(o.constraint_tolerance > 0.0) || !(o.feasibility_tolerance > 0.0))
-    return InvalidArgument("tolerances must be > 0");
-  if (o.max_iterations < 1) return InvalidArgument("max_iterations: expected >= 1");
-  if (o.stop_after_reachable < 0) return InvalidArgument("stop_after_reachable: expected >= 0");
-  if (o.viewpoint_root && !o.viewpoint_root->allFinite()) return InvalidArgument("viewpoint_root: expected finite numbers");
-  if (o.view_starts < 1 || o.view_starts > 24) return InvalidArgument("view_starts: expected 1..24");
-  if (!(o.view_half_angle_rad > 0.0 && o.view_half_angle_rad <= kPi))
-    return InvalidArgument("view_half_angle_rad: expected (0, pi]");
+  if (o.hand.num_points != 0 && (o.hand.num_points < 3 || o.hand.num_points > 10000))
+    return InvalidArgument("hand.num_points: expected 0 (robot file) or 3..10000");
+  if (o.starts.count < 1 || o.starts.count > 24) return InvalidArgument("starts.count: expected 1..24");
+  if (!(o.hand.palm_clearance_m >= 0.0)) return InvalidArgument("hand.palm_clearance_m: expected >= 0");
+  if (!(o.hand.aperture_m >= 0.0) || !std::isfinite(o.hand.aperture_m))
+    return InvalidArgument("hand.aperture_m: expected >= 0");
+  if (!(o.centring.weight >= 0.0)) return InvalidArgument("centring.weight: expected >= 0");
+  if (!(o.centring.tolerance_m >= 0.0)) return InvalidArgument("centring.tolerance_m: expected >= 0");
+  if (!(o.solver.tolerance > 0.0) || !(o.solver.constraint_tolerance > 0.0) || !(o.solver.feasibility_tolerance > 0.0))
+    return InvalidArgument("solver tolerances must be > 0");
+  if (o.solver.max_iterations < 1) return InvalidArgument("solver.max_iterations: expected >= 1");
+  if (o.starts.stop_after_reachable < 0) return InvalidArgument("starts.stop_after_reachable: expected >= 0");
+  if (o.viewpoint.position_root && !o.viewpoint.position_root->allFinite())
+    return InvalidArgument("viewpoint.position_root: expected finite numbers");
+  if (o.viewpoint.starts < 1 || o.viewpoint.starts > 24) return InvalidArgument("viewpoint.starts: expected 1..24");
+  if (!(o.viewpoint.half_angle_rad > 0.0 && o.viewpoint.half_angle_rad <= kPi))
+    return InvalidArgument("viewpoint.half_angle_rad: expected (0, pi]");
   for (std::size_t i = 0; i < o.obstacles.size(); ++i)
     SQ_RETURN_IF_ERROR(ValidateSuperquadric(o.obstacles[i]).WithContext("obstacles[" + std::to_string(i) + "]"));
   return Status::Ok();
@@ -814,24 +817,24 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetIntegerValue("print_level", 0);
   app->Options()->SetStringValue("sb", "yes");
-  app->Options()->SetStringValue("mu_strategy", o.adaptive_mu ? "adaptive" : "monotone");
-  app->Options()->SetNumericValue("tol", o.tolerance);
-  app->Options()->SetNumericValue("constr_viol_tol", o.constraint_tolerance);
+  app->Options()->SetStringValue("mu_strategy", o.solver.adaptive_mu ? "adaptive" : "monotone");
+  app->Options()->SetNumericValue("tol", o.solver.tolerance);
+  app->Options()->SetNumericValue("constr_viol_tol", o.solver.constraint_tolerance);
   app->Options()->SetNumericValue("acceptable_tol", 1e-4);
-  app->Options()->SetIntegerValue("max_iter", o.max_iterations);
+  app->Options()->SetIntegerValue("max_iter", o.solver.max_iterations);
   // The dense KKT solver (ipopt_dense_solver.h): MUMPS's fixed cost per factorisation would
   // dominate these ~40 x 40 systems by a factor of a hundred.
-  if (o.dense_kkt_solver && RegisterIpoptDenseSolver()) app->Options()->SetStringValue("linear_solver", "ma27");
+  if (o.solver.dense_kkt_solver && RegisterIpoptDenseSolver()) app->Options()->SetStringValue("linear_solver", "ma27");
   if (app->Initialize("") != Ipopt::Solve_Succeeded) return fail(Internal("Ipopt could not be initialised"));
 
   const std::optional<Vector3d> view = ViewDirection(object, table_root, o);
   auto good = [&](const GraspCandidate& g) {
-    return g.feasible && (!o.check_reachability || (g.reach && g.reach->reachable));
+    return g.feasible && (!o.reachability.check || (g.reach && g.reach->reachable));
   };
   GraspOptions with_view = o;
-  with_view.num_starts = std::min(o.num_starts, o.view_starts);
+  with_view.starts.count = std::min(o.starts.count, o.viewpoint.starts);
   GraspOptions without_view = o;
-  without_view.viewpoint_root.reset();
+  without_view.viewpoint.position_root.reset();
   bool any_good = false;
   for (const auto* h : chosen) {
     result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, *app));
@@ -852,9 +855,9 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
 
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
-    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.check_reachability ? 0 : 1,
-                           view && !g.view_aligned ? 1 : 0, o.aperture_m > 0.0 && g.width_m > o.aperture_m ? 1 : 0,
-                           g.cost);
+    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.reachability.check ? 0 : 1,
+                           view && !g.view_aligned ? 1 : 0,
+                           o.hand.aperture_m > 0.0 && g.width_m > o.hand.aperture_m ? 1 : 0, g.cost);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -862,7 +865,7 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     result.status = Infeasible("no feasible grasp: no start of any hand met every constraint (palm outside the "
                                "object, hand ellipsoid above the table, approach cones, workspace)");
     result.message = result.status.message();
-  } else if (o.check_reachability && !(result.grasps[result.best].reach && result.grasps[result.best].reach->reachable)) {
+  } else if (o.reachability.check && !(result.grasps[result.best].reach && result.grasps[result.best].reach->reachable)) {
     result.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
   }
   result.time_ms = MsSince(t0);

@@ -92,7 +92,7 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
   }
   auto rank = [&](int i) {
     const auto& g = r.grasps[i];
-    const bool reachable = (g.reach && g.reach->reachable) || !options.check_reachability;
+    const bool reachable = (g.reach && g.reach->reachable) || !options.reachability.check;
     const bool fits = out.candidate_width_m[i] <= po.aperture_m;
     return std::make_tuple(g.feasible ? 0 : 1, reachable ? 0 : 1, fits ? 0 : 1, g.objective);
   };
@@ -102,7 +102,7 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
     r.status = Infeasible("no feasible grasp on any part within the aperture (palm outside the part, hand clear of "
                           "the other parts and above the table, approach cones, workspace)");
     r.message = r.status.message();
-  } else if (options.check_reachability && !(r.grasps[r.best].reach && r.grasps[r.best].reach->reachable)) {
+  } else if (options.reachability.check && !(r.grasps[r.best].reach && r.grasps[r.best].reach->reachable)) {
     r.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
   }
   if (!skipped.empty()) r.message += (r.message.empty() ? "" : "; ") + std::string("parts not offered: ") + skipped;

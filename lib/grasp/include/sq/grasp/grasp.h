@@ -41,95 +41,139 @@ const char* GraspCostName(GraspCost cost);  // "inside_outside", "inside_outside
 // term, or the cost's Gauss-Newton matrix plus forward differences of the constraints' Jacobian.
 enum class GraspHessian { kFiniteDifference, kGaussNewton };
 
-struct GraspOptions {
-  // Cost form (see the file comment). Default kInsideOutsidePowerE1 (measured better, README).
-  GraspCost cost = GraspCost::kInsideOutsidePowerE1;
-  // L, points on H's palm-side half; 0 takes the hand's `points` from the robot file. >= 3 or 0.
+// The hand ellipsoid H, how it is sampled, and what the fingers can close on.
+struct GraspHandOptions {
+  // L, the points on H's palm-side half (PalmSidePoints); 0 takes the hand's `points` from the
+  // robot file. 0 or 3..10000.
   int num_points = 0;
-  // Ipopt starts per hand (>= 1): orientations aligning H's stretch axis and the palm normal with
-  // the object's axes, ranked by how well they meet the approach cones. Default 8.
-  int num_starts = 8;
-  // The hand's aperture [m]: the fingers close along the palm normal, so a grasp is only useful
-  // when the model's width along the palm normal (twice its support function there) is at most
-  // this. Starts with the palm normal along an object axis that fits are tried first (then by the
-  // cones), and within a hand and for `best` a fitting candidate wins over a non-fitting one of
-  // the same feasibility and reachability; when nothing fits, the choice is as without it.
-  // 0 turns the preference off. Default 0.09 (the iCub aperture sq-eval score assumes).
-  double aperture_m = 0.09;
-  // Stop trying starts once this many gave feasible, reachable candidates (0: try them all).
-  // Default 1: with the centring constraint the first reachable start passes as often as the
-  // better of two, at about half the time (README).
-  int stop_after_reachable = 1;
   // Stretch H's stretch axis to the object's largest semi-axis when that is longer (paper
-  // III-C-3, centring the hand for lifting), less the table margin when there is a table (so that
-  // a centred hand clears the table on an upright object). Default true.
+  // III-C-3, centring the hand for lifting), less the table margin when there is a table, so that
+  // a centred hand clears the table on an upright object.
   bool stretch_for_lifting = true;
-  // Clearance of every sampled point above the table [m]; negative takes the robot file's
-  // table.margin_m. Default -1.
-  double table_margin_m = -1.0;
+  // The hand's aperture [m], >= 0; 0 turns the preference off. The fingers close along the palm
+  // normal, so a grasp is only useful when the model's width along the palm normal (twice its
+  // support function there, SuperquadricWidth) is at most this: starts with the palm normal along
+  // an object axis that fits are tried first (then by the cones), and within a hand and for `best`
+  // a fitting candidate wins over a non-fitting one of the same feasibility and reachability; when
+  // nothing fits, the choice is the same as with 0. 0.09: the iCub aperture sq-eval score assumes.
+  double aperture_m = 0.09;
+  // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m],
+  // >= 0: room for the model's error, since the palm is checked against the true shape.
+  // Not 0.01: on sq-fit's models of partial views it left the palm inside the true shape in 3-6 %
+  // of the scenes at 1-2 mm noise, 0.015 in none (bench/grasp_bench.cpp --fitted-variants).
+  double palm_clearance_m = 0.015;
+};
+
+// Centring H on the object across the palm normal: the offset |P (c_H - c_O)| of H's centre from
+// the object's centre perpendicular to the palm normal n (P = I - n n^T). Eq. 3 alone fixes only
+// the stretched axis (paper III-C-3); lifting also needs the hand centred along the fingers.
+struct GraspCentringOptions {
+  // Weight w of the term w |P (c_H - c_O)|^2 / s^2 added to the cost, s = H's smallest semi-axis;
+  // >= 0, 0 turns it off (the paper's cost). Not 0: the same pass rate, 13.5 against 9.7 ms of CPU
+  // per hand (bench/grasp_bench.cpp, "no centring term" row).
+  double weight = 10.0;
+  // The offset as a constraint: at most this [m], >= 0; 0: no constraint. Not the term alone: the
+  // solver traded centring for the surface fit or reachability, 3-7 cm off-centre on tall boxes.
+  // 0.01 leaves room for the fit's error within the 0.02 the check allows against the true shape.
+  double tolerance_m = 0.01;
+};
+
+// The Ipopt starts per hand.
+struct GraspStartOptions {
+  // Starts per hand, 1..24: orientations aligning H's stretch axis and the palm normal with the
+  // object's axes, ranked by the aperture (GraspHandOptions::aperture_m) and by how well they meet
+  // the approach cones; tried in that order.
+  int count = 8;
+  // Stop trying starts once this many gave feasible, reachable candidates, >= 0; 0 tries them
+  // all. Not 2: with the centring constraint the first reachable start passes as often as the
+  // better of two, at about half the CPU time.
+  int stop_after_reachable = 1;
+};
+
+// The support plane (ComputeGrasps's table_root).
+struct GraspTableOptions {
+  // Clearance of H's palm-side half above the table [m]; negative takes the robot file's
+  // table.margin_m.
+  double margin_m = -1.0;
   // The table as ONE constraint, the exact height of the lowest point of H's continuous palm-side
   // half (closed form for an ellipsoid H, exponents 1, 1; C1 in the pose), instead of one row per
   // sampled point (always used when H is not an ellipsoid). Stronger than the per-point rows and
-  // far cheaper: the KKT system shrinks from ~80 to ~14 rows (README). Default true.
-  bool exact_table_constraint = true;
-  // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m]
-  // (>= 0): room for the model's error, since the palm is checked against the true shape.
-  // Default 0.015 (measured on sq-fit's models of partial views: 0.01 left the palm inside the
-  // true shape in 3-6 % of the scenes at 1-2 mm noise, 0.015 in none; README).
-  double palm_clearance_m = 0.015;
-  // Weight of the centring term added to the cost: w |P (c_H - c_O)|^2 / s^2, the offset of H's
-  // centre from the object's centre perpendicular to the palm normal, s = H's smallest semi-axis.
-  // Eq. 3 alone fixes only the stretched axis (III-C-3); this centres the hand along the fingers
-  // too, which lifting needs. 0 turns it off (the paper's cost). Default 10 (measured, README).
-  double centring_weight = 10.0;
-  // And as a constraint: that offset at most this [m] (>= 0; 0: no constraint). With the term
-  // alone the solver traded centring for the surface fit or reachability on large objects
-  // (off-centre by 3-7 cm on tall boxes, README). Default 0.01 (the check allows 0.02 against the
-  // true shape; the rest is room for the fit's error).
-  double centring_tolerance_m = 0.01;
-  // The camera that saw the object (root frame [m]), when known: the approach is then chosen
-  // robust to the fit's error on the side the camera did not see. A fit of a partial view gets
-  // the visible surface right but not the hidden depth (measured: boxes grow by 2-6 cm behind),
-  // which moves the model's centre along the viewing direction d. With the palm normal n along d
-  // (the hand approaching from the seen side), that error lies along n, which neither the
-  // across-palm centring (P = I - n n^T) nor the palm on the seen surface depends on.
-  // d is the direction from the viewpoint to the model's centre, projected onto the support
-  // plane when there is one (the plane pins the model's bottom, so the hidden-depth error lies
-  // in it). Unset (the default): no preference.
-  std::optional<Vector3d> viewpoint_root;
-  // With a viewpoint: the palm normal within this angle of d [rad], (0, pi], as one more
-  // approach cone (the starts are ranked by it too). When it leaves no hand a feasible, reachable
-  // grasp (the iCub's arm cannot turn its palm away from its own eyes for every object), every
-  // hand is solved again without it; `best` prefers view-aligned candidates. Default 0.785
-  // (45 deg; 30 and 60 deg were measured no better, README).
-  double view_half_angle_rad = 0.7853981633974483;
-  // With a viewpoint: the starts tried with the view cone (the best-ranked num_starts) before
-  // giving up on it (1..24). Default 2 (as good as 8 on the fitted-model rows, at a fraction of
-  // the time the unreachable ones cost; README).
-  int view_starts = 2;
-  // Extra obstacles, root frame: every sampled point and the palm keep F^e1 >= 1 for each.
-  std::vector<Superquadric> obstacles;
-  // Ipopt: tolerance on the scaled NLP error, constraint violation tolerance, iteration cap.
-  double tolerance = 1e-6;
-  double constraint_tolerance = 1e-6;
-  int max_iterations = 200;
-  // Hessian of the Lagrangian (see GraspHessian; measured in bench/grasp_bench.cpp).
-  GraspHessian hessian = GraspHessian::kFiniteDifference;
-  // Ipopt's barrier parameter update: adaptive (quality-function oracle, true) or monotone
-  // Fiacco-McCormick (false).
-  bool adaptive_mu = true;
-  // A start's result counts as feasible when no constraint or bound is violated by more than this
-  // (metres for the table, cosine for cones, F^e1 for the palm and obstacles). Default 1e-4.
-  double feasibility_tolerance = 1e-4;
-  // Ipopt's linear solver: the dense one of ipopt_dense_solver.h (true) or Debian's MUMPS.
-  // Default true (about 5x less time per iteration, bench/grasp_bench.cpp).
-  bool dense_kkt_solver = true;
-  // Run IK on each start's result and prefer reachable ones (within a hand and for `best`).
-  bool check_reachability = true;
-  IkOptions ik;
+  // far cheaper: ~14 instead of ~80 rows in the KKT system (timed by grasp_bench --solver-rows).
+  bool exact_constraint = true;
 };
 
-// Ok when every field is in range; the message names the field.
+// The camera that saw the object: the approach is then chosen robust to the fit's error on the
+// side the camera did not see. A fit of a partial view gets the visible surface right but not the
+// hidden depth (boxes grow by 2-6 cm behind), which moves the model's centre along the viewing
+// direction d. With the palm normal n along d (the hand approaching from the seen side), that
+// error lies along n, which neither the across-palm centring (P = I - n n^T) nor the palm on the
+// seen surface depends on. d is the direction from the camera to the model's centre, projected
+// onto the support plane when there is one (the plane pins the model's bottom, so the
+// hidden-depth error lies in it).
+struct GraspViewpointOptions {
+  // The camera's position, root frame [m], finite; unset: no preference.
+  std::optional<Vector3d> position_root;
+  // The palm normal within this angle of d [rad], (0, pi], as one more approach cone (the starts
+  // are ranked by it too). When it leaves no hand a feasible, reachable grasp (the iCub's arm
+  // cannot turn its palm away from its own eyes for every object), every hand is solved again
+  // without it; `best` prefers view-aligned candidates. 45 deg: 30 and 60 deg measured no better
+  // (grasp_bench --fitted-view).
+  double half_angle_rad = 0.7853981633974483;
+  // The starts tried with the view cone (the best-ranked of GraspStartOptions::count) before
+  // giving up on it, 1..24. Not 8: as good on the fitted-model rows, at a fraction of the time the
+  // unreachable ones cost (grasp_bench --fitted-view).
+  int starts = 2;
+};
+
+// Ipopt, and the test its result must pass.
+struct GraspSolverOptions {
+  // Ipopt's tolerance on the scaled NLP error (tol), > 0.
+  double tolerance = 1e-6;
+  // Ipopt's constraint violation tolerance (constr_viol_tol), > 0.
+  double constraint_tolerance = 1e-6;
+  // Ipopt's iteration cap per start (max_iter), >= 1.
+  int max_iterations = 200;
+  // Hessian of the Lagrangian (see GraspHessian). Not kGaussNewton: the same pass rate, slower
+  // (linear convergence on a non-zero-residual fit; grasp_bench --solver-rows).
+  GraspHessian hessian = GraspHessian::kFiniteDifference;
+  // Ipopt's barrier parameter update: adaptive (quality-function oracle, true) or monotone
+  // Fiacco-McCormick (false). Monotone measured no better (grasp_bench --solver-rows).
+  bool adaptive_mu = true;
+  // Ipopt's linear solver: the dense one of ipopt_dense_solver.h (true) or Debian's MUMPS (false).
+  // Not MUMPS: about 5x the time per iteration on these small systems (bench/grasp_bench.cpp).
+  bool dense_kkt_solver = true;
+  // A start's result counts as feasible when no constraint or bound is violated by more than
+  // this, > 0 (metres for the palm and the table, cosine for the cones, (offset / s)^2 for the
+  // centring, F^e1 for the obstacles).
+  double feasibility_tolerance = 1e-4;
+};
+
+// The arm's inverse kinematics on each candidate.
+struct GraspReachabilityOptions {
+  // Run IK on each feasible start's result and prefer reachable ones (within a hand and for
+  // `best`). GraspStartOptions::stop_after_reachable counts reachable candidates, so without the
+  // check every start is tried.
+  bool check = true;
+  IkOptions ik;  // the IK solver (kinematics.h)
+};
+
+struct GraspOptions {
+  // Cost form (see the file comment). Not kInsideOutside: the same pass rate at 18.3 against 9.7 ms
+  // of CPU per hand (worse conditioned; bench/grasp_bench.cpp, "cost (F - 1)^2" row).
+  GraspCost cost = GraspCost::kInsideOutsidePowerE1;
+  GraspHandOptions hand;
+  GraspCentringOptions centring;
+  GraspStartOptions starts;
+  GraspTableOptions table;
+  GraspViewpointOptions viewpoint;  // off unless viewpoint.position_root is set
+  // Extra obstacles, root frame, each a valid superquadric: every sampled point of H and the palm
+  // keep F^e1 >= 1 for each.
+  std::vector<Superquadric> obstacles;
+  GraspSolverOptions solver;
+  GraspReachabilityOptions reachability;
+};
+
+// Ok when every field is in range; the message names the field ("hand.num_points: ...").
 Status ValidateGraspOptions(const GraspOptions& options);
 
 struct ConeValue {
@@ -148,8 +192,9 @@ struct GraspCandidate {
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
   double width_m = 0.0;          // the model's width along the palm normal (what the hand closes on) [m]
-  // With GraspOptions::viewpoint_root: whether the view cone was applied (false: dropped for this
-  // hand because it left no feasible, reachable grasp), and the palm normal's angle from d [rad].
+  // With a viewpoint (GraspViewpointOptions::position_root): whether the view cone was applied
+  // (false: dropped for this hand because it left no feasible, reachable grasp), and the palm
+  // normal's angle from d [rad].
   bool view_aligned = false;
   std::optional<double> view_angle_rad;  // set only with a viewpoint
   std::string cost_form;
@@ -168,7 +213,7 @@ struct GraspCandidate {
   std::vector<ConeValue> cones;
   double obstacle_value = 0.0;           // min over obstacles and points of F^e1 - 1 (inf if none)
   bool in_workspace = true;
-  std::optional<IkResult> reach;         // when check_reachability
+  std::optional<IkResult> reach;         // when reachability.check
   std::vector<std::string> joint_names;
   std::vector<Vector3d> points_root;     // the sampled points of H, root frame (for checks, meshes)
 };
