@@ -11,6 +11,7 @@
 #   make -C scripts golden                    # regenerate tests/golden/expected (review the diff!)
 #   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
 #   make -C scripts parts-batch               # the same in one program (sq-eval batch --parts)
+#   make -C scripts results                   # docs/results.md from the benchmarks (scripts/results.sh)
 #
 # Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
@@ -74,11 +75,11 @@ trial = $(word 2,$(subst /, ,$*))
 shape_args = $(if $(filter $(PAPER_OBJECTS),$(obj)),--object $(obj),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
 progress = printf '[eval %s] %s\n' "$$(date +%T)"
 
-.PHONY: eval scores report golden clean help parts parts-batch
+.PHONY: eval scores report golden clean help parts parts-batch results
 eval: $(OUT)/report.md
 scores: $(scores)
 help:
-	@sed -n '2,13p' $(lastword $(MAKEFILE_LIST))
+	@sed -n '2,14p' $(lastword $(MAKEFILE_LIST))
 
 # Scene: cloud, truth and table plane; the seed is the trial number, so each trial has fresh
 # noise, pose and camera jitter.
@@ -186,6 +187,12 @@ golden: $(EVAL)
 	$(ROOT)/scripts/golden.sh $(BUILD) $(ROOT)/tests/golden/expected.new
 	rm -rf $(ROOT)/tests/golden/expected && mv $(ROOT)/tests/golden/expected.new $(ROOT)/tests/golden/expected
 	@echo "golden: regenerated tests/golden/expected; review with: git diff --stat tests/golden"
+
+# The headline figures, regenerated (bounded; RESULTS_ARGS=--full adds the heavy sections).
+RESULTS_OUT ?= $(ROOT)/docs/results.md
+RESULTS_ARGS ?=
+results:
+	$(ROOT)/scripts/results.sh $(BUILD) $(RESULTS_OUT) $(RESULTS_ARGS)
 
 clean:
 	rm -rf $(OUT)
