@@ -14,25 +14,26 @@
 # robot/icub.yaml there). Sections needing ../shared/data (Middlebury, chessboards, real clouds, YCB
 # meshes) are skipped with a note when it is absent. --logs DIR keeps every command's raw output.
 #
-# Sections, in order, with their wall time in a run on the shared 2-core machine at load average 3-5
-# (other builds running; less on a quiet machine); about 16 minutes without --full:
+# Sections, in order, with their wall time on the shared 2-core machine (other builds running).
+# Without --full: 16 minutes at load average 3-5, 23 minutes at 5-7, 15.5 minutes of CPU (the
+# accuracy runs but the report seeds' go in pairs, one per core):
 #   fitspeed  fit_bench: Ceres, Ceres with the camera, Ipopt at 200 / 1,000 / 5,000 / 50,000
 #             points, --robust at 1,000                                                 ~0.5 min
 #   accuracy  fit_accuracy_bench: report and tune seeds with and without the camera (six and
 #             four conditions), held-out seeds 2-6 (120 views, three conditions), table-top
-#             views with the support plane, 200 / 5,000 points                         ~10-12 min
+#             views with the support plane, 200 / 5,000 points                         ~10-15 min
 #   grasp     grasp_bench --defaults-only, --fitted-camera, BM_GraspPerHand               ~1 min
 #   filter    filter_bench, one process per scene (a clean peak RSS); sq-filter on the two
 #             real PCL scenes                                                             ~1 min
 #   stereo    stereo_bench; stereo-cloud --evaluate on Middlebury (defaults, plain SGBM,
 #             --no-fill); --calibrate on the OpenCV chessboards                         ~0.5 min
 #   eval      eval_bench; sq-eval batch: 1,000 random scenes, 60 paper-object scenes with
-#             the table and both solvers                                                 ~2-4 min
+#             the table and both solvers                                               ~2-4.5 min
 #   real      sq-fit on the real clouds of ../shared/data, both solvers                 ~0.1 min
-# Only with --full (about 20 minutes more, measured at load 7-8):
-#   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~15 min
-#   bigcloud  scripts/big_cloud.sh (10^7 points)                                          ~2 min
-#   makeeval  make -C scripts eval: the paper's six objects x 10 trials, both solvers      ~4 min
+# Only with --full (16 minutes more at load 6-8; 9.8 minutes of CPU):
+#   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~12 min
+#   bigcloud  scripts/big_cloud.sh (10^7 points; about 1 GB of memory, 360 MB in /tmp)    ~1 min
+#   makeeval  make -C scripts eval: the paper's six objects x 10 trials, both solvers      ~3 min
 # Google Benchmark programs run three repetitions and the document gives their medians.
 set -euo pipefail
 
