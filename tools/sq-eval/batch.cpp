@@ -104,25 +104,18 @@ int ExitCodeOf(int wait_status) {
   return kExitInternal;  // killed by a signal
 }
 
-}  // namespace
-
-int RunBatch(int argc, char** argv) {
-  OptionTable t({"sq-eval batch", "[options] -o SCORES.jsonl",
-                 "Runs scenes end to end in one program: scene i (seed i + 1) -> with --table-radius, sq-filter's chain "
-                 "(table plane and object cluster) -> sq-fit with each solver, above the table -> with --robot, the "
-                 "grasps of both hands -> the scores of 'sq-eval score' against the truth. One JSON line per scene "
-                 "and solver (the score document plus \"filter\" and per-stage CPU times \"cpu_ms\"), in scene "
-                 "order, readable by 'sq-eval aggregate'. --objects paper cycles through the six paper objects, "
-                 "random draws a random superquadric per scene, mesh cycles through the --mesh files. "
-                 "--workers N runs N worker processes; the output is the same bytes for any N.",
-                 "sq-eval batch --count 1000 --objects random --robot robot/icub.yaml --workers 2 -o scores.jsonl\n"
-                 "sq-eval batch --first 500 --count 500 -o part2.jsonl   # the second half, e.g. on another machine"});
-  BatchPlan plan;
-  plan.count = 100;
-  plan.objects = "paper";
+// What the command line sets besides the plan's own fields.
+struct BatchFlags {
   std::string solvers = "ceres", output = "-", robot_path, meshes;
   std::size_t workers = 1;
-  bool no_above_table = false;
+  bool no_above_table = false, no_fit_viewpoint = false;
+};
+
+// The plan's defaults (set first, so that --help shows them) and every option, bound to `plan` and
+// `flags`.
+void DeclareBatchOptions(OptionTable& t, BatchPlan& plan, BatchFlags& flags) {
+  plan.count = 100;
+  plan.objects = "paper";
   ScenePipelineOptions& po = plan.pipeline;
   po.fit_score.chamfer_query_samples = 2000;
   po.fit_score.chamfer_reference_samples = 10000;
@@ -132,8 +125,8 @@ int RunBatch(int argc, char** argv) {
   t.Size("count", 'n', "N", "number of scenes", &plan.count, 1, 100'000'000);
   t.Choice("objects", 0, "true shapes: the six paper objects in turn, a random superquadric per scene, or the --mesh files",
            {"paper", "random", "mesh"}, &plan.objects);
-  t.String("mesh", 0, "FILE[,FILE...]", "meshes (OBJ, STL, PLY; metres, z up) for --objects mesh", &meshes);
-  t.Choice("solvers", 0, "fit with ceres, ipopt or both", {"ceres", "ipopt", "both"}, &solvers);
+  t.String("mesh", 0, "FILE[,FILE...]", "meshes (OBJ, STL, PLY; metres, z up) for --objects mesh", &flags.meshes);
+  t.Choice("solvers", 0, "fit with ceres, ipopt or both", {"ceres", "ipopt", "both"}, &flags.solvers);
   t.Double("noise", 0, "M", "Gaussian noise sigma [m]", &po.scene.noise_sigma_m, 0.0, 0.1);
   t.Double("outliers", 0, "F", "outliers as a share of the object points", &po.scene.outlier_fraction, 0.0, 0.99);
   t.Double("table-radius", 0, "M",
@@ -142,10 +135,10 @@ int RunBatch(int argc, char** argv) {
            &po.scene.table_radius_m, 0.0, 10.0);
   t.Double("voxel", 0, "M", "sq-filter's downsampling voxel [m] (with --table-radius; 0 = off)",
            &po.filter_options.voxel_size_m, 0.0, 1.0);
-  t.Flag("no-support", 0, "do not give the fit the table plane (the model may reach through the table)", &no_above_table);
-  bool no_fit_viewpoint = false;
+  t.Flag("no-support", 0, "do not give the fit the table plane (the model may reach through the table)",
+         &flags.no_above_table);
   t.Flag("no-fit-viewpoint", 0, "do not give the fit the scene's camera position (as sq-fit --viewpoint none)",
-         &no_fit_viewpoint);
+         &flags.no_fit_viewpoint);
   t.Size("chamfer-samples", 0, "N", "surface points queried per Chamfer direction (fewer than 'score': speed)",
          &po.fit_score.chamfer_query_samples, 1, 10'000'000);
   t.Size("reference-samples", 0, "N", "reference surface points of the Chamfer distance",
@@ -156,114 +149,148 @@ int RunBatch(int argc, char** argv) {
          "more line per solver, labelled SOLVER+parts",
          &po.parts);
   t.String("robot", 0, "FILE", "also compute grasps for both hands with this robot file (e.g. robot/icub.yaml)",
-           &robot_path);
-  t.Size("workers", 'j', "N", "worker processes (e.g. the number of cores)", &workers, 1, 256);
-  t.Output(&output, "JSON lines, '-' for stdout");
-  auto parsed = t.Parse(argc, argv, 0);
-  if (parsed.exit_now) return parsed.exit_code;
-  if (no_fit_viewpoint) po.fit_viewpoint = false;
-  po.fit_above_table = !no_above_table;
-  po.filter = po.scene.table_radius_m > 0.0;
-  if (solvers != "ipopt") po.solvers = {FitSolver::kCeres};
-  if (solvers == "ipopt") po.solvers = {FitSolver::kIpopt};
-  if (solvers == "both") po.solvers = {FitSolver::kIpopt, FitSolver::kCeres};
-  if (Status s = ValidateSceneOptions(po.scene); !s.ok()) return Fail(s);
-  if (po.filter)
-    if (Status s = ValidateFilterOptions(po.filter_options); !s.ok()) return Fail(s);
-  if (plan.objects == "mesh") {
-    std::istringstream list(meshes);
-    for (std::string path; std::getline(list, path, ',');) {
-      if (path.empty()) continue;
-      auto mesh = ReadMesh(path);
-      if (!mesh.ok()) return Fail(mesh.status());
-      ShapeSpec s;
-      s.mesh = std::move(*mesh);
-      s.mesh_path = path;
-      // The name: the mesh's folder (ycb/<Object>/textured_simple_reoriented.obj) or file stem.
-      std::string stem = path.substr(0, path.find_last_of('/'));
-      const std::string file = path.substr(path.find_last_of('/') + 1);
-      s.name = file.rfind("textured", 0) == 0 && !stem.empty() ? stem.substr(stem.find_last_of('/') + 1)
-                                                                : file.substr(0, file.find_last_of('.'));
-      plan.meshes.push_back(std::move(s));
-    }
-    if (plan.meshes.empty()) return Fail(InvalidArgument("--objects mesh needs --mesh FILE[,FILE...]"));
-  } else if (!meshes.empty()) {
-    return Fail(InvalidArgument("--mesh needs --objects mesh"));
-  }
-  std::optional<RobotDescription> robot;
-  if (!robot_path.empty()) {
-    auto r = ReadRobotFile(robot_path);
-    if (!r.ok()) return Fail(r.status());
-    robot = std::move(*r);
-    po.robot = &*robot;
-  }
-  workers = std::min(workers, plan.count);
+           &flags.robot_path);
+  t.Size("workers", 'j', "N", "worker processes (e.g. the number of cores)", &flags.workers, 1, 256);
+  t.Output(&flags.output, "JSON lines, '-' for stdout");
+}
 
-  // Streamed to a temporary file renamed at the end (no partial output), or straight to stdout.
-  const std::string tmp = output == "-" ? "" : output + ".part";
-  std::ofstream file;
-  if (!tmp.empty()) {
-    file.open(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) return Fail(IoError(output + ": cannot write"));
+// The --mesh files, comma-separated, as the shapes of --objects mesh.
+Status ReadBatchMeshes(const std::string& meshes, std::vector<ShapeSpec>* shapes) {
+  std::istringstream list(meshes);
+  for (std::string path; std::getline(list, path, ',');) {
+    if (path.empty()) continue;
+    auto mesh = ReadMesh(path);
+    if (!mesh.ok()) return mesh.status();
+    ShapeSpec s;
+    s.mesh = std::move(*mesh);
+    s.mesh_path = path;
+    // The name: the mesh's folder (ycb/<Object>/textured_simple_reoriented.obj) or file stem.
+    std::string stem = path.substr(0, path.find_last_of('/'));
+    const std::string file = path.substr(path.find_last_of('/') + 1);
+    s.name = file.rfind("textured", 0) == 0 && !stem.empty() ? stem.substr(stem.find_last_of('/') + 1)
+                                                              : file.substr(0, file.find_last_of('.'));
+    shapes->push_back(std::move(s));
   }
-  std::ostream& out = tmp.empty() ? std::cout : file;
-  auto abandon = [&](int code) {
-    if (!tmp.empty()) {
-      file.close();
-      std::remove(tmp.c_str());
+  if (shapes->empty()) return InvalidArgument("--objects mesh needs --mesh FILE[,FILE...]");
+  return Status::Ok();
+}
+
+// The flags applied to the plan and the pipeline's options validated.
+Status ApplyBatchFlags(const BatchFlags& flags, BatchPlan* plan) {
+  ScenePipelineOptions& po = plan->pipeline;
+  if (flags.no_fit_viewpoint) po.fit_viewpoint = false;
+  po.fit_above_table = !flags.no_above_table;
+  po.filter = po.scene.table_radius_m > 0.0;
+  if (flags.solvers != "ipopt") po.solvers = {FitSolver::kCeres};
+  if (flags.solvers == "ipopt") po.solvers = {FitSolver::kIpopt};
+  if (flags.solvers == "both") po.solvers = {FitSolver::kIpopt, FitSolver::kCeres};
+  if (Status s = ValidateSceneOptions(po.scene); !s.ok()) return s;
+  if (po.filter)
+    if (Status s = ValidateFilterOptions(po.filter_options); !s.ok()) return s;
+  if (plan->objects == "mesh") return ReadBatchMeshes(flags.meshes, &plan->meshes);
+  if (!flags.meshes.empty()) return InvalidArgument("--mesh needs --objects mesh");
+  return Status::Ok();
+}
+
+// The output: streamed to a temporary file renamed at the end (no partial output), or straight to
+// stdout.
+class BatchOutput {
+ public:
+  explicit BatchOutput(const std::string& output) : output_(output), tmp_(output == "-" ? "" : output + ".part") {}
+
+  Status Open() {
+    if (!tmp_.empty()) {
+      file_.open(tmp_, std::ios::binary | std::ios::trunc);
+      if (!file_) return IoError(output_ + ": cannot write");
+    }
+    return Status::Ok();
+  }
+  std::ostream& stream() { return tmp_.empty() ? std::cout : file_; }
+  // The temporary file removed; returns `code`.
+  int Abandon(int code) {
+    if (!tmp_.empty()) {
+      file_.close();
+      std::remove(tmp_.c_str());
     }
     return code;
-  };
-  const auto start = std::chrono::steady_clock::now();
-  std::size_t failures = 0;
-  StageTimes total;
-
-  std::vector<Worker> pool;
-  if (workers > 1) {
-    std::cout.flush();
-    std::cerr.flush();
-    for (std::size_t k = 0; k < workers; ++k) {
-      int fds[2];
-      if (pipe(fds) != 0) return abandon(Fail(Internal("pipe failed")));
-      const pid_t pid = fork();
-      if (pid < 0) return abandon(Fail(Internal("fork failed")));
-      if (pid == 0) {
-        close(fds[0]);
-        for (const Worker& w : pool) std::fclose(w.in);  // the earlier workers' pipes
-        WorkerMain(plan, k, workers, fds[1]);
-      }
-      close(fds[1]);
-      pool.push_back({pid, fdopen(fds[0], "r")});
-    }
   }
-  const std::size_t lines_per_scene = po.solvers.size() * (po.parts ? 2 : 1);
+  // Flushed and, for a file, renamed into place; kExitOk or the exit code of the failure.
+  int Finish() {
+    std::ostream& out = stream();
+    out.flush();
+    if (!out) return Abandon(Fail(IoError(DisplayName(output_) + ": write failed")));
+    if (!tmp_.empty()) {
+      file_.close();
+      if (std::rename(tmp_.c_str(), output_.c_str()) != 0) return Fail(IoError(output_ + ": cannot rename " + tmp_));
+    }
+    return kExitOk;
+  }
+
+ private:
+  std::string output_, tmp_;
+  std::ofstream file_;
+};
+
+// With more than one worker: forks them, worker k running scenes first + k, first + k + workers, ...
+// into its pipe (WorkerMain); with one, leaves the pool empty.
+Status StartWorkers(const BatchPlan& plan, std::size_t workers, std::vector<Worker>* pool) {
+  if (workers <= 1) return Status::Ok();
+  std::cout.flush();
+  std::cerr.flush();
+  for (std::size_t k = 0; k < workers; ++k) {
+    int fds[2];
+    if (pipe(fds) != 0) return Internal("pipe failed");
+    const pid_t pid = fork();
+    if (pid < 0) return Internal("fork failed");
+    if (pid == 0) {
+      close(fds[0]);
+      for (const Worker& w : *pool) std::fclose(w.in);  // the earlier workers' pipes
+      WorkerMain(plan, k, workers, fds[1]);
+    }
+    close(fds[1]);
+    pool->push_back({pid, fdopen(fds[0], "r")});
+  }
+  return Status::Ok();
+}
+
+// Worker `w` stopped early (it has printed why): every other worker stopped, all reaped, the pool
+// emptied; returns the exit code to end with (the worker's).
+int EndOnEarlyWorker(Worker& w, std::vector<Worker>& pool) {
+  int status = 0;
+  waitpid(w.pid, &status, 0);
+  w.pid = -1;
+  const int code = ExitCodeOf(status);
+  for (Worker& other : pool)
+    if (other.pid > 0) kill(other.pid, SIGTERM);
+  for (Worker& other : pool) {
+    std::fclose(other.in);
+    if (other.pid > 0) waitpid(other.pid, nullptr, 0);
+  }
+  pool.clear();
+  return code == kExitOk ? Fail(Internal("a worker ended early")) : code;
+}
+
+// Every scene in order: its lines computed here (no workers) or read from its worker's pipe,
+// written to `out`, their stage times added to `total` and their failed fits to `failures`.
+// kExitOk, or the exit code to end with.
+int StreamScenes(const BatchPlan& plan, std::size_t lines_per_scene, std::vector<Worker>& pool, std::ostream& out,
+                 StageTimes* total, std::size_t* failures) {
   char* buf = nullptr;
   std::size_t cap = 0;
   for (std::size_t i = plan.first; i < plan.first + plan.count; ++i) {
     std::string block;
     if (pool.empty()) {
       auto ev = RunOne(plan, i);
-      if (!ev.ok()) return abandon(Fail(ev.status()));
+      if (!ev.ok()) return Fail(ev.status());
       block = Lines(*ev);
     } else {
       Worker& w = pool[(i - plan.first) % pool.size()];
       for (std::size_t l = 0; l < lines_per_scene; ++l) {
         const ssize_t n = getline(&buf, &cap, w.in);
         if (n <= 0) {
-          // The worker stopped early: it has printed why; pass its exit code on.
-          int status = 0;
-          waitpid(w.pid, &status, 0);
-          w.pid = -1;
-          const int code = ExitCodeOf(status);
-          for (Worker& other : pool)
-            if (other.pid > 0) kill(other.pid, SIGTERM);
-          for (Worker& other : pool) {
-            std::fclose(other.in);
-            if (other.pid > 0) waitpid(other.pid, nullptr, 0);
-          }
-          pool.clear();
+          const int code = EndOnEarlyWorker(w, pool);
           std::free(buf);
-          return abandon(code == kExitOk ? Fail(Internal("a worker ended early")) : code);
+          return code;
         }
         block.append(buf, static_cast<std::size_t>(n));
       }
@@ -271,14 +298,19 @@ int RunBatch(int argc, char** argv) {
     std::istringstream lines(block);
     for (std::string line; std::getline(lines, line);) {
       const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
-      AddTimes(j, &total);
-      if (j.is_object() && j.contains("fit") && j["fit"].value("status", "") == "failed") ++failures;
+      AddTimes(j, total);
+      if (j.is_object() && j.contains("fit") && j["fit"].value("status", "") == "failed") ++*failures;
     }
     out << block;
     if (Verbosity() >= 1 && (i - plan.first + 1) % 100 == 0)
       Info(std::to_string(i - plan.first + 1) + "/" + std::to_string(plan.count) + " scenes");
   }
   std::free(buf);
+  return kExitOk;
+}
+
+// Waits for every worker and empties the pool; the last non-zero exit code, or kExitOk.
+int ReapWorkers(std::vector<Worker>& pool) {
   int worst = kExitOk;
   for (Worker& w : pool) {
     std::fclose(w.in);
@@ -287,14 +319,13 @@ int RunBatch(int argc, char** argv) {
     if (ExitCodeOf(status) != kExitOk) worst = ExitCodeOf(status);
   }
   pool.clear();
-  if (worst != kExitOk) return abandon(worst);
-  out.flush();
-  if (!out) return abandon(Fail(IoError(DisplayName(output) + ": write failed")));
-  if (!tmp.empty()) {
-    file.close();
-    if (std::rename(tmp.c_str(), output.c_str()) != 0) return Fail(IoError(output + ": cannot rename " + tmp));
-  }
-  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return worst;
+}
+
+// The one-line summary: wall and CPU time (this process and its workers), failed fits, CPU per
+// scene and stage, peak memory.
+void ReportBatch(const BatchPlan& plan, std::size_t lines_per_scene, std::size_t workers, double total_s,
+                 std::size_t failures, const StageTimes& total) {
   rusage self{}, children{};
   getrusage(RUSAGE_SELF, &self);
   getrusage(RUSAGE_CHILDREN, &children);
@@ -311,6 +342,50 @@ int RunBatch(int argc, char** argv) {
                 total.scene_ms / n, total.filter_ms / n, total.fit_ms / n, total.grasp_ms / n, total.score_ms / n,
                 self.ru_maxrss / 1024.0, children.ru_maxrss / 1024.0);
   Info(summary);
+}
+
+}  // namespace
+
+int RunBatch(int argc, char** argv) {
+  OptionTable t({"sq-eval batch", "[options] -o SCORES.jsonl",
+                 "Runs scenes end to end in one program: scene i (seed i + 1) -> with --table-radius, sq-filter's chain "
+                 "(table plane and object cluster) -> sq-fit with each solver, above the table -> with --robot, the "
+                 "grasps of both hands -> the scores of 'sq-eval score' against the truth. One JSON line per scene "
+                 "and solver (the score document plus \"filter\" and per-stage CPU times \"cpu_ms\"), in scene "
+                 "order, readable by 'sq-eval aggregate'. --objects paper cycles through the six paper objects, "
+                 "random draws a random superquadric per scene, mesh cycles through the --mesh files. "
+                 "--workers N runs N worker processes; the output is the same bytes for any N.",
+                 "sq-eval batch --count 1000 --objects random --robot robot/icub.yaml --workers 2 -o scores.jsonl\n"
+                 "sq-eval batch --first 500 --count 500 -o part2.jsonl   # the second half, e.g. on another machine"});
+  BatchPlan plan;
+  BatchFlags flags;
+  DeclareBatchOptions(t, plan, flags);
+  auto parsed = t.Parse(argc, argv, 0);
+  if (parsed.exit_now) return parsed.exit_code;
+  if (Status s = ApplyBatchFlags(flags, &plan); !s.ok()) return Fail(s);
+  std::optional<RobotDescription> robot;
+  if (!flags.robot_path.empty()) {
+    auto r = ReadRobotFile(flags.robot_path);
+    if (!r.ok()) return Fail(r.status());
+    robot = std::move(*r);
+    plan.pipeline.robot = &*robot;
+  }
+  const std::size_t workers = std::min(flags.workers, plan.count);
+
+  BatchOutput output(flags.output);
+  if (Status s = output.Open(); !s.ok()) return Fail(s);
+  const auto start = std::chrono::steady_clock::now();
+  std::size_t failures = 0;
+  StageTimes total;
+  std::vector<Worker> pool;
+  if (Status s = StartWorkers(plan, workers, &pool); !s.ok()) return output.Abandon(Fail(s));
+  const std::size_t lines_per_scene = plan.pipeline.solvers.size() * (plan.pipeline.parts ? 2 : 1);
+  if (int code = StreamScenes(plan, lines_per_scene, pool, output.stream(), &total, &failures); code != kExitOk)
+    return output.Abandon(code);
+  if (int worst = ReapWorkers(pool); worst != kExitOk) return output.Abandon(worst);
+  if (int code = output.Finish(); code != kExitOk) return code;
+  const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ReportBatch(plan, lines_per_scene, workers, total_s, failures, total);
   return kExitOk;
 }
 
