@@ -271,7 +271,7 @@ int main(int argc, char** argv) {
   }
   if (defaults_only) {
     for (int noise : {0, 1, 2}) Sweep("defaults", GraspOptions{}, 4, noise);
-    GraspOptions no_aperture;  // no width preference: the starts and `best` as before aperture_m
+    GraspOptions no_aperture;  // no width preference: the starts and `best` by the cones and cost alone
     no_aperture.hand.aperture_m = 0.0;
     for (int noise : {0, 1, 2}) Sweep("defaults, aperture_m 0", no_aperture, 4, noise);
     return 0;

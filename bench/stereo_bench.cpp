@@ -73,7 +73,7 @@ void BM_PairToCloudReusedRectifier(benchmark::State& state) {
 }
 BENCHMARK(BM_PairToCloudReusedRectifier)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The reference of the issue: plain SGBM (3-way, block 5, P1 600, P2 2400, uniqueness 10, speckle
+// The reference: plain SGBM (3-way, block 5, P1 600, P2 2400, uniqueness 10, speckle
 // 100/2) without padding, filling or smoothing.
 void BM_PlainSgbm(benchmark::State& state) {
   const sq::SyntheticStereoPair& pair = Pair(0.0);

@@ -1,4 +1,4 @@
-# The iCub humanoid's two hands for sq-grasp (schema: README.md, "sq-grasp").
+# The iCub humanoid's two hands for sq-grasp (schema: docs/sq-grasp.md).
 # Root frame: x backward, y to the robot's right, z up; origin at the waist. Units: metres, degrees.
 # Sources (facts, not code): iKin iCubArm "v2" standard DH tables and the superquadric-grasp /
 # superquadric-lib configurations, as summarised in docs/method.md sections 4 and 5.

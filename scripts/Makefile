@@ -1,4 +1,4 @@
-# Batch evaluation of the toolkit against known truth (issue 6): scenes on a table -> sq-filter
+# Batch evaluation of the toolkit against known truth: scenes on a table -> sq-filter
 # (table plane, object cluster) -> sq-fit (both solvers, above the estimated table) -> sq-grasp
 # (both hands, same plane) -> sq-eval score (against the TRUE shape and table) -> CSV, Markdown
 # report, plots and pictures. TABLE_RADIUS=0 makes object-only clouds and skips sq-filter (the fit
@@ -47,7 +47,7 @@ WITH_FILTER := $(if $(filter-out 0 0.0,$(TABLE_RADIUS)),1,)
 
 # The paper's six objects (Table I), from sq-eval's catalogue (`sq-eval scene --object NAME`). The
 # paper's exact dimensions are not in our notes: these are six plausible household objects of the
-# kind it grasps (README, "sq-eval and batch evaluation"); say so wherever the numbers are quoted.
+# kind it grasps (docs/sq-eval.md); say so wherever the numbers are quoted.
 PAPER_OBJECTS := bottle cereal_box ball mug sponge toy_car
 # The YCB meshes when ../shared/data is present (true shapes with real self-occlusion).
 YCB_OBJECTS := $(if $(wildcard $(SHARED)/ycb),YcbCrackerBox YcbGelatinBox YcbMasterChefCan YcbMustardBottle YcbPottedMeatCan YcbFoamBrick YcbPowerDrill YcbBanana)
@@ -106,7 +106,7 @@ endif
 
 # Fit and grasp, one rule pair per solver. A solver that finds no valid model (exit 4) still leaves
 # a document saying so, which the score records as a failure instead of stopping the batch.
-# The pseudo-solver "parts" is sq-fit --parts (Ceres): the multi-superquadric model of issue 8.
+# The pseudo-solver "parts" is sq-fit --parts (Ceres): the multi-superquadric model.
 solver_flags = $(if $(filter parts,$(1)),--solver ceres --parts,--solver $(1))
 define solver_rules
 $(OUT)/scenes/%/fit-$(1).json: $(OUT)/scenes/%/object.pcd $(OUT)/scenes/%/plane.json $(FIT)
@@ -150,7 +150,7 @@ report:
 	@sed 's#](\([a-z_]*\.png\))#](plots/\1)#' $(OUT)/report.md.tmp > $(OUT)/report.md && rm -f $(OUT)/report.md.tmp
 	@$(progress) "report $(OUT)/report.md ($$(wc -l < $(OUT)/scores.txt) score files)"
 
-# Multi-superquadric models against the single fit (issue 8): four YCB meshes, both models fitted
+# Multi-superquadric models against the single fit: four YCB meshes, both models fitted
 # to the same scenes with the table plane, grasped and scored; the report in $(PARTS_OUT)/report.md.
 PARTS_OBJECTS ?= YcbPowerDrill YcbMustardBottle YcbBanana YcbScissors
 PARTS_TRIALS ?= 5

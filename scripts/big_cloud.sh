@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
-# The 10-million-point case of the bad-input matrix (issue 7), as a measurement rather than a test
+# The 10-million-point case of the bad-input matrix, as a measurement rather than a test
 # (it takes tens of seconds): writes a synthetic scene of N points (default 10^7: a 1 m x 1 m table
 # and a 6 x 8 x 10 cm box on it, 1 mm noise) as x y z text, then runs the tools on it under
 # /usr/bin/time -v and prints each one's exit code, peak memory (maximum resident set size) and
 # CPU time (user + sys).
 #   scripts/big_cloud.sh [BUILD_DIR] [N]        (default: build, 10000000)
-# The readers refuse more than CloudReadOptions::max_points points (README, "Hostile input") with
+# The readers refuse more than CloudReadOptions::max_points points (sq/io/cloud_io.h) with
 # exit 3 before allocating, so no header or input can make a tool allocate without bound.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/.." && pwd)

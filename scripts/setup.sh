@@ -10,7 +10,7 @@ packages=(
   build-essential cmake pkg-config make
   libeigen3-dev libpcl-dev coinor-libipopt-dev libceres-dev libyaml-cpp-dev nlohmann-json3-dev
   libopencv-dev liblzf-dev liblapack-dev libgtest-dev libgmock-dev libbenchmark-dev
-  parallel  # sq-eval batch runs over local workers or ssh hosts (scripts/Makefile, README)
+  parallel  # sq-eval batch runs over local workers or ssh hosts (scripts/Makefile, docs/sq-eval.md)
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,4 +1,4 @@
-// The bad-input matrix (issue 7): every tool on hostile or degenerate input must end with a clear
+// The bad-input matrix: every tool on hostile or degenerate input must end with a clear
 // message naming the file, the documented exit code, no output file (and no temporary left
 // behind), and no crash; pipeline faults (a closed or full output, an input cut short) likewise.
 #include <dirent.h>
@@ -164,8 +164,8 @@ TEST_F(BadInputMatrix, SqFitRejectsZeroNormalPlanesAndInfiniteNumbers) {
   ExpectRejected(fit + Write("overflow.txt", "1e999 0 0\n0 1e999 0\n0 0 -1e999\n") + out, 3, "overflow.txt");
 }
 
-// A header may claim any number of points; beyond CloudReadOptions::max_points (documented in the
-// README, "Hostile input") the reader refuses at once, before allocating anything.
+// A header may claim any number of points; beyond CloudReadOptions::max_points (sq/io/cloud_io.h)
+// the reader refuses at once, before allocating anything.
 TEST_F(BadInputMatrix, CloudsAboveThePointLimitAreRefusedBeforeAllocating) {
   const std::string fit = ToolPath("sq-fit") + " -q ";
   const std::string filter = ToolPath("sq-filter") + " -q ";
@@ -190,7 +190,7 @@ TEST_F(BadInputMatrix, SqFilterOnDegenerateClouds) {
                            "POINTS 100\nDATA ascii\n1 2 3\n4 5 6\n") +
                      out,
                  3, "lying.pcd");
-  // Exit 4 (README, sq-filter: no plane when one is required, the default): a single point and
+  // Exit 4 (sq-filter: no plane when one is required, the default): a single point and
   // 200 copies of one point (one voxel) leave fewer than 3 points for RANSAC.
   ExpectRejected(filter + Write("single.txt", "0.1 0.2 0.3\n") + out, 4, "single.txt");
   ExpectRejected(filter + WriteCloudFile("same.txt", std::vector<Vector3d>(200, Vector3d(0.1, 0.2, 0.3))) + out, 4,

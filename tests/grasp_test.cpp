@@ -110,7 +110,7 @@ TEST(GraspProblem, ExactTableConstraintIsTheLowestPointOfThePalmSideHalf) {
   EXPECT_GT(inside, 5);
 }
 
-// The end-to-end check of issue 4 on a small deterministic set: the ten shapes of
+// The end-to-end check (CheckGrasp) on a small deterministic set: the ten shapes of
 // MakeTableScenes, one pose each, exact and with fit-like errors; both hands; the chosen grasp
 // judged against the TRUE shape and table.
 TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
@@ -148,7 +148,7 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
   EXPECT_GE(ok, 19);
 }
 
-// Issue 4's checks on grasps computed on models FITTED (sq-fit's library, the scene's table as
+// CheckGrasp's checks on grasps computed on models FITTED (sq-fit's library, the scene's table as
 // support plane) to generated partial views, judged against the TRUE shape: a small deterministic
 // set, the six paper objects at 1 mm noise.
 TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
@@ -205,8 +205,8 @@ TEST(Grasp, GraspsOnFittedModelsPassTheChecksAgainstTheTruth) {
   }
   EXPECT_EQ(total, 6);
   // 5 of 6: the cereal box's fit grows its hidden depth (model centre 4 cm behind the true one), so
-  // a grasp centred on the model is 5 cm off the true centroid (README, sq-grasp); with the
-  // viewpoint too (the cereal box fails with it as well: measured 5.5 cm off).
+  // a grasp centred on the model is 5 cm off the true centroid; with the viewpoint too (the
+  // cereal box fails with it as well: measured 5.5 cm off).
   EXPECT_GE(ok, 5);
   EXPECT_GE(ok_view, 5);
   // With the camera in the fit the cereal box's hidden depth is pinned: 6 of 6.

@@ -1,5 +1,5 @@
 // Multi-superquadric models through the tools: sq-fit --parts, sq-grasp on a parts model, sq-eval
-// score of a parts model (issue 8).
+// score of a parts model.
 #include <algorithm>
 
 #include <gtest/gtest.h>
@@ -145,7 +145,7 @@ TEST(SqFitParts, RealDrillSplitsIntoParts) {
 }
 
 // A YCB scene (the scissors: two blades and two handle loops, flat on the table): the union of the
-// parts is far closer to the true mesh than one superquadric (README: 10.3 -> 3.9 mm median).
+// parts is far closer to the true mesh than one superquadric (Chamfer below 6 mm and 0.6x the single fit's).
 TEST(SqFitParts, YcbScissorsUnionBeatsTheSingleFit) {
   SQ_REQUIRE_SHARED_DATA();
   const std::string dir = test::ScratchDir();

@@ -1,4 +1,4 @@
-// Faults in pipelines (issue 7), for every tool: an output that cannot be written (a full disk,
+// Faults in pipelines, for every tool: an output that cannot be written (a full disk,
 // /dev/full, a closed stdout, a reader that has gone) and an input pipe that ends early must each
 // end with exit 5 (output) or 3 (input), a message, and no file left behind (no truncated output,
 // no temporary).

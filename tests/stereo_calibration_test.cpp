@@ -237,7 +237,7 @@ TEST(StereoCalibrationHostile, ControlBytesAreRefusedBeforeOpenCvParses) {
   EXPECT_NE(c.status().message().find("hostile.xml"), std::string::npos);
 }
 
-// Every input that once crashed the calibration fuzzer (fuzz/crashes/calibration_*) is now a clean
+// Every input the calibration fuzzer found crashing (fuzz/crashes/calibration_*) must be a clean
 // invalid-input error naming the file, not an abort or an unbounded allocation.
 TEST(StereoCalibration, FuzzCrashInputsAreCleanErrors) {
   const std::string dir = std::string(SQ_SOURCE_DIR) + "/fuzz/crashes/";

@@ -1,6 +1,6 @@
 // Accuracy on the Middlebury 2014 quarter-size training pairs (skipped without ../shared/data).
 // The defaults were tuned on these same four pairs: these are regression bounds, not a held-out
-// score (see README, "stereo-cloud").
+// score (docs/stereo-cloud.md).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -85,7 +85,7 @@ int Run(int argc, char** argv) {
   t.Double("table-margin", 0, "M", "clearance of the sampled points above the table [m] (negative: robot file)",
            &options.table.margin_m);
   t.Doubles("viewpoint", 0, "x,y,z", "position of the camera that saw the object (input frame) [m]: prefer the palm "
-            "facing the object along the viewing direction, robust to the fit's error on the hidden side (README)",
+            "facing the object along the viewing direction, robust to the fit's error on the hidden side (docs/sq-grasp.md)",
             3, &viewpoint);
   t.Double("view-cone", 0, "DEG", "with --viewpoint: the palm normal within DEG of the viewing direction when a hand "
            "can reach it", &view_cone_deg, 1.0, 180.0);

@@ -32,8 +32,8 @@ Matrix3d RightJacobian(const Vector3d& w) {
 
 // F at an object-frame point and its gradient with respect to the point only: the same formulas as
 // InsideOutsideWithDerivatives (superquadric.h) without the size and exponent derivatives the
-// grasp never uses, whose logarithms and extra powers were a third of the solver's evaluation
-// time (profile, README). With u = |x/a1|^(2/e2), G = u + v: dF/dx = (2/e1) G^(e2/e1 - 1) u / x.
+// grasp never uses: their logarithms and extra powers cost a third of the solver's evaluation
+// time (profiled). With u = |x/a1|^(2/e2), G = u + v: dF/dx = (2/e1) G^(e2/e1 - 1) u / x.
 // Checked against InsideOutsideWithDerivatives by the derivative test of the grasp problem.
 double InsideOutsideAndPointGradient(const Vector3d& a, const Eigen::Vector2d& e, const Vector3d& p, Vector3d* d_point) {
   const double e1 = e[0], e2 = e[1];
@@ -468,9 +468,9 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
     }
   }
   std::stable_sort(all.begin(), all.end(), [](const Scored& a, const Scored& b) {
-    // Only starts within 0.3 of every cone (cosine slack) are promoted for their width: promoting
-    // every fitting start cost 45 % more CPU in failed starts, promoting only those inside every
-    // cone gained a third as much (measured, README).
+    // Only starts within 0.3 of every cone (cosine slack) are promoted for their width. Not every
+    // fitting start: 143 instead of 141 of 200 random scenes pass at 20.7 instead of 16.1 ms; not
+    // only those inside every cone: 120 of 200 (sq-eval batch --count 200 --objects random --robot).
     const bool pa = a.fits && a.score >= -0.3, pb = b.fits && b.score >= -0.3;
     if (pa != pb) return pa;
     return a.score > b.score;
@@ -618,8 +618,8 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   int reachable_found = 0;
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const auto ts = Clock::now();
-    // A fresh TNLP per start: ReOptimizeTNLP on one object per hand was measured at 3x the
-    // instructions per later start (they inherit the previous solve's state; README).
+    // A fresh TNLP per start, not ReOptimizeTNLP on one object per hand: a later start inherits the
+    // previous solve's state and takes 117 M instead of 41 M instructions (callgrind, BM_GraspPerHand/8).
     Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.solver.hessian);
     const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     c.solve_time_ms += MsSince(ts);
@@ -840,9 +840,9 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, *app));
     any_good = any_good || good(result.grasps.back());
   }
-  // The view cone left no hand a feasible, reachable grasp: every hand again without it.
-  // (Re-solving only the hands that failed was measured 1.5x slower at the same pass rate: when
-  // another hand has a view-aligned grasp, that one is chosen anyway; README.)
+  // The view cone left no hand a feasible, reachable grasp: every hand again without it. Not only
+  // the hands that failed: the same pass rate at ~1.5x the CPU, since another hand's view-aligned
+  // grasp is chosen anyway (grasp_bench --fitted-view scenes).
   for (std::size_t i = 0; view && i < chosen.size(); ++i) {
     GraspCandidate& g = result.grasps[i];
     if (!any_good) {

@@ -1,13 +1,13 @@
 // Private to the library: random draws that give the same numbers with every compiler and
-// standard library, for the scenes, samples and scores that golden files and README figures
-// depend on.
+// standard library, for the scenes, samples and scores that golden files and the documented
+// figures (docs/results.md) depend on.
 //
 // Two things would otherwise vary: std::uniform_real_distribution and std::normal_distribution
 // leave their algorithms to the standard library, and C++ leaves the order of the draws within
 // one expression (a Vector3d of three draws) open. The functions below use the raw 64-bit engine
-// and draw a vector's components one statement at a time, z first, then y, then x: the order GCC
-// evaluated the one-expression form these replace (function arguments right to left), so that the
-// figures measured with GCC stand.
+// and draw a vector's components one statement at a time, z first, then y, then x: the order in
+// which GCC evaluates a one-expression form (function arguments right to left), so that figures
+// measured with GCC builds stand.
 #pragma once
 
 #include <algorithm>

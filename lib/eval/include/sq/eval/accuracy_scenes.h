@@ -1,4 +1,4 @@
-// The scene set of sq-fit's accuracy table (bench/fit_accuracy_bench.cpp, README "sq-fit") and of
+// The scene set of sq-fit's accuracy table (bench/fit_accuracy_bench.cpp, docs/sq-fit.md) and of
 // the tests that check its figures: 24 posed superquadrics with known truth, each with the camera
 // that sees it, and the single partial view of each (MakePartialView) that the benchmark fits.
 //
@@ -11,8 +11,8 @@
 // (kAccuracyReportSeed); tuning and reporting never share a scene or a view. Scene k's view is
 // drawn with seed 100 seed + k.
 //
-// The random draws must not change: the README's accuracy figures and several tests' thresholds
-// were measured on exactly these scenes. Every draw is sequenced explicitly (never two draws in one
+// The random draws must not change: the accuracy figures (docs/results.md) and several tests'
+// thresholds were measured on exactly these scenes. Every draw is sequenced explicitly (never two draws in one
 // expression, whose order C++ leaves unspecified and GCC and clang evaluate oppositely), so the
 // scenes are the same with every compiler; the Gaussian and uniform draws are the standard
 // library's distributions, so they are bit-identical only with libstdc++ (Debian's).

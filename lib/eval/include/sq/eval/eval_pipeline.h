@@ -36,8 +36,9 @@ struct ScenePipelineOptions {
   // support_plane). Default true.
   bool fit_above_table = true;
   // Give the fit the scene's camera position (FitOptions::viewpoint, as `sq-fit --viewpoint`
-  // auto on the scene's PCD): its visible-coverage term. Default on (session 4: on 300 random
-  // scenes at 2 mm noise Chamfer 3.86 / 8.67 -> 2.38 / 6.14 mm; the same at 0 and 1 mm; README).
+  // auto on the scene's PCD): its visible-coverage term. Default on: on 300 random scenes at 2 mm
+  // noise the Chamfer median / p90 drops from 3.86 / 8.67 to 2.38 / 6.14 mm, about the same at 0
+  // and 1 mm (sq-eval batch --first 2000 --count 300 --objects random, with --no-fit-viewpoint).
   bool fit_viewpoint = true;
   // One fit (and its grasps and scores) per solver, in this order; at least one.
   std::vector<FitSolver> solvers = {FitSolver::kCeres};

@@ -1,5 +1,5 @@
-// A robot description for grasping, read from a YAML file (robot/icub.yaml; the schema is in the
-// README, "sq-grasp"): for each hand the graspable ellipsoid H and its pose in the hand frame, the
+// A robot description for grasping, read from a YAML file (robot/icub.yaml; the schema is in
+// docs/sq-grasp.md): for each hand the graspable ellipsoid H and its pose in the hand frame, the
 // palm normal, how many points are sampled on H's palm-side half, the workspace bounds and the
 // approach-direction cones in the root frame, the pre-grasp offset, and the arm's DH chain. Another
 // robot is another file, with no code change.

@@ -35,7 +35,7 @@ struct CloudReadOptions {
   bool keep_non_finite = false;
   // Refuse inputs that declare (or hold) more points than this, before allocating for them (a
   // lying or hostile header, an endless stdin). 20 million points is twice the largest case
-  // measured (README, "Hostile input": sq-filter and sq-fit on 10^7 points); ReadCloud also
+  // measured (scripts/big_cloud.sh: sq-filter and sq-fit on 10^7 points); ReadCloud also
   // refuses files larger than 128 bytes per allowed point. Both keep a tool's peak memory within a
   // few GB whatever it is given.
   std::size_t max_points = 20'000'000;

@@ -12,7 +12,7 @@
 //     on the disparity alone), which averages the sub-pixel noise on surfaces without blurring
 //     depth edges (neighbours a few px of disparity away get no weight).
 // Defaults were tuned on the four Middlebury 2014 quarter-size training pairs Adirondack, Recycle,
-// Playtable and ArtL (see README, "stereo-cloud": no held-out pair).
+// Playtable and ArtL (docs/stereo-cloud.md; no held-out pair).
 #pragma once
 
 #include <string>

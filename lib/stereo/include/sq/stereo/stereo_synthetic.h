@@ -1,6 +1,6 @@
 // A synthetic stereo pair rendered by ray casting, with known calibration and depth: a textured
 // ellipsoid standing on a textured table, seen from above by a horizontal rig (for tests, the
-// benchmark and the README demo, without any outside data).
+// benchmark and the demo, scripts/demo.sh, without any outside data).
 //
 // World frame: the table is z = 0 (z up); the object is an axis-aligned ellipsoid resting on it.
 // Both cameras share one camera matrix and no distortion; the right camera sits baseline_m along
