@@ -1,5 +1,7 @@
-// Options, validation, normalisation, initial guesses, restarts and the result of the fit; the
-// solvers are in fit_ipopt.cpp and fit_ceres.cpp, the residuals in fit_cost.cpp.
+// FitSuperquadric in the steps of sq/fit/fit.h: validation, the points (subset, sparse rejection,
+// denoising, dense core), normalisation, the candidates and the final solve on the normalised
+// problem (NormalisedFit), and the result in the cloud's frame; also the options' names and
+// validation. The solvers are in fit_ipopt.cpp and fit_ceres.cpp, the residuals in fit_cost.cpp.
 #include "sq/fit/fit.h"
 
 #include <algorithm>
@@ -197,11 +199,12 @@ std::vector<std::size_t> RandomSubset(std::size_t n, std::size_t count, std::uin
   return idx;
 }
 
-void EpsilonBounds(const FitOptions& o, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
-  switch (o.exponents.prior) {
+// The exponents' bounds: the prior's, or [min, max] without one.
+void EpsilonBounds(const FitOptions::Exponents& e, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  switch (e.prior) {
     case FitPrior::kNone:
-      *lo << o.exponents.min, o.exponents.min;
-      *hi << o.exponents.max, o.exponents.max;
+      *lo << e.min, e.min;
+      *hi << e.max, e.max;
       return;
     case FitPrior::kBox: *lo << 0.05, 0.05; *hi << 0.6, 0.6; return;
     case FitPrior::kCylinder: *lo << 0.05, 0.8; *hi << 0.3, 1.2; return;
@@ -287,6 +290,421 @@ std::optional<FitVector> ClampedToData(const FitVector& x, const std::vector<Vec
   return out;
 }
 
+// Step 1: the points of the fit.
+struct FitPoints {
+  std::vector<Vector3d> used;   // the points every solve sees: the subset, sparse points dropped, denoised
+  std::vector<Vector3d> given;  // `used` as given when the denoising moved them (else empty)
+  std::vector<Vector3d> core;   // the dense core the robust start comes from (empty: `used`)
+  const std::vector<Vector3d>& init() const { return core.empty() ? used : core; }
+};
+
+// The deterministic random subset of FitOptions::sampling, without the sparse points
+// (FitOptions::sparse) unless dropping them would leave too little to fit.
+std::vector<Vector3d> SubsetWithoutSparsePoints(const PointCloud& cloud, const FitOptions& o, FitResult* result) {
+  const std::size_t max_points = o.sampling.max_points;
+  const std::size_t n_use = max_points == 0 ? cloud.size() : std::min(max_points, cloud.size());
+  std::vector<Vector3d> used;
+  used.reserve(n_use);
+  for (std::size_t i : RandomSubset(cloud.size(), n_use, o.sampling.seed)) used.push_back(cloud.points[i]);
+  if (o.sparse.neighbours > 0) {
+    const std::vector<bool> sparse = internal::SparsePoints(used, o.sparse.neighbours, o.sparse.factor);
+    std::vector<Vector3d> dense;
+    dense.reserve(used.size());
+    for (std::size_t i = 0; i < used.size(); ++i)
+      if (!sparse[i]) dense.push_back(used[i]);
+    // Keep everything when rejection would leave too little to fit (or a degenerate remainder).
+    if (dense.size() >= 11 && ValidateFitCloud(dense).ok()) {
+      result->sparse_dropped = used.size() - dense.size();
+      used = std::move(dense);
+    }
+  }
+  return used;
+}
+
+FitPoints SelectPoints(const PointCloud& cloud, const FitOptions& o, FitResult* result) {
+  FitPoints points;
+  points.used = SubsetWithoutSparsePoints(cloud, o, result);
+  result->points_used = points.used.size();
+  // Denoising (FitOptions::denoise): the solves see the moved points, the reported distances are
+  // measured on the points as given.
+  if (o.denoise.neighbours > 0 && !o.robust.enabled) {
+    internal::DenoisedPoints denoised = internal::DenoisePoints(points.used, o.denoise.neighbours, o.denoise.min_noise);
+    result->noise_sigma = denoised.noise_sigma;
+    result->denoised = denoised.applied;
+    if (denoised.applied) {
+      points.given = std::move(points.used);
+      points.used = std::move(denoised.points);
+    }
+  }
+  // With the outlier model the initial frame, extents and candidates come from the dense core
+  // (FitOptions::robust.core_factor); the mixture then weighs all the used points.
+  const FitOptions::Robust& robust = o.robust;
+  if (robust.enabled && robust.core_factor > 0.0) {
+    const std::vector<Vector3d>& used = points.used;
+    points.core = internal::DenseCore(used, robust.core_neighbours, robust.core_factor);
+    if (points.core.size() < 11 || !ValidateFitCloud(points.core).ok() ||
+        static_cast<double>(used.size() - points.core.size()) <
+            robust.core_min_share * static_cast<double>(used.size()))
+      points.core.clear();
+  }
+  return points;
+}
+
+// Step 2: the points in the normalised frame, q = A^T (p - c0) / s, with A and c0 the principal
+// axes and centroid of the initialisation points and s their largest robust half-extent.
+struct NormalisedPoints {
+  PrincipalAxes frame;
+  double scale = 1.0;               // s, cloud units
+  std::vector<Vector3d> q, q_init;  // the used and the initialisation points
+  Vector3d half, mid;               // robust half-extents and middles of q_init along the axes
+};
+
+Expected<NormalisedPoints> Normalise(const FitPoints& points) {
+  const std::vector<Vector3d>& used = points.used;
+  const std::vector<Vector3d>& init = points.init();
+  NormalisedPoints n;
+  n.frame = ComputePrincipalAxes(init);
+  const PrincipalAxes& pa = n.frame;
+  n.q.resize(used.size());
+  n.q_init.resize(init.size());
+  for (std::size_t i = 0; i < used.size(); ++i) n.q[i] = pa.axes.transpose() * (used[i] - pa.centroid);
+  for (std::size_t i = 0; i < init.size(); ++i) n.q_init[i] = pa.axes.transpose() * (init[i] - pa.centroid);
+  QuantileExtents(n.q_init, Matrix3d::Identity(), Vector3d::Zero(), &n.half, &n.mid);
+  n.scale = n.half.maxCoeff();
+  if (!(n.scale > 0.0)) return InvalidInput("the points have no extent");
+  for (Vector3d& p : n.q) p /= n.scale;
+  for (Vector3d& p : n.q_init) p /= n.scale;
+  n.half /= n.scale;
+  n.mid /= n.scale;
+  return n;
+}
+
+// A candidate initial guess after its solves: the outcome, and its index among the candidates.
+struct Candidate {
+  internal::SolveOutcome outcome;
+  int index = 0;
+};
+
+// The candidates' result: the start of the final solve and the usable candidates, cheapest first
+// (empty without restarts).
+struct CandidateRanking {
+  FitVector best;
+  std::vector<Candidate> ranked;
+};
+
+// The normalised problem of one fit (Eq. 2 with the options' residual form, robust loss, bounds
+// and extra terms) and the solves of steps 3 and 4 on it.
+class NormalisedFit {
+ public:
+  NormalisedFit(const FitOptions& o, const NormalisedPoints& n);
+
+  // Step 3: the candidate initial guesses, solved on a small subset and ranked.
+  CandidateRanking RankCandidates(FitResult* result);
+  // Step 4: the final solve on all the used points from the best candidate, with the outlier
+  // model's EM rounds first when FitOptions::robust is enabled.
+  internal::SolveOutcome SolveFinal(const CandidateRanking& candidates, FitResult* result);
+
+ private:
+  // One solve from `start` (clamped to the bounds): `rounds` fixed-point rounds of the kEuclidean
+  // weights, one solve otherwise; the coverage samples are refreshed at each round's start.
+  internal::SolveOutcome Solve(const FitVector& start, int rounds);
+  // The principal-axis guess with axis `k` as the object's z.
+  FitVector StartForAxis(int k) const;
+  // The candidates' screening and continuation (FitOptions::candidates.screen_iterations), on
+  // `ranked` sorted by cost.
+  void ContinueScreened(std::vector<Candidate>* ranked);
+  // With a viewpoint: the candidates ranked again by data plus coverage, each with its own
+  // visible samples.
+  void RankWithCoverage(std::vector<Candidate>* ranked);
+  // The outlier model (fit_mixture.cpp): EM rounds from `start`, then candidate switching (EMS).
+  // Returns the likeliest solution; leaves its weights in the problem.
+  FitVector FitMixture(const FitVector& start, const std::vector<Candidate>& ranked, FitResult* result);
+  // `robust.rounds` EM rounds from `start`: E-step, weighted solve. Returns the solution and
+  // sets the mean log-likelihood of the points under the final mixture.
+  FitVector MixtureRounds(const FitVector& start, internal::MixtureState* state, double* log_likelihood);
+  // The size prior's lambda (FitOptions::size_prior) from the spread of the points around `best`.
+  void SetSizePrior(const FitVector& best, const internal::MixtureState& mixture);
+  // The final solve's alternatives: the runner-up candidate on a near tie
+  // (FitOptions::candidates.tie) and the cut-back start (FitOptions::solve.clamp_factor).
+  internal::SolveOutcome TryAlternatives(internal::SolveOutcome final_solve, const std::vector<Candidate>& ranked,
+                                         FitResult* result);
+
+  const FitOptions& o_;
+  const NormalisedPoints& n_;
+  internal::FitProblem problem_;
+  // The visible-coverage term (fit_coverage.h) over all the used points; null without a viewpoint.
+  std::unique_ptr<internal::CoverageTerm> coverage_;
+  Eigen::Vector2d eps_start_;
+  Vector3d size_start_;
+  internal::MixtureState mixture_;  // the outlier model's final state (FitOptions::robust)
+};
+
+NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n) : o_(o), n_(n) {
+  const PrincipalAxes& pa = n.frame;
+  problem_.cost = o.solve.cost;
+  problem_.loss = o.loss.kind;
+  problem_.loss_scale = o.loss.scale;
+  problem_.max_iterations = o.solve.max_iterations;
+  problem_.tolerance = o.solve.tolerance;
+  problem_.hessian = o.solve.ipopt_hessian;
+  if (o.support.plane.has_value()) {
+    // n . p + d with p = c0 + s A q: n' = A^T n, d' = (n . c0 + d) / s.
+    const Plane& plane = *o.support.plane;
+    problem_.plane = Plane{pa.axes.transpose() * plane.normal, (plane.SignedDistance(pa.centroid)) / n.scale};
+    problem_.plane_weight = o.support.weight;
+  }
+  // The candidates are solved without the coverage term (from the crude starts, frozen visible
+  // samples lead them into worse basins) but ranked with it; the final solve has it.
+  const FitOptions::Coverage& c = o.coverage;
+  if (c.viewpoint.has_value())
+    coverage_ = std::make_unique<internal::CoverageTerm>(
+        n.q, pa.axes.transpose() * (*c.viewpoint - pa.centroid) / n.scale, c.samples, c.dead_zone, c.cap, c.weight);
+  Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
+  EpsilonBounds(o.exponents, &eps_lo, &eps_hi);
+  // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
+  // it around the initial centre; rotation vectors are free within +-2 pi.
+  problem_.lower << Vector3d::Constant(1e-3), eps_lo, n.mid - Vector3d::Constant(2.0), Vector3d::Constant(-2 * M_PI);
+  problem_.upper << Vector3d::Constant(2.0), eps_hi, n.mid + Vector3d::Constant(2.0), Vector3d::Constant(2 * M_PI);
+  eps_start_ =
+      Eigen::Vector2d(o.candidates.start_epsilon1, o.candidates.start_epsilon2).cwiseMax(eps_lo).cwiseMin(eps_hi);
+  // Partial views see only a shell: a zero extent along the view direction is no size guess.
+  size_start_ = n.half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
+}
+
+internal::SolveOutcome NormalisedFit::Solve(const FitVector& start, int rounds) {
+  const bool euclidean = o_.solve.cost == FitCost::kEuclidean;
+  problem_.start = start.cwiseMax(problem_.lower).cwiseMin(problem_.upper);
+  internal::SolveOutcome s;
+  int iterations = 0;
+  for (int round = 0; round < (euclidean ? rounds : 1); ++round) {
+    if (euclidean) problem_.weights = internal::EuclideanWeights(*problem_.points, problem_.start);
+    if (problem_.coverage != nullptr) coverage_->Refresh(problem_.start);
+    s = o_.solve.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem_) : internal::SolveWithCeres(problem_);
+    iterations += s.iterations;
+    if (!s.usable) break;
+    problem_.start = s.x;
+  }
+  s.iterations = iterations;
+  return s;
+}
+
+FitVector NormalisedFit::StartForAxis(int k) const {
+  FitVector x;
+  Vector3d size;
+  for (int c = 0; c < 3; ++c) size[c] = size_start_[(k + 1 + c) % 3];
+  x << size, eps_start_, n_.mid, PermutationRotationVector(k);
+  return x;
+}
+
+bool CheaperCandidate(const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; }
+
+// Each principal axis as the object's z; then, when the two other sizes are within a ratio 0.6-1.4
+// (EMS), the same fit turned 45 degrees about z with e2 -> 2 - e2 and the x-y sizes set to the
+// 45 degree radius 2^((1 - e2) / 2) a. The best of them by the cost of Eq. 2 on the subset (plus
+// coverage with a viewpoint) starts the final solve.
+CandidateRanking NormalisedFit::RankCandidates(FitResult* result) {
+  const FitOptions::Candidates& co = o_.candidates;
+  CandidateRanking out;
+  out.best = StartForAxis(0);
+  if (!co.restarts) {
+    result->restarts = 1;
+    return out;
+  }
+  std::vector<Vector3d> q_small;
+  for (std::size_t i : RandomSubset(n_.q_init.size(), std::min(co.points, n_.q_init.size()), o_.sampling.seed + 1))
+    q_small.push_back(n_.q_init[i]);
+  problem_.points = &q_small;
+  problem_.tolerance = co.tolerance;
+  problem_.max_iterations = co.screen_iterations > 0 ? co.screen_iterations : co.iterations;
+  std::vector<Candidate>& ranked = out.ranked;
+  auto consider = [&](const FitVector& start) {
+    Candidate c{Solve(start, 1), result->restarts++};
+    if (c.outcome.usable) ranked.push_back(c);
+    return c.outcome;
+  };
+  for (int k = 0; k < 3; ++k) {
+    const internal::SolveOutcome s = consider(StartForAxis(k));
+    if (!s.usable || o_.exponents.prior == FitPrior::kSphere) continue;
+    if (const auto turned = TurnedCandidate(s.x)) consider(*turned);
+  }
+  // Stable order by cost (ties by index) so that the choice is deterministic.
+  std::stable_sort(ranked.begin(), ranked.end(), CheaperCandidate);
+  if (co.screen_iterations > 0 && !ranked.empty()) ContinueScreened(&ranked);
+  if (coverage_ != nullptr) RankWithCoverage(&ranked);
+  if (!ranked.empty()) {
+    out.best = ranked.front().outcome.x;
+    result->best_candidate = ranked.front().index;
+  }
+  return out;
+}
+
+// Successive halving: a basin that is clearly worse after a few steps rarely wins, and most of the
+// candidates' time goes into converging losers; only the `keep` cheapest continue.
+void NormalisedFit::ContinueScreened(std::vector<Candidate>* ranked) {
+  const FitOptions::Candidates& co = o_.candidates;
+  problem_.max_iterations = std::max(1, co.iterations - co.screen_iterations);
+  const std::size_t n_keep = std::min<std::size_t>(std::max(co.keep, 1), ranked->size());
+  for (std::size_t i = 0; i < n_keep; ++i) {
+    Candidate& c = (*ranked)[i];
+    if (c.outcome.converged) continue;
+    const internal::SolveOutcome s = Solve(c.outcome.x, 1);
+    if (s.usable) c.outcome = s;
+  }
+  std::stable_sort(ranked->begin(), ranked->begin() + static_cast<std::ptrdiff_t>(n_keep), CheaperCandidate);
+}
+
+void NormalisedFit::RankWithCoverage(std::vector<Candidate>* ranked) {
+  problem_.coverage = coverage_.get();
+  for (Candidate& c : *ranked) {
+    coverage_->Refresh(c.outcome.x);
+    c.outcome.cost = internal::EvaluateFit(problem_, c.outcome.x, nullptr, nullptr);
+  }
+  problem_.coverage = nullptr;
+  std::stable_sort(ranked->begin(), ranked->end(), CheaperCandidate);
+}
+
+FitVector NormalisedFit::MixtureRounds(const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
+  const std::vector<Vector3d>& q = n_.q;
+  FitVector x = start;
+  for (int round = 0; round < o_.robust.rounds; ++round) {
+    internal::MixtureEStep(q, x, state);
+    problem_.weights.resize(q.size());
+    for (std::size_t i = 0; i < q.size(); ++i) problem_.weights[i] = std::sqrt(state->weights[i]);
+    const internal::SolveOutcome s = Solve(x, 1);
+    if (s.usable) x = s.x;
+  }
+  *log_likelihood = internal::MixtureEStep(q, x, state);
+  return x;
+}
+
+// The EM solution from the best candidate, then candidate switching (EMS): the symmetric
+// alternative of the EM solution and the runners-up each get the same EM rounds, and the one whose
+// points are likeliest under the mixture wins.
+FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Candidate>& ranked, FitResult* result) {
+  const FitOptions::Robust& ro = o_.robust;
+  const std::vector<Vector3d>& q = n_.q;
+  if (!ro.keep_loss) problem_.loss = FitLoss::kNone;
+  problem_.max_iterations = ro.iterations;
+  problem_.tolerance = ro.tolerance;
+  FitVector best = start;
+  double best_ll = -std::numeric_limits<double>::infinity();
+  auto try_start = [&](const FitVector& from) {
+    internal::MixtureState state;
+    double ll = 0.0;
+    const FitVector x = MixtureRounds(from, &state, &ll);
+    if (ll > best_ll) {
+      best_ll = ll;
+      best = x;
+      mixture_ = state;
+    }
+    return x;
+  };
+  const FitVector first = try_start(start);
+  if (o_.candidates.restarts && o_.exponents.prior != FitPrior::kSphere) {
+    std::vector<FitVector> alternatives;
+    if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
+    for (std::size_t i = 1; i < ranked.size() && i <= static_cast<std::size_t>(ro.switch_candidates); ++i)
+      alternatives.push_back(ranked[i].outcome.x);
+    for (const FitVector& a : alternatives) try_start(a);
+  }
+  result->outlier_model = "mixture";
+  result->mixture_log_likelihood = best_ll;
+  double sum_z = 0.0;
+  std::size_t above_half = 0;
+  for (double z : mixture_.weights) {
+    sum_z += z;
+    if (z > 0.5) ++above_half;
+  }
+  result->inlier_weight_share = sum_z / static_cast<double>(q.size());
+  result->inlier_weight_count = above_half;
+  result->mixture_sigma = mixture_.sigma * n_.scale;
+  result->mixture_outlier_share = mixture_.outlier_share;
+  for (std::size_t i = 0; i < q.size(); ++i) problem_.weights[i] = std::sqrt(mixture_.weights[i]);
+  return best;
+}
+
+void NormalisedFit::SetSizePrior(const FitVector& best, const internal::MixtureState& mixture) {
+  const double weight = o_.coverage.viewpoint.has_value() ? o_.size_prior.viewpoint_weight : o_.size_prior.weight;
+  if (weight > 0.0 && o_.robust.enabled) {
+    problem_.size_penalty = weight * mixture.sigma * mixture.sigma;
+  } else if (weight > 0.0) {
+    const std::vector<Vector3d>& q = n_.q;
+    std::vector<double> distance(q.size());
+    const FitFrame frame(best);
+    for (std::size_t i = 0; i < q.size(); ++i)
+      distance[i] = std::abs(FitResidual(FitCost::kRadial, frame, q[i], nullptr));
+    const double sigma = 1.4826 * Quantile(distance, 0.5);
+    problem_.size_penalty = weight * sigma * sigma;
+  }
+}
+
+internal::SolveOutcome NormalisedFit::SolveFinal(const CandidateRanking& candidates, FitResult* result) {
+  problem_.points = &n_.q;
+  problem_.coverage = coverage_.get();
+  FitVector best = candidates.best;
+  if (o_.robust.enabled) best = FitMixture(best, candidates.ranked, result);
+  SetSizePrior(best, mixture_);
+  problem_.max_iterations = o_.solve.max_iterations;
+  problem_.tolerance = o_.solve.tolerance;
+  problem_.noise_tolerance = o_.robust.enabled ? 0.0 : o_.solve.noise_tolerance;
+  internal::SolveOutcome final_solve = Solve(best, o_.solve.euclidean_rounds);
+  final_solve = TryAlternatives(final_solve, candidates.ranked, result);
+  result->point_evaluations = problem_.point_evaluations;
+  return final_solve;
+}
+
+internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome final_solve,
+                                                      const std::vector<Candidate>& ranked, FitResult* result) {
+  const int rounds = o_.solve.euclidean_rounds;
+  // A runner-up within the tie share gets its own final solve. Not with the outlier model, whose
+  // candidate switching already polishes the runner-up.
+  const double tie = o_.candidates.tie;
+  if (!o_.robust.enabled && tie > 0.0 && ranked.size() > 1 && final_solve.usable &&
+      ranked[1].outcome.cost < (1.0 + tie) * ranked[0].outcome.cost) {
+    const internal::SolveOutcome alternative = Solve(ranked[1].outcome.x, rounds);
+    result->tie_solved = true;
+    // The margin keeps the choice stable when both land on the same solid (an axis permutation
+    // of it, equal cost to rounding), so that a cloud in millimetres gives the same parameters.
+    if (alternative.usable && alternative.cost < (1.0 - 1e-6) * final_solve.cost) {
+      final_solve = alternative;
+      result->best_candidate = ranked[1].index;
+    }
+  }
+  if (final_solve.usable && o_.solve.clamp_factor > 0.0) {
+    if (const auto clamped = ClampedToData(final_solve.x, n_.q, o_.solve.clamp_factor)) {
+      const internal::SolveOutcome alternative = Solve(*clamped, rounds);
+      if (alternative.usable && alternative.cost < final_solve.cost) final_solve = alternative;
+    }
+  }
+  return final_solve;
+}
+
+// Step 5: the normalised solution x back in the cloud's frame and units, p = c0 + A (s q).
+Superquadric InCloudFrame(const FitVector& x, const NormalisedPoints& n) {
+  const Superquadric normalised = SuperquadricFromFitVector(x);
+  Superquadric out;
+  out.size = normalised.size * n.scale;
+  out.epsilon = normalised.epsilon;
+  out.center = n.frame.centroid + n.frame.axes * (normalised.center * n.scale);
+  out.rotation = NearestRotation(n.frame.axes * normalised.rotation);
+  return out;
+}
+
+// The RMS radial distance and the inlier share of the points as given.
+void MeasureDistances(const FitPoints& points, const FitOptions& o, FitResult* result) {
+  const Superquadric& out = result->superquadric;
+  double sum2 = 0.0;
+  std::size_t inliers = 0;
+  const double inlier_threshold = 3.0 * o.loss.scale * result->scale_m;
+  for (const Vector3d& p : points.given.empty() ? points.used : points.given) {
+    const double d = RadialDistance(out.size, out.epsilon, out.ObjectFromWorld(p));
+    sum2 += d * d;
+    if (d <= inlier_threshold) ++inliers;
+  }
+  result->rms_distance = std::sqrt(sum2 / points.used.size());
+  result->inlier_share = static_cast<double>(inliers) / points.used.size();
+}
+
 }  // namespace
 
 Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o) {
@@ -301,278 +719,13 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   result.points_in = cloud.size();
   result.viewpoint = o.coverage.viewpoint;
 
-  // 1. Deterministic subsets: the points of the final solve, and the smaller candidate set.
-  const std::size_t n_use = o.sampling.max_points == 0 ? cloud.size() : std::min(o.sampling.max_points, cloud.size());
-  std::vector<Vector3d> used;
-  used.reserve(n_use);
-  for (std::size_t i : RandomSubset(cloud.size(), n_use, o.sampling.seed)) used.push_back(cloud.points[i]);
-  if (o.sparse.neighbours > 0) {
-    const std::vector<bool> sparse = internal::SparsePoints(used, o.sparse.neighbours, o.sparse.factor);
-    std::vector<Vector3d> dense;
-    dense.reserve(used.size());
-    for (std::size_t i = 0; i < used.size(); ++i)
-      if (!sparse[i]) dense.push_back(used[i]);
-    // Keep everything when rejection would leave too little to fit (or a degenerate remainder).
-    if (dense.size() >= 11 && ValidateFitCloud(dense).ok()) {
-      result.sparse_dropped = used.size() - dense.size();
-      used = std::move(dense);
-    }
-  }
-  result.points_used = used.size();
-  // Denoising (FitOptions::denoise): the solves see the moved points; `given` keeps
-  // the points as given for the reported distances (empty when nothing was moved).
-  std::vector<Vector3d> given;
-  if (o.denoise.neighbours > 0 && !o.robust.enabled) {
-    internal::DenoisedPoints denoised = internal::DenoisePoints(used, o.denoise.neighbours, o.denoise.min_noise);
-    result.noise_sigma = denoised.noise_sigma;
-    result.denoised = denoised.applied;
-    if (denoised.applied) {
-      given = std::move(used);
-      used = std::move(denoised.points);
-    }
-  }
-
-  // With the outlier model, the initial frame, extents and candidates come from the dense core
-  // (FitOptions::robust.core_factor); the mixture then weighs all the used points.
-  std::vector<Vector3d> core;
-  if (o.robust.enabled && o.robust.core_factor > 0.0) {
-    core = internal::DenseCore(used, o.robust.core_neighbours, o.robust.core_factor);
-    if (core.size() < 11 || !ValidateFitCloud(core).ok() ||
-        static_cast<double>(used.size() - core.size()) < o.robust.core_min_share * static_cast<double>(used.size()))
-      core.clear();
-  }
-  const std::vector<Vector3d>& init = core.empty() ? used : core;
-
-  // 2. Normalisation: principal frame, and the scale s = largest robust half-extent.
-  const PrincipalAxes pa = ComputePrincipalAxes(init);
-  std::vector<Vector3d> q(used.size()), q_init(init.size());
-  for (std::size_t i = 0; i < used.size(); ++i) q[i] = pa.axes.transpose() * (used[i] - pa.centroid);
-  for (std::size_t i = 0; i < init.size(); ++i) q_init[i] = pa.axes.transpose() * (init[i] - pa.centroid);
-  Vector3d half, mid;
-  QuantileExtents(q_init, Matrix3d::Identity(), Vector3d::Zero(), &half, &mid);
-  const double scale = half.maxCoeff();
-  if (!(scale > 0.0)) return InvalidInput("the points have no extent");
-  result.scale_m = scale;
-  for (Vector3d& p : q) p /= scale;
-  for (Vector3d& p : q_init) p /= scale;
-  half /= scale;
-  mid /= scale;
-
-  internal::FitProblem problem;
-  problem.cost = o.solve.cost;
-  problem.loss = o.loss.kind;
-  problem.loss_scale = o.loss.scale;
-  problem.max_iterations = o.solve.max_iterations;
-  problem.tolerance = o.solve.tolerance;
-  problem.hessian = o.solve.ipopt_hessian;
-  if (o.support.plane.has_value()) {
-    // n . p + d with p = c0 + s A q: n' = A^T n, d' = (n . c0 + d) / s.
-    const Plane& plane = *o.support.plane;
-    problem.plane = Plane{pa.axes.transpose() * plane.normal, (plane.SignedDistance(pa.centroid)) / scale};
-    problem.plane_weight = o.support.weight;
-  }
-  // The visible-coverage term (fit_coverage.h) over all the used points. The candidates are solved
-  // without it (from the crude starts, frozen visible samples led them into worse basins: README)
-  // but ranked with it; the final solve has it.
-  std::unique_ptr<internal::CoverageTerm> coverage;
-  if (o.coverage.viewpoint.has_value())
-    coverage = std::make_unique<internal::CoverageTerm>(
-        q, pa.axes.transpose() * (*o.coverage.viewpoint - pa.centroid) / scale, o.coverage.samples,
-        o.coverage.dead_zone, o.coverage.cap, o.coverage.weight);
-  Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
-  EpsilonBounds(o, &eps_lo, &eps_hi);
-  // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
-  // it around the initial centre; rotation vectors are free within +-2 pi.
-  problem.lower << Vector3d::Constant(1e-3), eps_lo, mid - Vector3d::Constant(2.0), Vector3d::Constant(-2 * M_PI);
-  problem.upper << Vector3d::Constant(2.0), eps_hi, mid + Vector3d::Constant(2.0), Vector3d::Constant(2 * M_PI);
-  const Eigen::Vector2d eps_start =
-      Eigen::Vector2d(o.candidates.start_epsilon1, o.candidates.start_epsilon2).cwiseMax(eps_lo).cwiseMin(eps_hi);
-  // Partial views see only a shell: a zero extent along the view direction is no size guess.
-  const Vector3d size_start = half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
-
-  auto solve = [&](const FitVector& start, int rounds) {
-    problem.start = start.cwiseMax(problem.lower).cwiseMin(problem.upper);
-    internal::SolveOutcome s;
-    int iterations = 0;
-    for (int round = 0; round < (o.solve.cost == FitCost::kEuclidean ? rounds : 1); ++round) {
-      if (o.solve.cost == FitCost::kEuclidean)
-        problem.weights = internal::EuclideanWeights(*problem.points, problem.start);
-      if (problem.coverage != nullptr) coverage->Refresh(problem.start);
-      s = o.solve.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem) : internal::SolveWithCeres(problem);
-      iterations += s.iterations;
-      if (!s.usable) break;
-      problem.start = s.x;
-    }
-    s.iterations = iterations;
-    return s;
-  };
-  auto start_for_axis = [&](int k) {
-    FitVector x;
-    Vector3d size;
-    for (int c = 0; c < 3; ++c) size[c] = size_start[(k + 1 + c) % 3];
-    x << size, eps_start, mid, PermutationRotationVector(k);
-    return x;
-  };
-
-  // 3. Candidates on a small subset: each principal axis as the object's z; then, when the two
-  // other sizes are within a ratio 0.6-1.4 (EMS), the same fit turned 45 degrees about z with
-  // e2 -> 2 - e2 and the x-y sizes set to the 45 degree radius 2^((1 - e2) / 2) a.
-  FitVector best = start_for_axis(0);
-  struct Candidate {
-    internal::SolveOutcome outcome;
-    int index = 0;
-  };
-  std::vector<Candidate> candidates;
-  const auto by_cost = [](const Candidate& a, const Candidate& b) { return a.outcome.cost < b.outcome.cost; };
-  if (o.candidates.restarts) {
-    std::vector<Vector3d> q_small;
-    for (std::size_t i : RandomSubset(q_init.size(), std::min(o.candidates.points, q_init.size()), o.sampling.seed + 1))
-      q_small.push_back(q_init[i]);
-    problem.points = &q_small;
-    problem.max_iterations = o.candidates.iterations;
-    problem.tolerance = o.candidates.tolerance;
-    // Each candidate first gets `screen` iterations; only the `keep` cheapest then continue to
-    // `candidate_iterations` (successive halving: a basin that is clearly worse after a few
-    // steps rarely wins, and most of the candidates' time went into converging losers).
-    const int screen = o.candidates.screen_iterations;
-    const int keep = o.candidates.keep;
-    problem.max_iterations = screen > 0 ? screen : o.candidates.iterations;
-    auto consider = [&](const FitVector& start) {
-      Candidate c{solve(start, 1), result.restarts++};
-      if (c.outcome.usable) candidates.push_back(c);
-      return c.outcome;
-    };
-    for (int k = 0; k < 3; ++k) {
-      const internal::SolveOutcome s = consider(start_for_axis(k));
-      if (!s.usable || o.exponents.prior == FitPrior::kSphere) continue;
-      if (const auto turned = TurnedCandidate(s.x)) consider(*turned);
-    }
-    // Stable order by cost (ties by index) so that the choice is deterministic.
-    std::stable_sort(candidates.begin(), candidates.end(),
-                     by_cost);
-    if (screen > 0 && !candidates.empty()) {
-      problem.max_iterations = std::max(1, o.candidates.iterations - screen);
-      const std::size_t n_keep = std::min<std::size_t>(std::max(keep, 1), candidates.size());
-      for (std::size_t i = 0; i < n_keep; ++i) {
-        if (candidates[i].outcome.converged) continue;
-        const internal::SolveOutcome s = solve(candidates[i].outcome.x, 1);
-        if (s.usable) candidates[i].outcome = s;
-      }
-      std::stable_sort(candidates.begin(), candidates.begin() + static_cast<std::ptrdiff_t>(n_keep),
-                       by_cost);
-    }
-    // With a viewpoint: rank by data plus coverage, each candidate with its own visible samples.
-    if (coverage != nullptr) {
-      problem.coverage = coverage.get();
-      for (Candidate& c : candidates) {
-        coverage->Refresh(c.outcome.x);
-        c.outcome.cost = internal::EvaluateFit(problem, c.outcome.x, nullptr, nullptr);
-      }
-      problem.coverage = nullptr;
-      std::stable_sort(candidates.begin(), candidates.end(),
-                       by_cost);
-    }
-    if (!candidates.empty()) {
-      best = candidates.front().outcome.x;
-      result.best_candidate = candidates.front().index;
-    }
-  } else {
-    result.restarts = 1;
-  }
-
-  // 4. The final solve on all the used points.
-  problem.points = &q;
-  problem.coverage = coverage.get();
-  internal::MixtureState mixture;
-  if (o.robust.enabled) {
-    // The Gaussian-plus-uniform outlier model (fit_mixture.cpp): EM rounds from the best
-    // candidate, then candidate switching (EMS): the symmetric alternatives of the EM solution
-    // and the runner-up candidate each get the same EM rounds, and the one whose points are
-    // likeliest under the mixture wins.
-    if (!o.robust.keep_loss) problem.loss = FitLoss::kNone;
-    problem.max_iterations = o.robust.iterations;
-    problem.tolerance = o.robust.tolerance;
-    auto em = [&](const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
-      FitVector x = start;
-      for (int round = 0; round < o.robust.rounds; ++round) {
-        internal::MixtureEStep(q, x, state);
-        problem.weights.resize(q.size());
-        for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(state->weights[i]);
-        const internal::SolveOutcome s = solve(x, 1);
-        if (s.usable) x = s.x;
-      }
-      *log_likelihood = internal::MixtureEStep(q, x, state);
-      return x;
-    };
-    double best_ll = -std::numeric_limits<double>::infinity();
-    auto try_start = [&](const FitVector& start) {
-      internal::MixtureState state;
-      double ll = 0.0;
-      const FitVector x = em(start, &state, &ll);
-      if (ll > best_ll) {
-        best_ll = ll;
-        best = x;
-        mixture = state;
-      }
-      return x;
-    };
-    const FitVector first = try_start(best);
-    if (o.candidates.restarts && o.exponents.prior != FitPrior::kSphere) {
-      std::vector<FitVector> alternatives;
-      if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
-      for (std::size_t i = 1; i < candidates.size() && i <= static_cast<std::size_t>(o.robust.switch_candidates); ++i)
-        alternatives.push_back(candidates[i].outcome.x);
-      for (const FitVector& a : alternatives) try_start(a);
-    }
-    result.outlier_model = "mixture";
-    result.mixture_log_likelihood = best_ll;
-    double sum_z = 0.0;
-    std::size_t above_half = 0;
-    for (double z : mixture.weights) {
-      sum_z += z;
-      if (z > 0.5) ++above_half;
-    }
-    result.inlier_weight_share = sum_z / static_cast<double>(q.size());
-    result.inlier_weight_count = above_half;
-    result.mixture_sigma = mixture.sigma * scale;
-    result.mixture_outlier_share = mixture.outlier_share;
-    for (std::size_t i = 0; i < q.size(); ++i) problem.weights[i] = std::sqrt(mixture.weights[i]);
-  }
-  const double size_penalty = o.coverage.viewpoint.has_value() ? o.size_prior.viewpoint_weight : o.size_prior.weight;
-  if (size_penalty > 0.0 && o.robust.enabled) {
-    problem.size_penalty = size_penalty * mixture.sigma * mixture.sigma;
-  } else if (size_penalty > 0.0) {
-    std::vector<double> distance(q.size());
-    const FitFrame frame(best);
-    for (std::size_t i = 0; i < q.size(); ++i)
-      distance[i] = std::abs(FitResidual(FitCost::kRadial, frame, q[i], nullptr));
-    const double sigma = 1.4826 * Quantile(distance, 0.5);
-    problem.size_penalty = size_penalty * sigma * sigma;
-  }
-  problem.max_iterations = o.solve.max_iterations;
-  problem.tolerance = o.solve.tolerance;
-  problem.noise_tolerance = o.robust.enabled ? 0.0 : o.solve.noise_tolerance;  // FitOptions::solve.noise_tolerance
-  internal::SolveOutcome final_solve = solve(best, o.solve.euclidean_rounds);
-  // FitOptions::candidates.tie: a runner-up within the share gets its own final solve. Not with
-  // the outlier model, whose candidate switching already polishes the runner-up.
-  if (!o.robust.enabled && o.candidates.tie > 0.0 && candidates.size() > 1 && final_solve.usable &&
-      candidates[1].outcome.cost < (1.0 + o.candidates.tie) * candidates[0].outcome.cost) {
-    const internal::SolveOutcome alternative = solve(candidates[1].outcome.x, o.solve.euclidean_rounds);
-    result.tie_solved = true;
-    // The margin keeps the choice stable when both land on the same solid (an axis permutation
-    // of it, equal cost to rounding), so that a cloud in millimetres gives the same parameters.
-    if (alternative.usable && alternative.cost < (1.0 - 1e-6) * final_solve.cost) {
-      final_solve = alternative;
-      result.best_candidate = candidates[1].index;
-    }
-  }
-  if (final_solve.usable && o.solve.clamp_factor > 0.0) {
-    if (const auto clamped = ClampedToData(final_solve.x, q, o.solve.clamp_factor)) {
-      const internal::SolveOutcome alternative = solve(*clamped, o.solve.euclidean_rounds);
-      if (alternative.usable && alternative.cost < final_solve.cost) final_solve = alternative;
-    }
-  }
-  result.point_evaluations = problem.point_evaluations;
+  const FitPoints points = SelectPoints(cloud, o, &result);
+  const Expected<NormalisedPoints> normalised = Normalise(points);
+  if (!normalised.ok()) return normalised.status();
+  result.scale_m = normalised->scale;
+  NormalisedFit fit(o, *normalised);
+  const CandidateRanking candidates = fit.RankCandidates(&result);
+  const internal::SolveOutcome final_solve = fit.SolveFinal(candidates, &result);
   result.status = final_solve.status;
   result.converged = final_solve.converged;
   result.iterations = final_solve.iterations;
@@ -581,27 +734,12 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
     return SolverFailure("the " + std::string(FitSolverName(o.solve.solver)) + " solve failed (" + final_solve.status +
                          ")");
 
-  // 5. Back to the cloud's frame and units: p = R0 (s q) + c0.
-  const Superquadric n = SuperquadricFromFitVector(final_solve.x);
-  Superquadric& out = result.superquadric;
-  out.size = n.size * scale;
-  out.epsilon = n.epsilon;
-  out.center = pa.centroid + pa.axes * (n.center * scale);
-  out.rotation = NearestRotation(pa.axes * n.rotation);
-  const Status valid = ValidateSuperquadric(out);
+  result.superquadric = InCloudFrame(final_solve.x, *normalised);
+  const Status valid = ValidateSuperquadric(result.superquadric);
   if (!valid.ok()) return SolverFailure("the solve gave no valid superquadric: " + valid.message());
-
-  double sum2 = 0.0;
-  std::size_t inliers = 0;
-  const double inlier_threshold = 3.0 * o.loss.scale * scale;
-  for (const Vector3d& p : given.empty() ? used : given) {
-    const double d = RadialDistance(out.size, out.epsilon, out.ObjectFromWorld(p));
-    sum2 += d * d;
-    if (d <= inlier_threshold) ++inliers;
-  }
-  result.rms_distance = std::sqrt(sum2 / used.size());
-  result.inlier_share = static_cast<double>(inliers) / used.size();
-  if (o.support.plane.has_value()) result.lowest_point_height = LowestPointHeight(out, *o.support.plane);
+  MeasureDistances(points, o, &result);
+  if (o.support.plane.has_value())
+    result.lowest_point_height = LowestPointHeight(result.superquadric, *o.support.plane);
   result.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
   return result;
 }
