@@ -14,167 +14,218 @@
 #include "sq/io/json_io.h"
 #include "tool_io.h"
 
-int main(int argc, char** argv) {
-  return sq::cli::RunTool("sq-fit", [&]() -> int {
-    using namespace sq;
-    FitOptions o;
-    std::string output = "-", mesh_path, solver = FitSolverName(o.solve.solver), cost = FitCostName(o.solve.cost),
-                loss = FitLossName(o.loss.kind), prior = FitPriorName(o.exponents.prior),
-                hessian = FitHessianName(o.solve.ipopt_hessian);
-    bool no_restarts = false, parts = false;
-    PartsOptions po;
-    std::string table_path, viewpoint = "auto";
-    std::vector<double> plane, start_epsilon;
-    cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
-                        "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
-                        "or stdin) and writes the model as JSON: size, exponents, pose, and how the fit went.",
-                        "  sq-fit cloud.pcd -o model.json --mesh model.ply\n"
-                        "  sq-filter scene.pcd | sq-fit --prior box | sq-grasp -"});
-    t.Choice("solver", 0, "optimiser: ceres (Levenberg-Marquardt) or ipopt (interior point)", {"ceres", "ipopt"},
-             &solver);
-    t.Choice("cost", 0,
-             "residual: fe1 = sqrt(a1a2a3)(F^e1-1), eq2 = sqrt(a1a2a3)(F-1), radial = |p|(1-F^(-e1/2)), "
-             "euclidean = radial x cos(ray, normal)",
-             {"fe1", "eq2", "radial", "euclidean"}, &cost);
-    t.Flag("robust", 0,
-           "outlier model: Gaussian-plus-uniform mixture fitted by EM, with candidate switching and a start from "
-           "the densest points (--loss stays on top of the mixture's weights)",
-           &o.robust.enabled);
-    t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &loss);
-    t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss.scale, 1e-6,
-             1.0);
-    t.Double("size-prior", 0, "K", "weight of the smallest-model prior (scaled by the noise level; 0 = off)",
-             &o.size_prior.weight, 0.0, 1e6);
-    t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &prior);
-    t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.exponents.min, 0.01, 1.99);
-    t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.exponents.max, 0.01, 1.99);
-    t.Int("denoise-neighbours", 0, "K",
-          "moving-least-squares denoising: move each point onto a quadric fitted to its K nearest neighbours "
-          "when the measured noise exceeds --denoise-min-noise x the point spacing (0 = off; not with --robust)",
-          &o.denoise.neighbours, 0, 1000);
-    t.Double("denoise-min-noise", 0, "R", "least measured noise, as a share of the point spacing, that is denoised",
-             &o.denoise.min_noise, 0.0, 1e6);
-    t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.sampling.max_points);
-    t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &no_restarts);
-    t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidates.points, 11);
-    t.Doubles("start-epsilon", 0, "e1,e2", "exponents every candidate starts from, each in (0, 2) (default 1,1; 0.5,1 finds more cylinders seen from the side, README)", 2,
-              &start_epsilon);
-    t.Int("candidate-screen", 0, "N",
-          "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
-          &o.candidates.screen_iterations, 0, 100000);
-    t.Double(
-        "candidate-tie", 0, "T",
-        "also give the runner-up candidate a final solve when its cost is within (1 + T) of the best's (0 = never)",
-        &o.candidates.tie, 0.0, 1e6);
-    t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.solve.max_iterations, 1, 100000);
-    t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.solve.tolerance, 1e-14, 1.0);
-    t.Double("noise-tolerance", 0, "K",
-             "also stop the final Ceres solve when an iteration gains less than K x the noise level / N "
-             "(speed for accuracy: 0.3 about halves noisy fits, README)",
-             &o.solve.noise_tolerance, 0.0, 100.0);
-    t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &hessian);
-    t.String("table", 0, "FILE",
-             "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",
-             &table_path);
-    t.Doubles("plane", 0, "a,b,c,d", "support plane in the cloud's frame, normal towards the object", 4, &plane);
-    t.String("viewpoint", 0, "auto|X,Y,Z|pcd|none",
-             "camera centre in the cloud's frame and units: the model's surface facing it must be covered by "
-             "points. 'pcd': the input PCD's VIEWPOINT translation (required); 'auto': that translation when the "
-             "input is a PCD whose VIEWPOINT is not at the origin (a zero VIEWPOINT is what tools write that do "
-             "not know the sensor; for a cloud in the camera frame give 0,0,0); 'none': no camera",
-             &viewpoint);
-    t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support.weight, 1e-6, 1e12);
-    t.Flag("parts", 0,
-           "also split the cloud into parts, one superquadric each, merging parts one superquadric explains: "
-           "\"parts\" list in the JSON (\"superquadric\" stays the single fit of the whole cloud)",
-           &parts);
-    t.Int("parts-depth", 0, "D", "--parts: recursive principal-axis splits, at most 2^D parts", &po.max_depth, 0, 5);
-    t.Size("parts-min-points", 0, "N", "--parts: least points of a part (and of a segment to split)",
-           &po.min_points_per_part, 11);
-    t.Double("parts-tolerance", 0, "T",
-             "--parts: merge two parts when their union's mean distance is within (1 + T) of the worse part's",
-             &po.merge_tolerance, 0.0, 10.0);
-    t.Output(&output, "fitted-model JSON, '-' for stdout");
-    t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh (--parts: every part's)", &mesh_path);
-    t.Seed(&o.sampling.seed);
-    const auto parsed = t.Parse(argc, argv, 1);
-    if (parsed.exit_now) return parsed.exit_code;
-    o.solve.solver = *ParseFitSolver(solver);
-    o.solve.cost = *ParseFitCost(cost);
-    o.loss.kind = *ParseFitLoss(loss);
-    o.exponents.prior = *ParseFitPrior(prior);
-    o.solve.ipopt_hessian = *ParseFitHessian(hessian);
-    o.candidates.restarts = !no_restarts;
-    if (!start_epsilon.empty()) {
-      if (!(start_epsilon[0] > 0.0 && start_epsilon[0] < 2.0 && start_epsilon[1] > 0.0 && start_epsilon[1] < 2.0))
-        return cli::Fail(InvalidArgument("--start-epsilon: expected two exponents in (0, 2)"));
-      o.candidates.start_epsilon1 = start_epsilon[0];
-      o.candidates.start_epsilon2 = start_epsilon[1];
-    }
-    if (!plane.empty() && !table_path.empty()) return cli::Fail(InvalidArgument("give --table or --plane, not both"));
-    if (!plane.empty()) {
-      auto p = PlaneFromCoefficients(Eigen::Vector4d(plane[0], plane[1], plane[2], plane[3]));
-      if (!p.ok()) return cli::Fail(p.status().WithContext("--plane"));
-      o.support.plane = *p;
-    } else if (!table_path.empty()) {
-      auto doc = ReadJsonFile(table_path);
-      if (!doc.ok()) return cli::Fail(doc.status());
-      auto p = PlaneFromJson(*doc, DisplayName(table_path));
-      if (!p.ok()) return cli::Fail(p.status());
-      o.support.plane = *p;
-    }
-    const auto camera = cli::ParsePointOrKeyword("viewpoint", viewpoint, {"auto", "pcd", "none"});
-    if (!camera.ok()) return cli::Fail(camera.status());
-    if (camera->keyword.empty())
-      o.coverage.viewpoint = Eigen::Vector3d(camera->point[0], camera->point[1], camera->point[2]);
-    if (const Status s = ValidateFitOptions(o); !s.ok()) return cli::Fail(s);
+namespace {
 
-    const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
-    auto cloud = cli::LoadCloud(input);
-    if (!cloud.ok()) return cli::Fail(cloud.status());
-    if (camera->keyword == "pcd") {
-      if (!cloud->sensor_origin.has_value())
-        return cli::Fail(InvalidInput(DisplayName(input) + ": --viewpoint pcd: the input has no PCD VIEWPOINT line"));
-      o.coverage.viewpoint = *cloud->sensor_origin;
-    } else if (camera->keyword == "auto" && cloud->sensor_origin.has_value() && !cloud->sensor_origin->isZero()) {
-      o.coverage.viewpoint = *cloud->sensor_origin;
-    }
-    auto fit = FitSuperquadric(*cloud, o);
-    if (!fit.ok()) return cli::Fail(fit.status().WithContext(DisplayName(input)));
-    const FitResult& r = *fit;
-    cli::Info(DisplayName(input) + ": " + std::to_string(r.points_in) + " points (" + std::to_string(r.points_used) +
-              " used), " + FitSolverName(r.solver) + " " + r.status + ", " + std::to_string(r.iterations) +
-              " iterations, " + std::to_string(r.restarts) + " candidates, " + std::to_string(r.time_ms) + " ms");
-    nlohmann::json doc = r.ToJson();
-    std::vector<Superquadric> meshed = {r.superquadric};  // what --mesh writes
-    if (parts) {
-      auto split = FitParts(*cloud, PartFitterFor(o), po);
-      if (!split.ok()) return cli::Fail(split.status().WithContext(DisplayName(input) + ": --parts"));
-      std::vector<Superquadric> models;
-      nlohmann::json list = nlohmann::json::array();
-      for (const auto& part : split->parts) {
-        models.push_back(part.model);
-        list.push_back(part.ToJson());
-      }
-      meshed = models;
-      doc["parts"] = list;
-      nlohmann::json stats = split->ToJson();
-      // Every input point against each model's whole surface: the single fit and the union of parts.
-      stats["mean_distance_m"] = MeanDistanceToUnion(models, cloud->points);
-      stats["single_mean_distance_m"] = MeanDistanceToUnion({r.superquadric}, cloud->points);
-      doc["fit"]["parts"] = stats;
-      cli::Info(DisplayName(input) + ": " + std::to_string(split->parts.size()) + " parts (" +
-                std::to_string(split->leaves) + " leaves, " + std::to_string(split->merges) + " merges, " +
-                std::to_string(split->fits) + " fits), " + std::to_string(split->time_ms) + " ms");
-    }
-    if (!mesh_path.empty()) {
-      TriangleMesh mesh;
-      for (const auto& m : meshed) mesh.Append(MeshSuperquadric(m));
-      if (const Status s = WriteFileAtomically(mesh_path, EncodePlyMesh(mesh)); !s.ok()) return cli::Fail(s);
-    }
-    doc["input"] = DisplayName(input);
-    doc["frame"] = cloud->frame.empty() ? "input" : cloud->frame;
-    if (const Status s = WriteJsonFile(doc, output); !s.ok()) return cli::Fail(s);
-    return cli::kExitOk;
-  });
+using namespace sq;
+
+// The command line: the library options it binds directly, and the values it turns into them.
+struct Arguments {
+  FitOptions fit;
+  PartsOptions parts_options;
+  bool parts = false;
+  std::string output = "-", mesh_path;
+  // Choice names, read into `fit` after parsing.
+  std::string solver = FitSolverName(fit.solve.solver), cost = FitCostName(fit.solve.cost),
+              loss = FitLossName(fit.loss.kind), prior = FitPriorName(fit.exponents.prior),
+              hessian = FitHessianName(fit.solve.ipopt_hessian);
+  bool no_restarts = false;
+  std::vector<double> start_epsilon, plane;
+  std::string table_path, viewpoint = "auto";
+};
+
+void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
+  FitOptions& o = a.fit;
+  t.Choice("solver", 0, "optimiser: ceres (Levenberg-Marquardt) or ipopt (interior point)", {"ceres", "ipopt"},
+           &a.solver);
+  t.Choice("cost", 0,
+           "residual: fe1 = sqrt(a1a2a3)(F^e1-1), eq2 = sqrt(a1a2a3)(F-1), radial = |p|(1-F^(-e1/2)), "
+           "euclidean = radial x cos(ray, normal)",
+           {"fe1", "eq2", "radial", "euclidean"}, &a.cost);
+  t.Flag("robust", 0,
+         "outlier model: Gaussian-plus-uniform mixture fitted by EM, with candidate switching and a start from "
+         "the densest points (--loss stays on top of the mixture's weights)",
+         &o.robust.enabled);
+  t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &a.loss);
+  t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss.scale, 1e-6,
+           1.0);
+  t.Double("size-prior", 0, "K", "weight of the smallest-model prior (scaled by the noise level; 0 = off)",
+           &o.size_prior.weight, 0.0, 1e6);
+  t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &a.prior);
+  t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.exponents.min, 0.01, 1.99);
+  t.Double("max-epsilon", 0, "E", "highest exponent without a prior", &o.exponents.max, 0.01, 1.99);
+  t.Int("denoise-neighbours", 0, "K",
+        "moving-least-squares denoising: move each point onto a quadric fitted to its K nearest neighbours "
+        "when the measured noise exceeds --denoise-min-noise x the point spacing (0 = off; not with --robust)",
+        &o.denoise.neighbours, 0, 1000);
+  t.Double("denoise-min-noise", 0, "R", "least measured noise, as a share of the point spacing, that is denoised",
+           &o.denoise.min_noise, 0.0, 1e6);
+  t.Size("points", 'n', "N", "points used by the final solve (random subset; 0 = all)", &o.sampling.max_points);
+  t.Flag("no-restarts", 0, "solve from the principal-axis guess only (no symmetric candidates)", &a.no_restarts);
+  t.Size("candidate-points", 0, "N", "points used to rank the candidate initial guesses", &o.candidates.points, 11);
+  t.Doubles("start-epsilon", 0, "e1,e2",
+            "exponents every candidate starts from, each in (0, 2) (default 1,1; 0.5,1 finds more cylinders seen "
+            "from the side but is worse on some other views, docs/sq-fit.md)",
+            2, &a.start_epsilon);
+  t.Int("candidate-screen", 0, "N",
+        "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
+        &o.candidates.screen_iterations, 0, 100000);
+  t.Double("candidate-tie", 0, "T",
+           "also give the runner-up candidate a final solve when its cost is within (1 + T) of the best's (0 = never)",
+           &o.candidates.tie, 0.0, 1e6);
+  t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.solve.max_iterations, 1, 100000);
+  t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.solve.tolerance, 1e-14, 1.0);
+  t.Double("noise-tolerance", 0, "K",
+           "also stop the final Ceres solve when an iteration gains less than K x the noise level / N "
+           "(speed for accuracy: 0.3 cuts the time of noisy fits by about 40 %, docs/sq-fit.md)",
+           &o.solve.noise_tolerance, 0.0, 100.0);
+  t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &a.hessian);
+  t.String("table", 0, "FILE",
+           "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",
+           &a.table_path);
+  t.Doubles("plane", 0, "a,b,c,d", "support plane in the cloud's frame, normal towards the object", 4, &a.plane);
+  t.String("viewpoint", 0, "auto|X,Y,Z|pcd|none",
+           "camera centre in the cloud's frame and units: the model's surface facing it must be covered by "
+           "points. 'pcd': the input PCD's VIEWPOINT translation (required); 'auto': that translation when the "
+           "input is a PCD whose VIEWPOINT is not at the origin (a zero VIEWPOINT is what tools write that do "
+           "not know the sensor; for a cloud in the camera frame give 0,0,0); 'none': no camera",
+           &a.viewpoint);
+  t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support.weight, 1e-6, 1e12);
+}
+
+void DeclareOutputOptions(cli::OptionTable& t, Arguments& a) {
+  PartsOptions& po = a.parts_options;
+  t.Flag("parts", 0,
+         "also split the cloud into parts, one superquadric each, merging parts one superquadric explains: "
+         "\"parts\" list in the JSON (\"superquadric\" stays the single fit of the whole cloud)",
+         &a.parts);
+  t.Int("parts-depth", 0, "D", "--parts: recursive principal-axis splits, at most 2^D parts", &po.max_depth, 0, 5);
+  t.Size("parts-min-points", 0, "N", "--parts: least points of a part (and of a segment to split)",
+         &po.min_points_per_part, 11);
+  t.Double("parts-tolerance", 0, "T",
+           "--parts: merge two parts when their union's mean distance is within (1 + T) of the worse part's",
+           &po.merge_tolerance, 0.0, 10.0);
+  t.Output(&a.output, "fitted-model JSON, '-' for stdout");
+  t.String("mesh", 0, "FILE.ply", "also write the fitted surface as a PLY mesh (--parts: every part's)", &a.mesh_path);
+  t.Seed(&a.fit.sampling.seed);
+}
+
+// The parsed choices, exponents and support plane into `a.fit`; returns the --viewpoint value
+// (a point is set in `a.fit` already, a keyword waits for the cloud).
+Expected<cli::PointOrKeyword> ResolveFitOptions(Arguments& a) {
+  FitOptions& o = a.fit;
+  o.solve.solver = *ParseFitSolver(a.solver);
+  o.solve.cost = *ParseFitCost(a.cost);
+  o.loss.kind = *ParseFitLoss(a.loss);
+  o.exponents.prior = *ParseFitPrior(a.prior);
+  o.solve.ipopt_hessian = *ParseFitHessian(a.hessian);
+  o.candidates.restarts = !a.no_restarts;
+  const std::vector<double>& e = a.start_epsilon;
+  if (!e.empty()) {
+    if (!(e[0] > 0.0 && e[0] < 2.0 && e[1] > 0.0 && e[1] < 2.0))
+      return InvalidArgument("--start-epsilon: expected two exponents in (0, 2)");
+    o.candidates.start_epsilon1 = e[0];
+    o.candidates.start_epsilon2 = e[1];
+  }
+  if (!a.plane.empty() && !a.table_path.empty()) return InvalidArgument("give --table or --plane, not both");
+  if (!a.plane.empty()) {
+    auto p = PlaneFromCoefficients(Eigen::Vector4d(a.plane[0], a.plane[1], a.plane[2], a.plane[3]));
+    if (!p.ok()) return p.status().WithContext("--plane");
+    o.support.plane = *p;
+  } else if (!a.table_path.empty()) {
+    auto doc = ReadJsonFile(a.table_path);
+    if (!doc.ok()) return doc.status();
+    auto p = PlaneFromJson(*doc, DisplayName(a.table_path));
+    if (!p.ok()) return p.status();
+    o.support.plane = *p;
+  }
+  auto camera = cli::ParsePointOrKeyword("viewpoint", a.viewpoint, {"auto", "pcd", "none"});
+  if (!camera.ok()) return camera.status();
+  if (camera->keyword.empty())
+    o.coverage.viewpoint = Eigen::Vector3d(camera->point[0], camera->point[1], camera->point[2]);
+  if (const Status s = ValidateFitOptions(o); !s.ok()) return s;
+  return camera;
+}
+
+// --viewpoint pcd|auto: the camera from the input PCD's VIEWPOINT line.
+Status ViewpointFromCloud(const std::string& keyword, const PointCloud& cloud, const std::string& input,
+                          FitOptions* o) {
+  if (keyword == "pcd") {
+    if (!cloud.sensor_origin.has_value())
+      return InvalidInput(DisplayName(input) + ": --viewpoint pcd: the input has no PCD VIEWPOINT line");
+    o->coverage.viewpoint = *cloud.sensor_origin;
+  } else if (keyword == "auto" && cloud.sensor_origin.has_value() && !cloud.sensor_origin->isZero()) {
+    o->coverage.viewpoint = *cloud.sensor_origin;
+  }
+  return Status::Ok();
+}
+
+// --parts: the multi-superquadric model beside the single fit `single`, into `doc` ("parts" and
+// fit.parts) and `meshed` (every part's superquadric).
+Status AddParts(const PointCloud& cloud, const std::string& input, const Arguments& a, const FitResult& single,
+                nlohmann::json* doc, std::vector<Superquadric>* meshed) {
+  auto split = FitParts(cloud, PartFitterFor(a.fit), a.parts_options);
+  if (!split.ok()) return split.status().WithContext(DisplayName(input) + ": --parts");
+  std::vector<Superquadric> models;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& part : split->parts) {
+    models.push_back(part.model);
+    list.push_back(part.ToJson());
+  }
+  *meshed = models;
+  (*doc)["parts"] = list;
+  nlohmann::json stats = split->ToJson();
+  // Every input point against each model's whole surface: the single fit and the union of parts.
+  stats["mean_distance_m"] = MeanDistanceToUnion(models, cloud.points);
+  stats["single_mean_distance_m"] = MeanDistanceToUnion({single.superquadric}, cloud.points);
+  (*doc)["fit"]["parts"] = stats;
+  cli::Info(DisplayName(input) + ": " + std::to_string(split->parts.size()) + " parts (" +
+            std::to_string(split->leaves) + " leaves, " + std::to_string(split->merges) + " merges, " +
+            std::to_string(split->fits) + " fits), " + std::to_string(split->time_ms) + " ms");
+  return Status::Ok();
+}
+
+int Run(int argc, char** argv) {
+  Arguments a;
+  cli::OptionTable t({"sq-fit", "[options] [INPUT|-] [-o OUT|-] [--mesh FILE.ply]",
+                      "Fits one superquadric to a single-view point cloud (PCD, PLY or x y z text, from a file "
+                      "or stdin) and writes the model as JSON: size, exponents, pose, and how the fit went.",
+                      "  sq-fit cloud.pcd -o model.json --mesh model.ply\n"
+                      "  sq-filter scene.pcd | sq-fit --prior box | sq-grasp -"});
+  DeclareFitOptions(t, a);
+  DeclareOutputOptions(t, a);
+  const auto parsed = t.Parse(argc, argv, 1);
+  if (parsed.exit_now) return parsed.exit_code;
+  const auto camera = ResolveFitOptions(a);
+  if (!camera.ok()) return cli::Fail(camera.status());
+
+  const std::string input = parsed.positional.empty() ? "-" : parsed.positional[0];
+  auto cloud = cli::LoadCloud(input);
+  if (!cloud.ok()) return cli::Fail(cloud.status());
+  if (const Status s = ViewpointFromCloud(camera->keyword, *cloud, input, &a.fit); !s.ok()) return cli::Fail(s);
+  auto fit = FitSuperquadric(*cloud, a.fit);
+  if (!fit.ok()) return cli::Fail(fit.status().WithContext(DisplayName(input)));
+  const FitResult& r = *fit;
+  cli::Info(DisplayName(input) + ": " + std::to_string(r.points_in) + " points (" + std::to_string(r.points_used) +
+            " used), " + FitSolverName(r.solver) + " " + r.status + ", " + std::to_string(r.iterations) +
+            " iterations, " + std::to_string(r.restarts) + " candidates, " + std::to_string(r.time_ms) + " ms");
+  nlohmann::json doc = r.ToJson();
+  std::vector<Superquadric> meshed = {r.superquadric};  // what --mesh writes
+  if (a.parts) {
+    if (const Status s = AddParts(*cloud, input, a, r, &doc, &meshed); !s.ok()) return cli::Fail(s);
+  }
+  if (!a.mesh_path.empty()) {
+    TriangleMesh mesh;
+    for (const auto& m : meshed) mesh.Append(MeshSuperquadric(m));
+    if (const Status s = WriteFileAtomically(a.mesh_path, EncodePlyMesh(mesh)); !s.ok()) return cli::Fail(s);
+  }
+  doc["input"] = DisplayName(input);
+  doc["frame"] = cloud->frame.empty() ? "input" : cloud->frame;
+  if (const Status s = WriteJsonFile(doc, a.output); !s.ok()) return cli::Fail(s);
+  return cli::kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return sq::cli::RunTool("sq-fit", [&]() -> int { return Run(argc, argv); });
 }
