@@ -1,4 +1,4 @@
-// Speed and peak memory of FitSuperquadric (README, "sq-fit"), single thread, on partial views of
+// Speed and peak memory of FitSuperquadric (docs/results.md, "sq-fit speed and memory"), single thread, on partial views of
 // a posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise) with 200 / 1,000 / 5,000 / 50,000
 // points, for both solvers, with or without restarts, and with the mixture outlier model
 // (`FitOptions::robust`), and with the camera known (`FitOptions::coverage.viewpoint`, the visible-coverage

@@ -10,6 +10,7 @@ packages=(
   build-essential cmake pkg-config make
   libeigen3-dev libpcl-dev coinor-libipopt-dev libceres-dev libyaml-cpp-dev nlohmann-json3-dev
   libopencv-dev liblzf-dev liblapack-dev libgtest-dev libgmock-dev libbenchmark-dev
+  python3   # scripts/results.sh and scripts/function_lengths.py (the FunctionLengths test)
   parallel  # sq-eval batch runs over local workers or ssh hosts (scripts/Makefile, docs/sq-eval.md)
 )
 missing=()

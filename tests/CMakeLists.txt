@@ -38,3 +38,12 @@ if(SQ_TOOLS)
   add_test(NAME DocsMatchToolHelp
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/docs_help_check.sh ${PROJECT_SOURCE_DIR}/docs ${SQ_TOOL_FILES})
 endif()
+
+# No function body in lib/ or tools/ over 150 lines (scripts/function_lengths.py): long functions
+# are split into named stages.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME FunctionLengths
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --max 150
+                   ${PROJECT_SOURCE_DIR}/lib ${PROJECT_SOURCE_DIR}/tools)
+endif()

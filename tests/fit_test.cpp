@@ -106,7 +106,7 @@ TEST(Fit, CleanViewsRecoverSizesAndSurface) {
 
 TEST(Fit, NoisyAndOutlierViewsStayClose) {
   // 2 mm noise, and 10 % uniform outliers, on the four shapes: the median over them must stay a
-  // few mm (a fit that ignores the problem is tens of mm off); see README for the full table.
+  // few mm (a fit that ignores the problem is tens of mm off); docs/results.md has the full table.
   std::vector<double> noisy_mm, outlier_mm;
   for (const Case& c : kCases) {
     const Superquadric truth = Truth(c);
@@ -273,7 +273,7 @@ TEST(Fit, JsonCarriesTheContractFields) {
 namespace sq {
 namespace {
 
-// The mixture outlier model (FitOptions::robust, issue 8) on 40 % uniform outliers around a clean
+// The mixture outlier model (FitOptions::robust) on 40 % uniform outliers around a clean
 // surface: the fit stays within a few mm and the mixture's own estimates are right (a clean
 // surface: sigma well below 1 mm; an outlier share and inlier weights near the true 40 % / 60 %
 // of the points left after the sparse-point rejection).

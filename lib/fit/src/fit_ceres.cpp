@@ -61,8 +61,8 @@ SolveOutcome SolveWithCeres(const FitProblem& problem) {
   ceres::Solver::Options options;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   // The 11 x 11 normal equations J^T J + D instead of a QR of the N x 11 Jacobian: 11 % fewer
-  // instructions for the whole fit (callgrind, 24 noisy 1,000-point views), the same Chamfer
-  // (README); the Levenberg-Marquardt damping keeps the small system well conditioned.
+  // instructions for the whole fit (callgrind, 24 noisy 1,000-point views), the same Chamfer;
+  // the Levenberg-Marquardt damping keeps the small system well conditioned.
   options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = problem.max_iterations;
   options.function_tolerance = problem.tolerance;

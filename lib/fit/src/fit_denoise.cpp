@@ -2,9 +2,9 @@
 // field fitted to its k nearest neighbours (Levin's MLS, as PCL's MovingLeastSquares with
 // polynomial order 2), gated by the noise level those same local fits measure.
 //
-// Why it helps (README, sq-fit): with 2 mm noise on a 3-12 cm object seen from one side, the
+// Why it helps (docs/results.md, the accuracy tables at 2 mm noise): with 2 mm noise on a 3-12 cm object seen from one side, the
 // global fit's cost has its minimum centimetres away in the hidden depth even when started from
-// the truth (issue 2's oracle runs). The local fits average each point with about 30 neighbours
+// the truth (fits started from the true shape drift as far). The local fits average each point with about 30 neighbours
 // under the prior that the surface is smooth at that scale, which cuts the noise about threefold
 // (radial error median 1.8 -> 0.7 mm on a noisy cylinder) before the superquadric sees it.
 //

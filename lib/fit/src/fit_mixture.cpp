@@ -1,4 +1,4 @@
-// The outlier model of `FitOptions::robust` (issue 8; after EMS, Liu et al., CVPR 2022): every
+// The outlier model of `FitOptions::robust` (after EMS, Liu et al., CVPR 2022): every
 // point is a surface point with Gaussian noise or an outlier spread uniformly around the object.
 //
 // On the signed radial distance d_i of point i to the current model (normalised units):
