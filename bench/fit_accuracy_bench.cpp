@@ -1,4 +1,4 @@
-// The accuracy table of sq-fit (README, "sq-fit"): single partial views of posed superquadrics
+// The accuracy table of sq-fit (docs/results.md, "sq-fit accuracy"): single partial views of posed superquadrics
 // with known truth, scored by the symmetric Chamfer distance between the full closed fitted and
 // true surfaces (SuperquadricChamfer), so that the occluded side counts.
 //
@@ -6,7 +6,7 @@
 // cylinder, ellipsoid, rounded box) = 24, each in a random pose seen from a random direction
 // 0.3-0.5 m away. The paper's Table I sizes are not reproduced here; the six sizes span 3-12 cm
 // semi-axes. Conditions: clean, 2 mm Gaussian noise,
-// 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise, and (issue 8) 20 % and 40 %
+// 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise, and 20 % and 40 %
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
 // Usage: fit_accuracy_bench [seeds=tune|report|N|N-M,...] [points=200,1000,5000] [solver=ceres|ipopt]
@@ -15,7 +15,7 @@
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
 //        [screen=12] [keep=1] [denoise_k=30] [denoise_min=0.1] [tie=0.05] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
-// seeds: tune (seed 1, what the defaults were tuned on), report (seed 1000, the README's table),
+// seeds: tune (seed 1, what the defaults were tuned on), report (seed 1000, held out from tuning),
 // or a comma-separated list of seeds and ranges (seeds=2-6: five more draws of the 24 shapes, 120
 // views, tuned on by nobody); the rows pool every view of every seed.
 // scenes=table stands every shape upright on the table z = 0 (random yaw) and views it from above
