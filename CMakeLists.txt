@@ -37,14 +37,17 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(MPI COMPONENTS C QUIET)
 # PCL without its io module: cloud files are read and written by lib/io/src/{pcd,ply}_reader.cpp and cloud_writers.cpp
 # (pcl_io links VTK, which would triple every tool's start-up time).
-find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search filters sample_consensus segmentation features)
+find_package(PCL 1.10 REQUIRED COMPONENTS common kdtree search sample_consensus)
 find_package(liblzf REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc calib3d)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # image files (sq/io/image_io.h)
+# FLANN's kd-tree, compiled into the filter module with PCL's templates, compresses with LZ4.
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 
 add_subdirectory(lib)
 add_subdirectory(tools)

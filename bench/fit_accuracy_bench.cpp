@@ -40,7 +40,7 @@
 #include "sq/fit/fit.h"
 #include "sq/fit/fit_cost.h"
 #include "sq/fit/fit_support.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 
 namespace {
 

@@ -29,24 +29,35 @@ find_package(LAPACK REQUIRED)
 # Eigen (poses and points) and nlohmann-json (the documents of docs/design.md) are the public
 # interface of every module; everything else stays private to the module that needs it.
 sq_add_module(core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json)
-sq_add_module(io PUBLIC sq_core PRIVATE liblzf::liblzf)
+sq_add_module(io PUBLIC sq_core PRIVATE liblzf::liblzf PkgConfig::STB)
 sq_add_module(solver PRIVATE Eigen3::Eigen PkgConfig::IPOPT LAPACK::LAPACK)
 # sq_solver kept as a dependency although fit calls nothing in it: its Ipopt clocks
 # (solver/src/ipopt_clock.cpp) must be loaded ahead of libipopt for the fit's Ipopt solves too.
-sq_add_module(fit PUBLIC sq_core PRIVATE sq_io -Wl,--no-as-needed sq_solver -Wl,--as-needed Ceres::ceres
-              PkgConfig::IPOPT ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
-target_include_directories(sq_fit SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(sq_fit PRIVATE ${PCL_DEFINITIONS})
+# Distances between clouds and surfaces (nearest neighbours, Chamfer, distance to a model), for the
+# fit's report and the scores; PCL's kd-tree.
+sq_add_module(metrics PUBLIC sq_core PRIVATE ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
+target_include_directories(sq_metrics SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(sq_metrics PRIVATE ${PCL_DEFINITIONS})
+sq_add_module(fit PUBLIC sq_core sq_metrics PRIVATE sq_io -Wl,--no-as-needed sq_solver -Wl,--as-needed Ceres::ceres
+              PkgConfig::IPOPT)
 sq_add_module(grasp PUBLIC sq_core PRIVATE sq_io sq_solver PkgConfig::IPOPT yaml-cpp)
+# PCL's filter, segmentation and sample-consensus classes are templates compiled here for the one
+# point type the steps use (PCL_NO_PRECOMPILE), not loaded from libpcl_segmentation, which needs
+# libpcl_features: loading those two costs 104 ms of CPU per process, libpcl_filters 28 ms, against
+# 10 ms for libpcl_common, kdtree, search and sample_consensus together (dlopen, perf stat).
 sq_add_module(filter PUBLIC sq_core PRIVATE sq_io
-              ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_FILTERS_LIBRARIES}
-              ${PCL_SAMPLE_CONSENSUS_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_FEATURES_LIBRARIES})
+              ${PCL_COMMON_LIBRARIES} ${PCL_KDTREE_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_SAMPLE_CONSENSUS_LIBRARIES}
+              PkgConfig::LZ4)
 target_include_directories(sq_filter SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-target_compile_definitions(sq_filter PRIVATE ${PCL_DEFINITIONS})
-sq_add_module(stereo PUBLIC sq_core PRIVATE sq_io ${OpenCV_LIBS} yaml-cpp)
+target_compile_definitions(sq_filter PRIVATE ${PCL_DEFINITIONS} PCL_NO_PRECOMPILE)
+sq_add_module(stereo PUBLIC sq_core sq_io PRIVATE ${OpenCV_LIBS} yaml-cpp)
 target_include_directories(sq_stereo SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-sq_add_module(eval PUBLIC sq_core sq_fit sq_grasp sq_filter PRIVATE sq_io)
-sq_add_module(render PUBLIC sq_core sq_eval PRIVATE ${OpenCV_LIBS})
+# eval: scenes, scores and comparisons; pipeline: the whole chain in process (sq-eval batch), kept
+# apart so that sq-eval's scene and score, run once per trial by batch evaluations, load no fit
+# solver and no PCL filter.
+sq_add_module(eval PUBLIC sq_core sq_metrics sq_grasp PRIVATE sq_io)
+sq_add_module(pipeline PUBLIC sq_core sq_eval sq_filter sq_fit sq_grasp PRIVATE sq_io)
+sq_add_module(render PUBLIC sq_core sq_eval PRIVATE sq_io ${OpenCV_LIBS})
 target_include_directories(sq_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 # sq::sq: every module, for programs that want the whole library (the tests, the benchmarks).

@@ -15,6 +15,8 @@
 # meshes) are skipped with a note when it is absent. --logs DIR keeps every command's raw output.
 #
 # Sections, in order, with their wall time on the shared 2-core machine (other builds running).
+#   startup   scripts/startup_bench.py: each tool's --version and whole sq-fit / sq-grasp /
+#             sq-eval score calls, a process per call, 21 runs each                     ~0.5 min
 # Without --full: 16 minutes at load average 3-5, 23 minutes at 5-7, 15.5 minutes of CPU (the
 # accuracy runs but the report seeds' go in pairs, one per core):
 #   fitspeed  fit_bench: Ceres, Ceres with the camera, Ipopt at 200 / 1,000 / 5,000 / 50,000
@@ -58,7 +60,7 @@ build=$(cd "$build" && pwd)
 out=${out:-$root/docs/results.md}
 case $out in /*) ;; *) out=$PWD/$out ;; esac
 shared=$(cd "$root/.." && pwd)/shared/data
-all_sections="fitspeed accuracy grasp filter stereo eval real"
+all_sections="startup fitspeed accuracy grasp filter stereo eval real"
 [ "$full" = 1 ] && all_sections="$all_sections heldout bigcloud makeeval"
 [ -n "$sections" ] && all_sections=${sections//,/ }
 for section in $all_sections; do
@@ -164,6 +166,11 @@ run_accuracy() {
   run acc_table "$b" scenes=table plane=1 seeds=report points=1000 conditions=clean,noise,outliers,both &
   run acc_sizes "$b" seeds=report points=200,5000 conditions=clean,noise,outliers &
   wait
+}
+
+run_startup() {
+  need "$(tool sq-fit)" "$(tool sq-grasp)" "$(tool sq-eval)" "$(tool sq-filter)" "$(tool stereo-cloud)" || return 0
+  run startup python3 scripts/startup_bench.py "$build" --runs 21 --json "$logs/startup.json"
 }
 
 run_fitspeed() {
@@ -941,6 +948,29 @@ if "eval" in sections_run:
         w("")
 
 # ---------------------------------------------------------------- real clouds
+if "startup" in sections_run:
+    section_head("startup", "Per-process cost: start-up and whole calls")
+    if "startup" in ran:
+        command("startup")
+        try:
+            st = json.loads(read("startup.json", "") or "null")
+        except json.JSONDecodeError:
+            st = None
+        if st:
+            w("A process per call, as shells and Makefiles run the tools; medians of 21 calls after one")
+            w("warm-up. CPU = user + system time of the process (what the machine's other load changes")
+            w("least); `work` = the `time_ms` the tool reports for its own work (sq-grasp: both hands), `beyond` =")
+            w("wall - work: loading, reading and writing.")
+            w("")
+            w("| call | wall ms | CPU ms | work ms | beyond ms |")
+            w("|---|---|---|---|---|")
+            for name, m in st["version"].items():
+                w(f"| `{name} --version` | {m['wall_ms']:.1f} | {m['cpu_ms']:.1f} | | |")
+            for name, m in st["calls"].items():
+                extra = f"{m['reported_ms']:.1f} | {m['overhead_ms']:.1f}" if "reported_ms" in m else " | "
+                w(f"| `{name}` (1,000 points) | {m['wall_ms']:.1f} | {m['cpu_ms']:.1f} | {extra} |")
+            w("")
+
 if "real" in sections_run:
     section_head("real", "sq-fit on real clouds (../shared/data)")
     ids = sorted(r for r in ran if r.startswith("real_"))
@@ -1020,7 +1050,7 @@ if "makeeval" in sections_run:
               f"{f2(c[3])} / {f2(i[3])} |")
         w("")
 
-DEFAULT = ["fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "real"]
+DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "real"]
 missing = [x for x in DEFAULT if x not in sections_run]
 if missing or full != "1":
     w("")

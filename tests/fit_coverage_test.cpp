@@ -17,7 +17,7 @@
 #include "sq/eval/synthetic_view.h"
 #include "sq/filter/filter.h"
 #include "sq/fit/fit.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 #include "sq/io/cloud_io.h"
 #include "test_support.h"
 

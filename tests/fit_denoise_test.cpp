@@ -10,7 +10,7 @@
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/eval/synthetic_view.h"
 #include "sq/fit/fit.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 
 namespace sq {
 namespace {

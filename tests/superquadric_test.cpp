@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 
 namespace sq {
 namespace {

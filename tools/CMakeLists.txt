@@ -10,6 +10,7 @@ set(SQ_TOOL_MODULES_sq-filter sq::sq_filter)
 set(SQ_TOOL_MODULES_sq-fit sq::sq_fit)
 set(SQ_TOOL_MODULES_sq-grasp sq::sq_grasp)
 set(SQ_TOOL_MODULES_sq-eval sq::sq_eval)
+set(SQ_TOOL_MODULES_sq-eval-batch sq::sq_pipeline)
 set(SQ_TOOL_MODULES_sq-eval-report sq::sq_render)
 
 # Every folder tools/<name>/ with a main.cpp becomes the program <name>.
@@ -30,7 +31,10 @@ foreach(dir ${SQ_TOOL_DIRS})
   endif()
 endforeach()
 set(SQ_TOOLS ${SQ_TOOLS} PARENT_SCOPE)
-# sq-eval runs sq-eval-report (the OpenCV part: aggregate, render): building one builds both.
-if(TARGET sq-eval AND TARGET sq-eval-report)
-  add_dependencies(sq-eval sq-eval-report)
-endif()
+# sq-eval runs its siblings sq-eval-report (aggregate, render) and sq-eval-batch (batch): building
+# sq-eval builds them.
+foreach(sibling sq-eval-report sq-eval-batch)
+  if(TARGET sq-eval AND TARGET ${sibling})
+    add_dependencies(sq-eval ${sibling})
+  endif()
+endforeach()

@@ -348,6 +348,20 @@ std::optional<int> RunSubcommand(int argc, char** argv,
   return std::nullopt;
 }
 
+int ExecSibling(const char* name, char** argv) {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  std::string path = name;
+  if (n > 0) {
+    self[n] = '\0';
+    const std::string dir(self);
+    path = dir.substr(0, dir.find_last_of('/') + 1) + name;
+  }
+  std::cout.flush();
+  execv(path.c_str(), argv);
+  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with " + g_program));
+}
+
 int RunTool(const char* name, const std::function<int()>& body) {
   g_program = name;
   // A closed pipe (EPIPE) and a file-size limit (EFBIG, `ulimit -f`, like a full disk) become write

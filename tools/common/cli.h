@@ -120,6 +120,11 @@ using SubcommandBody = int (*)(int argc, char** argv);
 std::optional<int> RunSubcommand(int argc, char** argv,
                                  const std::vector<std::pair<const char*, SubcommandBody>>& subcommands);
 
+// Replaces this process with the program `name` from this executable's own directory (sq-eval's
+// siblings: sq-eval-report, sq-eval-batch), passing argv unchanged. Returns only when that fails,
+// with the internal-error exit code and a message naming the program.
+int ExecSibling(const char* name, char** argv);
+
 // Runs a tool's body: ignores SIGPIPE (so a closed pipe is a write error, not a silent death),
 // sets the program name for messages, and turns an escaped exception into exit 1 with a message.
 int RunTool(const char* name, const std::function<int()>& body);

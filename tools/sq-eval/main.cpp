@@ -1,17 +1,15 @@
 // sq-eval: benchmark scenes with known truth, scores of fits and grasps against that truth, their
 // aggregation into tables and plots, and pictures. One subcommand per job; the logic is in the
-// library (scene.h, score.h, eval_pipeline.h, aggregate.h, plot.h, render.h). aggregate and render
-// run the sibling program sq-eval-report (tools/sq-eval-report), the only one that loads OpenCV.
-#include <unistd.h>
+// library (scene.h, score.h, compare.h; scene_pipeline.h, aggregate.h, plot.h, render.h for the
+// siblings). aggregate and render run the sibling program sq-eval-report (tools/sq-eval-report),
+// batch runs sq-eval-batch (tools/sq-eval-batch).
 
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <iostream>
 #include <sstream>
 
-#include "batch.h"
 #include "cli.h"
 #include "compare_command.h"
 #include "sq/eval/scene.h"
@@ -33,28 +31,14 @@ const char* kSubcommands =
     "  score      score a fit (and a grasp) against a scene's truth\n"
     "  aggregate  many score files -> CSV, Markdown report, PNG plots (runs sq-eval-report)\n"
     "  render     PNG picture of a cloud, its fitted superquadric and the hand poses (runs sq-eval-report)\n"
-    "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines\n"
+    "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines (runs sq-eval-batch)\n"
     "  compare    two documents (fits, grasps, planes, clouds, scores, reports) within tolerances; exit 6 if they differ\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
 
-// aggregate and render draw PNGs with OpenCV, which costs every process that loads it about 0.25 s
-// of CPU at start-up (imgcodecs brings GDAL and some 150 shared libraries). They live in the
-// sibling program sq-eval-report, so that scene, score and batch, run thousands of times by a batch
-// evaluation, start in 0.1 s; `sq-eval aggregate|render ...` runs it with the same arguments.
-int RunReportTool(char** argv) {
-  char self[4096];
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  std::string path = "sq-eval-report";
-  if (n > 0) {
-    self[n] = '\0';
-    std::string dir(self);
-    path = dir.substr(0, dir.find_last_of('/') + 1) + "sq-eval-report";
-  }
-  std::cout.flush();
-  execv(path.c_str(), argv);
-  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with sq-eval"));
-}
-
+// aggregate and render draw with OpenCV, batch runs the whole chain in process (PCL's filters, Ceres,
+// Ipopt): each lives in a sibling program (sq-eval-report, sq-eval-batch) that `sq-eval SUBCOMMAND
+// ...` runs with the same arguments, so that scene, score and compare, run once per trial by batch
+// evaluations, load none of those libraries.
 int RunScene(int argc, char** argv) {
   OptionTable t({"sq-eval scene", "[options] -o CLOUD --truth TRUTH.json [--table TABLE.json]",
                  "Makes a benchmark scene in the iCub root frame (z up, x backwards): a true shape (a superquadric "
@@ -229,8 +213,10 @@ int main(int argc, char** argv) {
       OptionTable t({"sq-eval", "", "", ""});
       return t.Parse(argc, argv, 0).exit_code;
     }
-    if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0) return RunReportTool(argv);
-    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}, {"compare", RunCompare}}))
+    if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0)
+      return ExecSibling("sq-eval-report", argv);
+    if (std::strcmp(argv[1], "batch") == 0) return ExecSibling("sq-eval-batch", argv);
+    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"compare", RunCompare}}))
       return *code;
     std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;
     return kExitUsage;

@@ -8,7 +8,7 @@
 #include "sq/core/mesh.h"
 #include "sq/core/plane.h"
 #include "sq/fit/fit.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 #include "sq/fit/parts.h"
 #include "sq/io/file_io.h"
 #include "sq/io/json_io.h"

@@ -7,7 +7,7 @@
 
 #include "compare_format.h"
 #include "compare_internal.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 #include "sq/io/cloud_io.h"
 #include "sq/io/file_io.h"
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <utility>
 
+#include <Eigen/Geometry>  // cross()
+
 namespace sq {
 
 MeshInsideTest::MeshInsideTest(TriangleMesh mesh_in) : mesh_(std::move(mesh_in)) {

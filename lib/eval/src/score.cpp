@@ -8,7 +8,7 @@
 #include <random>
 
 #include "sq/core/random_draws.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 #include "sq/io/json_io.h"
 
 namespace sq {

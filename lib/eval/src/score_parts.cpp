@@ -7,7 +7,7 @@
 
 #include "sq/core/superquadric_union.h"
 #include "sq/eval/score.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 #include "sq/io/json_io.h"
 
 namespace sq {

@@ -11,7 +11,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "sq/fit/fit.h"
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 #include "sq/io/json_io.h"
 
 namespace sq {

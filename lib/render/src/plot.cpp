@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "sq/eval/aggregate.h"
+#include "render_png.h"
 
 namespace sq {
 
@@ -75,13 +75,7 @@ Expected<std::string> BoxPlotPng(const std::vector<PlotSeries>& series, const Bo
     }
     cv::line(img, {x50, y - half}, {x50, y + half}, red, 2);
   }
-  std::vector<uchar> png;
-  try {
-    cv::imencode(".png", img, png);
-  } catch (const cv::Exception& e) {
-    return Internal(std::string("PNG encoding failed: ") + e.what());
-  }
-  return std::string(png.begin(), png.end());
+  return internal::EncodeMatPng(img);
 }
 
 }  // namespace sq

@@ -4,8 +4,9 @@
 #include <cmath>
 #include <limits>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "render_png.h"
 
 namespace sq {
 namespace {
@@ -135,13 +136,7 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
     const cv::Scalar axis_colour[3] = {{0, 0, 230}, {0, 170, 0}, {230, 0, 0}};
     for (int k = 0; k < 3; ++k) canvas.Line(h.position, h.position + o.axis_length_m * h.rotation.col(k), axis_colour[k], 3);
   }
-  std::vector<uchar> png;
-  try {
-    cv::imencode(".png", canvas.image, png);
-  } catch (const cv::Exception& e) {
-    return Internal(std::string("PNG encoding failed: ") + e.what());
-  }
-  return std::string(png.begin(), png.end());
+  return internal::EncodeMatPng(canvas.image);
 }
 
 }  // namespace sq

@@ -1,4 +1,4 @@
-#include "sq/eval/eval_pipeline.h"
+#include "sq/pipeline/scene_pipeline.h"
 
 #include <chrono>
 #include <algorithm>

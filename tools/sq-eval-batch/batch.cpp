@@ -1,4 +1,4 @@
-// sq-eval batch: many scenes end to end in one program (sq/eval/eval_pipeline.h: scene -> filter ->
+// sq-eval batch: many scenes end to end in one program (sq/pipeline/scene_pipeline.h: scene -> filter ->
 // fit with each solver -> grasps of both hands -> scores), one JSON line per scene and solver,
 // streamed to the output in scene order so that memory stays flat. The Makefile runs one process
 // per step, which costs each step the program's start-up (about 0.1 s of CPU); for thousands of
@@ -24,7 +24,7 @@
 #include <sstream>
 
 #include "cli.h"
-#include "sq/eval/eval_pipeline.h"
+#include "sq/pipeline/scene_pipeline.h"
 #include "sq/io/file_io.h"
 #include "sq/io/json_io.h"
 #include "sq/io/mesh_io.h"

@@ -1,4 +1,4 @@
-#include "sq/fit/metrics.h"
+#include "sq/metrics/metrics.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,78 @@
+#include "sq/io/image_io.h"
+
+#include <gtest/gtest.h>
+
+namespace sq {
+namespace {
+
+// A binary PPM (P6) of two pixels, RGB (10, 20, 30) and (200, 100, 50): written by hand, so the
+// decoder is checked against bytes it did not produce.
+std::string TwoPixelPpm() {
+  std::string s = "P6\n2 1\n255\n";
+  for (int v : {10, 20, 30, 200, 100, 50}) s.push_back(char(v));
+  return s;
+}
+
+TEST(ImageIo, DecodesColourInBgrOrder) {
+  auto image = DecodeImage(TwoPixelPpm(), /*grey=*/false, "two.ppm");
+  ASSERT_TRUE(image.ok()) << image.status().message();
+  EXPECT_EQ(image->width, 2);
+  EXPECT_EQ(image->height, 1);
+  ASSERT_EQ(image->channels, 3);
+  EXPECT_EQ(image->data, (std::vector<std::uint8_t>{30, 20, 10, 50, 100, 200}));
+}
+
+TEST(ImageIo, GreyUsesBt601Weights) {
+  auto image = DecodeImage(TwoPixelPpm(), /*grey=*/true, "two.ppm");
+  ASSERT_TRUE(image.ok()) << image.status().message();
+  ASSERT_EQ(image->channels, 1);
+  // 0.299 R + 0.587 G + 0.114 B: 18.15 and 124.2, rounded as OpenCV's BGR2GRAY.
+  EXPECT_EQ(image->data, (std::vector<std::uint8_t>{18, 124}));
+}
+
+TEST(ImageIo, GreyFileReadAsColourIsReplicated) {
+  std::string pgm = "P5\n3 1\n255\n";
+  for (int v : {0, 77, 255}) pgm.push_back(char(v));
+  auto image = DecodeImage(pgm, /*grey=*/false, "g.pgm");
+  ASSERT_TRUE(image.ok()) << image.status().message();
+  EXPECT_EQ(image->data, (std::vector<std::uint8_t>{0, 0, 0, 77, 77, 77, 255, 255, 255}));
+}
+
+TEST(ImageIo, PngRoundTripIsExact) {
+  for (int channels : {1, 3}) {
+    Image in;
+    in.width = 7;
+    in.height = 5;
+    in.channels = channels;
+    for (int i = 0; i < in.width * in.height * channels; ++i) in.data.push_back(std::uint8_t((i * 37) % 256));
+    auto png = EncodePng(in);
+    ASSERT_TRUE(png.ok()) << png.status().message();
+    EXPECT_EQ(png->substr(1, 3), "PNG");
+    auto out = DecodeImage(*png, /*grey=*/channels == 1, "memory");
+    ASSERT_TRUE(out.ok()) << out.status().message();
+    EXPECT_EQ(out->width, 7);
+    EXPECT_EQ(out->height, 5);
+    EXPECT_EQ(out->data, in.data) << channels << " channels";
+  }
+}
+
+TEST(ImageIo, BadBytesNameTheFile) {
+  auto image = DecodeImage("this is not an image", false, "left.png");
+  ASSERT_FALSE(image.ok());
+  EXPECT_EQ(image.status().code(), StatusCode::kInvalidInput);
+  EXPECT_NE(image.status().message().find("left.png"), std::string::npos) << image.status().message();
+}
+
+TEST(ImageIo, EncodeRefusesOtherChannelCounts) {
+  Image two;
+  two.width = two.height = 1;
+  two.channels = 2;
+  two.data = {1, 2};
+  auto png = EncodePng(two);
+  ASSERT_FALSE(png.ok());
+  EXPECT_EQ(png.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_FALSE(EncodePng(Image{}).ok());
+}
+
+}  // namespace
+}  // namespace sq
