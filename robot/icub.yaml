@@ -5,7 +5,7 @@
 name: icub
 
 # Clouds and fitted models are taken to be in the root frame unless this 4x4 root_from_camera is
-# given (or sq-grasp --root-from-input overrides it).
+# given (or sq-grasp --root-from-input, --root-from-table or --head-joints overrides it).
 # root_from_camera: [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]
 
 table:
@@ -77,3 +77,42 @@ hands:
         - {name: wrist_prosup,          a: 0,          d: 0.1413,   alpha_deg: 90,  offset_deg: -90,  min_deg: -50,   max_deg: 50}
         - {name: wrist_pitch,           a: 0,          d: 0,        alpha_deg: 90,  offset_deg: 90,   min_deg: -65,   max_deg: 10}
         - {name: wrist_yaw,             a: 0.0625,     d: -0.02598, alpha_deg: 0,   offset_deg: 0,    min_deg: -25,   max_deg: 25}
+
+# sq-grasp --root-from-table: a cloud from a camera that is not the robot's is put on this table
+# with the model's centre over object_position (the benchmark scenes' object position, 0.3 m in
+# front of the waist) and the camera looking along view_direction (forward: -x).
+placement:
+  object_position: [-0.3, 0, -0.19]
+  view_direction: [-1, 0, 0]
+
+# sq-grasp --head-joints: the eyes as chains, torso + neck + eye (iKin iCubEye "v2": icub-main
+# src/libraries/iKin/src/iKinFwd.cpp, iCubEye::allocate, BSD-3-Clause; the table layout of the iCub
+# documentation, "iCub Forward Kinematics - Head"). Hardware joint limits. The last joint is the
+# eye's pan: version + vergence / 2 for the left eye, version - vergence / 2 for the right. iKin's
+# eye frame is the camera's optical frame (x right, y down, z forward; at zero joints it looks
+# along -x, tests/camera_pose_test.cpp), so the tool is the identity.
+eyes:
+  left:
+    base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
+    tool: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    joints:
+      - {name: torso_pitch, a: 0.032,   d: 0,       alpha_deg: 90,  offset_deg: 0,   min_deg: -22, max_deg: 84}
+      - {name: torso_roll,  a: 0,       d: -0.0055, alpha_deg: 90,  offset_deg: -90, min_deg: -39, max_deg: 39}
+      - {name: torso_yaw,   a: 0,       d: -0.2233, alpha_deg: -90, offset_deg: -90, min_deg: -59, max_deg: 59}
+      - {name: neck_pitch,  a: 0.0095,  d: 0,       alpha_deg: 90,  offset_deg: 90,  min_deg: -40, max_deg: 30}
+      - {name: neck_roll,   a: 0,       d: 0,       alpha_deg: -90, offset_deg: -90, min_deg: -70, max_deg: 60}
+      - {name: neck_yaw,    a: -0.0509, d: 0.08205, alpha_deg: -90, offset_deg: 90,  min_deg: -55, max_deg: 55}
+      - {name: eyes_tilt,   a: 0,       d: -0.034,  alpha_deg: -90, offset_deg: 0,   min_deg: -35, max_deg: 15}
+      - {name: eye_pan,     a: 0,       d: 0,       alpha_deg: 90,  offset_deg: -90, min_deg: -50, max_deg: 50}
+  right:
+    base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
+    tool: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+    joints:
+      - {name: torso_pitch, a: 0.032,   d: 0,       alpha_deg: 90,  offset_deg: 0,   min_deg: -22, max_deg: 84}
+      - {name: torso_roll,  a: 0,       d: -0.0055, alpha_deg: 90,  offset_deg: -90, min_deg: -39, max_deg: 39}
+      - {name: torso_yaw,   a: 0,       d: -0.2233, alpha_deg: -90, offset_deg: -90, min_deg: -59, max_deg: 59}
+      - {name: neck_pitch,  a: 0.0095,  d: 0,       alpha_deg: 90,  offset_deg: 90,  min_deg: -40, max_deg: 30}
+      - {name: neck_roll,   a: 0,       d: 0,       alpha_deg: -90, offset_deg: -90, min_deg: -70, max_deg: 60}
+      - {name: neck_yaw,    a: -0.0509, d: 0.08205, alpha_deg: -90, offset_deg: 90,  min_deg: -55, max_deg: 55}
+      - {name: eyes_tilt,   a: 0,       d: 0.034,   alpha_deg: -90, offset_deg: 0,   min_deg: -35, max_deg: 15}
+      - {name: eye_pan,     a: 0,       d: 0,       alpha_deg: 90,  offset_deg: -90, min_deg: -50, max_deg: 50}

@@ -1,10 +1,14 @@
 // sq-grasp: the hand pose for a fitted superquadric (paper Eq. 3), per hand of a robot file; on a
 // multi-part model (sq-fit --parts), per part within the hand's aperture (sq/grasp/grasp_parts.h).
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "cli.h"
+#include "sq/grasp/camera_pose.h"
 #include "sq/grasp/grasp.h"
 #include "sq/grasp/grasp_parts.h"
 #include "sq/grasp/robot.h"
@@ -50,14 +54,93 @@ Expected<std::vector<Superquadric>> LoadObstacles(const std::string& path) {
   return out;
 }
 
+std::string FormatPoint(const Vector3d& p) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.4f, %.4f, %.4f)", p.x(), p.y(), p.z());
+  return buf;
+}
+
 Plane ToRoot(const Plane& p_input, const Isometry3d& root_from_input) {
   const Vector3d n = root_from_input.linear() * p_input.normal;
   return {n, p_input.offset - n.dot(root_from_input.translation())};
 }
 
+// Where the input frame sits in the robot's root frame: one of --root-from-input (16 numbers or a
+// calibration file), --root-from-table (the table seen in the input frame put on the robot's) and
+// --head-joints (the robot's eye chain), else the robot file's root_from_camera, else identity.
+struct FrameArguments {
+  std::string root_from_input;
+  bool root_from_table = false;
+  std::vector<double> head_joints_deg;
+  std::string eye = "left";
+};
+
+bool LooksLikeNumbers(const std::string& text) {
+  return text.find(',') != std::string::npos && text.find_first_not_of("0123456789+-.eE, ") == std::string::npos;
+}
+
+Expected<Isometry3d> ResolveRootFromInput(const FrameArguments& f, const RobotDescription& robot,
+                                          const std::optional<Plane>& table_input, const Superquadric& model) {
+  const int given = !f.root_from_input.empty() + f.root_from_table + !f.head_joints_deg.empty();
+  if (given > 1) return InvalidArgument("give one of --root-from-input, --root-from-table and --head-joints");
+  if (LooksLikeNumbers(f.root_from_input)) {
+    std::vector<double> v;
+    for (std::size_t at = 0; at <= f.root_from_input.size();) {
+      const std::size_t comma = std::min(f.root_from_input.find(',', at), f.root_from_input.size());
+      v.push_back(std::strtod(f.root_from_input.substr(at, comma - at).c_str(), nullptr));
+      at = comma + 1;
+    }
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    if (v.size() == 16) m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(v.data());
+    if (v.size() != 16 || !m.allFinite() || !IsRotation(m.topLeftCorner<3, 3>(), 1e-4) ||
+        (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
+      return InvalidArgument("--root-from-input: expected 16 numbers, a rigid transform (rotation block, last row "
+                             "0 0 0 1), or a file");
+    Isometry3d out;
+    out.matrix() = m;
+    out.linear() = NearestRotation(m.topLeftCorner<3, 3>());
+    return out;
+  }
+  if (!f.root_from_input.empty()) return ReadRootFromCamera(f.root_from_input);
+  if (f.root_from_table) {
+    if (!table_input) return InvalidArgument("--root-from-table needs --table or --plane (the table in the input frame)");
+    if (!robot.table_root || !robot.placement_object_root)
+      return InvalidInput(robot.source + ": --root-from-table needs table.plane and placement.object_position");
+    TablePlacement p;
+    p.table_camera = *table_input;
+    p.table_root = *robot.table_root;
+    p.view_direction_root = robot.placement_view_direction_root;
+    p.anchor_camera = model.center;
+    p.anchor_root = *robot.placement_object_root;
+    return RootFromCameraOnTable(p);
+  }
+  if (!f.head_joints_deg.empty()) {
+    Eigen::VectorXd q(static_cast<Eigen::Index>(f.head_joints_deg.size()));
+    for (Eigen::Index i = 0; i < q.size(); ++i) q[i] = f.head_joints_deg[i] * M_PI / 180.0;
+    return RootFromEye(robot, f.eye, q);
+  }
+  return robot.root_from_camera.value_or(Isometry3d::Identity());
+}
+
+// The table in the input frame from --plane or --table, nullopt when neither is given.
+Expected<std::optional<Plane>> LoadTable(const std::vector<double>& plane, const std::string& table_path) {
+  if (!plane.empty()) {
+    auto p = PlaneFromCoefficients(Vector4d(plane[0], plane[1], plane[2], plane[3]));
+    if (!p.ok()) return p.status().WithContext("--plane");
+    return std::optional<Plane>(*p);
+  }
+  if (table_path.empty()) return std::optional<Plane>();
+  auto doc = ReadJsonFile(table_path);
+  if (!doc.ok()) return doc.status();
+  auto p = PlaneFromJson(*doc, DisplayName(table_path));
+  if (!p.ok()) return p.status();
+  return std::optional<Plane>(*p);
+}
+
 int Run(int argc, char** argv) {
   std::string robot_path, hand = "both", table_path, cost = "e1", mesh_path, obstacles_path, output = "-";
-  std::vector<double> plane, root_from_input, viewpoint;
+  std::vector<double> plane, viewpoint;
+  FrameArguments frame;
   double view_cone_deg = 45.0;
   GraspOptions options;
   bool no_stretch = false, no_ik = false, no_parts = false;
@@ -75,8 +158,16 @@ int Run(int argc, char** argv) {
   t.String("table", 0, "FILE", "support plane JSON {\"plane\": [a,b,c,d]} in the input frame (sq-filter output)",
            &table_path);
   t.Doubles("plane", 0, "a,b,c,d", "support plane in the input frame, normal towards the object", 4, &plane);
-  t.Doubles("root-from-input", 0, "16 numbers", "4x4 row-major transform from the input frame to the robot root "
-            "frame (default: the robot file's root_from_camera, else identity)", 16, &root_from_input);
+  t.String("root-from-input", 0, "16 numbers|FILE", "4x4 row-major transform from the input frame to the robot root "
+           "frame, or a calibration file holding it (12 or 16 numbers, or JSON {\"root_from_camera\": 4x4}) "
+           "(default: the robot file's root_from_camera, else identity)", &frame.root_from_input);
+  t.Flag("root-from-table", 0, "the input frame is a camera's: put the table it saw (--table or --plane) on the robot "
+         "file's table.plane, the model's centre over placement.object_position, the camera looking along "
+         "placement.view_direction", &frame.root_from_table);
+  t.Doubles("head-joints", 0, "DEG,...", "the input frame is the camera of the robot's --eye at these joint angles "
+            "(the robot file's eyes chain, in its order; iCub: torso pitch, roll, yaw, neck pitch, roll, yaw, eyes "
+            "tilt, eye pan) [deg]", 0, &frame.head_joints_deg);
+  t.String("eye", 0, "NAME", "with --head-joints: the eye chain of the robot file (iCub: left or right)", &frame.eye);
   t.Choice("cost", 0, "cost form: e1 = (F^e1 - 1)^2, f = (F - 1)^2 (paper Eq. 3)", {"e1", "f"}, &cost);
   t.Int("points", 'L', "N", "points on the palm-side half of the hand ellipsoid (0: robot file)",
         &options.hand.num_points, 0, 10000);
@@ -109,31 +200,18 @@ int Run(int argc, char** argv) {
 
   auto robot = ReadRobotFile(robot_path);
   if (!robot.ok()) return cli::Fail(robot.status());
-  Isometry3d root_from = robot->root_from_camera.value_or(Isometry3d::Identity());
-  if (!root_from_input.empty()) {
-    Eigen::Matrix4d m = Eigen::Map<const Eigen::Matrix<double, 4, 4, Eigen::RowMajor>>(root_from_input.data());
-    if (!IsRotation(m.topLeftCorner<3, 3>(), 1e-4) || (m.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).norm() > 1e-9)
-      return cli::Fail(InvalidArgument("--root-from-input: expected a rigid transform (rotation block, last row 0 0 0 1)"));
-    root_from.matrix() = m;
-    root_from.linear() = NearestRotation(m.topLeftCorner<3, 3>());
-  }
-  if (const auto camera = cli::PointIfGiven(viewpoint)) options.viewpoint.position_root = root_from * *camera;
-  options.viewpoint.half_angle_rad = view_cone_deg * M_PI / 180.0;
   auto model = LoadModel(input);
   if (!model.ok()) return cli::Fail(model.status());
+  auto loaded_table = LoadTable(plane, table_path);
+  if (!loaded_table.ok()) return cli::Fail(loaded_table.status());
+  std::optional<Plane> table_input = *loaded_table, table_root;
+  auto resolved = ResolveRootFromInput(frame, *robot, table_input, model->whole);
+  if (!resolved.ok()) return cli::Fail(resolved.status());
+  const Isometry3d root_from = *resolved;
+  cli::Detail("root_from_input: camera (input origin) at " + FormatPoint(root_from.translation()) + " in the root frame");
+  if (const auto camera = cli::PointIfGiven(viewpoint)) options.viewpoint.position_root = root_from * *camera;
+  options.viewpoint.half_angle_rad = view_cone_deg * M_PI / 180.0;
 
-  std::optional<Plane> table_input, table_root;
-  if (!plane.empty()) {
-    auto p = PlaneFromCoefficients(Vector4d(plane[0], plane[1], plane[2], plane[3]));
-    if (!p.ok()) return cli::Fail(p.status().WithContext("--plane"));
-    table_input = *p;
-  } else if (!table_path.empty()) {
-    auto doc = ReadJsonFile(table_path);
-    if (!doc.ok()) return cli::Fail(doc.status());
-    auto p = PlaneFromJson(*doc, DisplayName(table_path));
-    if (!p.ok()) return cli::Fail(p.status());
-    table_input = *p;
-  }
   if (table_input) {
     table_root = ToRoot(*table_input, root_from);
   } else if (robot->table_root) {

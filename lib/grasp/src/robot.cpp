@@ -190,6 +190,31 @@ Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* 
   return Status::Ok();
 }
 
+// The optional placement {object_position, view_direction} and eyes {name: chain} blocks.
+Status ParsePlacementAndEyes(const YAML::Node& root, RobotDescription* robot) {
+  if (root["placement"]) {
+    const YAML::Node p = root["placement"];
+    if (!p.IsMap()) return InvalidInput("placement: expected a map {object_position, view_direction}");
+    SQ_RETURN_IF_ERROR(Require(p, "object_position", "placement"));
+    Eigen::VectorXd v;
+    SQ_ASSIGN_OR_RETURN(v, Numbers(p["object_position"], 3, "placement.object_position"));
+    robot->placement_object_root = Vector3d(v);
+    if (p["view_direction"])
+      SQ_ASSIGN_OR_RETURN(robot->placement_view_direction_root,
+                          UnitVector(p["view_direction"], "placement.view_direction"));
+  }
+  if (root["eyes"]) {
+    const YAML::Node e = root["eyes"];
+    if (!e.IsMap() || e.size() == 0) return InvalidInput("eyes: expected a map of eye name to chain");
+    for (const auto& kv : e) {
+      DhChain chain;
+      SQ_RETURN_IF_ERROR(ParseChain(kv.second, "eyes." + kv.first.Scalar(), &chain));
+      robot->eyes[kv.first.Scalar()] = chain;
+    }
+  }
+  return Status::Ok();
+}
+
 Status ParseRobot(const YAML::Node& root, RobotDescription* robot) {
   if (!root.IsMap()) return InvalidInput("expected a YAML map with name, hands");
   if (root["name"] && root["name"].IsScalar()) robot->name = root["name"].Scalar();
@@ -216,6 +241,7 @@ Status ParseRobot(const YAML::Node& root, RobotDescription* robot) {
       robot->table_required = b;
     }
   }
+  SQ_RETURN_IF_ERROR(ParsePlacementAndEyes(root, robot));
   SQ_RETURN_IF_ERROR(Require(root, "hands", ""));
   const YAML::Node hands = root["hands"];
   if (!hands.IsMap() || hands.size() == 0) return InvalidInput("hands: expected a map of hand name to hand");

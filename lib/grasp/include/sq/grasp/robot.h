@@ -61,6 +61,14 @@ struct RobotDescription {
   // Clearance of every sampled point of H above the table [m].
   double table_margin_m = 0.01;
   std::vector<HandDescription> hands;  // in file order
+  // sq-grasp --root-from-table (sq/grasp/camera_pose.h): where the model's centre is put on the
+  // table [m, root frame; the height is ignored] and the direction the camera looks along (unit,
+  // root frame). Without an object position the file does not support --root-from-table.
+  std::optional<Vector3d> placement_object_root;
+  Vector3d placement_view_direction_root = -Vector3d::UnitX();
+  // The cameras as chains: root_from_eye(q), the end frame the camera's optical frame (x right,
+  // y down, z forward), by name ("left", "right").
+  std::map<std::string, DhChain> eyes;
 
   const HandDescription* FindHand(const std::string& name) const;
 };
