@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include "sq/stereo/stereo_chessboard.h"
+#include "sq/stereo/stereo_cloud.h"
+#include "sq/stereo/stereo_image.h"
 #include "sq/stereo/stereo_synthetic.h"
 #include "test_support.h"
 
@@ -49,6 +51,39 @@ TEST(StereoChessboard, BoardNotFoundNamesTheFile) {
   run = CalibrateStereoFromChessboards({dir + "/missing.png", dir + "/a", dir + "/b"}, files, ChessboardOptions{});
   ASSERT_FALSE(run.ok());
   EXPECT_NE(run.status().message().find("missing.png"), std::string::npos);
+}
+
+
+// The default depth range on a real pair: without it near-zero disparities put points tens of
+// kilometres away; with it nothing lies beyond 0.1 f B (one disparity pixel = 10 % of the depth).
+TEST(StereoChessboard, DefaultDepthRangeDropsTheFarPoints) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::SharedDataDir() + "/opencv/";
+  std::vector<std::string> left, right;
+  for (const char* n : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
+    left.push_back(dir + "left" + n + ".jpg");
+    right.push_back(dir + "right" + n + ".jpg");
+  }
+  Expected<StereoCalibrationRun> run = CalibrateStereoFromChessboards(left, right, ChessboardOptions{});
+  ASSERT_TRUE(run.ok()) << run.status().message();
+  Expected<Image> l = ReadImage(left[0]), r = ReadImage(right[0]);
+  ASSERT_TRUE(l.ok() && r.ok());
+  StereoCloudOptions all;
+  all.max_depth_m = 1e12;
+  Expected<StereoCloudResult> a = ComputeStereoCloud(run->calibration, *l, *r, Image(), all);
+  Expected<StereoCloudResult> d = ComputeStereoCloud(run->calibration, *l, *r, Image(), StereoCloudOptions{});
+  ASSERT_TRUE(a.ok() && d.ok());
+  const double cut = 0.1 * d->geometry.focal_px * d->geometry.baseline_m;
+  EXPECT_NEAR(d->max_depth_m, cut, 1e-9);
+  std::printf("cut %.3f m (f %.1f px, B %.4f m), %zu of %zu points kept\n", cut, d->geometry.focal_px,
+              d->geometry.baseline_m, d->finite_points, a->finite_points);
+  std::size_t far = 0, beyond = 0;
+  for (const Vector3d& p : a->cloud.points) far += p.allFinite() && p.z() > 50.0 ? 1 : 0;
+  for (const Vector3d& p : d->cloud.points)  // depth along the rectified axis, where the cut is
+    beyond += p.allFinite() && (d->geometry.rect_from_left * p).z() > cut * (1 + 1e-9) ? 1 : 0;
+  EXPECT_GT(far, 100u);  // measured: 1,001
+  EXPECT_EQ(beyond, 0u);
+  EXPECT_GT(d->finite_points, a->finite_points / 2);  // the board and the room stay
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "sq/stereo/stereo_cloud.h"
 #include "sq/stereo/stereo_synthetic.h"
@@ -194,6 +195,65 @@ TEST(StereoSynthetic, DeterministicOutput) {
     if (p.allFinite()) EXPECT_EQ(p, q);
     else EXPECT_FALSE(q.allFinite());
   }
+}
+
+
+// The default depth range: no point where one pixel of disparity changes the depth by more than
+// 10 % (d + doffs < 10 px), an explicit --max-depth instead when given; and the VIEWPOINT is the
+// left camera's centre in the output frame.
+TEST(StereoSynthetic, DefaultDepthRangeFromTheDisparityResolution) {
+  RectifiedGeometry g;
+  g.width = 4;
+  g.height = 1;
+  g.focal_px = 500.0;
+  g.cx_px = 2.0;
+  g.cy_px = 0.0;
+  g.baseline_m = 0.06;  // f B = 30 px m: the cut at 3 m (d + doffs = 10 px)
+  g.doffs_px = 2.0;
+  DisparityMap d;
+  d.width = 4;
+  d.height = 1;
+  d.values = {0.001f, 7.9f, 8.1f, 58.0f};  // depths 14.99 m, 3.03 m, 2.97 m, 0.5 m
+  StereoCloudOptions o;
+  EXPECT_NEAR(MaxDepthFor(o, g.focal_px, g.baseline_m), 3.0, 1e-12);
+  Isometry3d out_from_left = Isometry3d::Identity();
+  out_from_left.translation() = Vector3d(0.1, -0.2, 0.3);
+  PointCloud c = CloudFromDisparity(d, g, Image(), Image(), o, out_from_left, "out");
+  EXPECT_FALSE(c.points[0].allFinite());
+  EXPECT_FALSE(c.points[1].allFinite());
+  EXPECT_TRUE(c.points[2].allFinite());
+  EXPECT_TRUE(c.points[3].allFinite());
+  EXPECT_NEAR(c.points[3].z(), 0.3 + 0.5, 1e-9);
+  ASSERT_TRUE(c.sensor_origin.has_value());
+  EXPECT_LT((*c.sensor_origin - out_from_left.translation()).norm(), 1e-15);
+  o.max_depth_m = 1e9;  // an explicit range keeps everything
+  c = CloudFromDisparity(d, g, Image(), Image(), o, out_from_left, "out");
+  EXPECT_TRUE(c.points[0].allFinite());
+  o.max_depth_m = 0;
+  o.max_depth_step = 0.01;  // 1 %: d + doffs >= 100 px, z <= 0.3 m
+  c = CloudFromDisparity(d, g, Image(), Image(), o, out_from_left, "out");
+  EXPECT_FALSE(c.points[3].allFinite());
+  o.max_depth_step = 0;
+  EXPECT_EQ(ValidateStereoCloudOptions(o).code(), StatusCode::kInvalidArgument);
+
+  // The rendered pair (the scene 0.45-1.2 m away, f B = 42 px m: the cut at 4.2 m) keeps every
+  // point within 1.5 m and drops only far guesses.
+  const SyntheticStereoPair& pair = RectifiedPair();
+  StereoCloudOptions all = Defaults();
+  all.max_depth_m = 1e9;
+  Expected<StereoCloudResult> a = ComputeStereoCloud(pair.calibration, pair.left, pair.right, Image(), all);
+  Expected<StereoCloudResult> b = ComputeStereoCloud(pair.calibration, pair.left, pair.right, Image(), Defaults());
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NEAR(b->max_depth_m, 4.2, 1e-9);
+  std::size_t near_a = 0, near_b = 0, far_b = 0;
+  for (const Vector3d& p : a->cloud.points) near_a += p.allFinite() && p.z() < 1.5 ? 1 : 0;
+  for (const Vector3d& p : b->cloud.points) {
+    near_b += p.allFinite() && p.z() < 1.5 ? 1 : 0;
+    far_b += p.allFinite() && p.z() > 4.2 + 1e-9 ? 1 : 0;
+  }
+  EXPECT_EQ(near_a, near_b);
+  EXPECT_EQ(far_b, 0u);
+  std::printf("rendered pair: %zu of %zu points kept\n", b->finite_points, a->finite_points);
 }
 
 }  // namespace

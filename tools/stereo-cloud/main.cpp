@@ -99,6 +99,12 @@ int MakeSynthetic(const std::string& dir, double yaw_rad) {
   return kExitOk;
 }
 
+std::string FormatMetres(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", m);
+  return buf;
+}
+
 int Body(int argc, char** argv) {
   std::string calib_path, extrinsics_path, mask_path, frame = "left_camera_optical", output = "-", board = "9x6";
   std::string synthetic_dir;
@@ -125,7 +131,10 @@ int Body(int argc, char** argv) {
   t.String("mask", 'm', "FILE", "grey image of the left camera's size: pixels that are 0 get no point", &mask_path);
   t.Doubles("roi", 0, "X,Y,W,H", "keep only this rectangle of the rectified left image [px]; none = the whole image", 4, &roi);
   t.Double("min-depth", 0, "M", "nearest depth kept [m]; also bounds the disparity search when no hint is given", &o.min_depth_m, 0.0);
-  t.Double("max-depth", 0, "M", "farthest depth kept [m]", &o.max_depth_m, 0.0);
+  t.Double("max-depth", 0, "M", "farthest depth kept [m]; 0 = where one pixel of disparity changes the depth by "
+           "--max-depth-step of itself (f B step / 1 px)", &o.max_depth_m, 0.0);
+  t.Double("max-depth-step", 0, "FRACTION", "with --max-depth 0: the largest relative depth change per disparity "
+           "pixel kept, 0..1 (0.1: disparities of at least 10 px)", &o.max_depth_step, 1e-6, 1.0);
   t.Int("num-disparities", 'n', "N", "disparity search range [px], rounded up to 16; 0 = calibration's ndisp, else from --min-depth, else 128", &o.match.num_disparities, 0, 1024);
   t.Int("min-disparity", 0, "PX", "smallest disparity searched [px]", &o.match.min_disparity, -1024, 1024);
   t.Int("block-size", 0, "PX", "SGBM block side [px], odd", &o.match.block_size, 1, 11);
@@ -200,8 +209,8 @@ int Body(int argc, char** argv) {
   if (!r.ok()) return Fail(r.status().WithContext(DisplayName(calib_path)));
   Info(std::to_string(r->finite_points) + " of " + std::to_string(r->cloud.size()) + " points with depth (" +
        std::to_string(r->cloud.width) + "x" + std::to_string(r->cloud.height) + ", frame " + r->cloud.frame +
-       "), disparities 0.." + std::to_string(r->num_disparities) + ", " + std::to_string(r->filled_pixels) +
-       " filled; rectify " + std::to_string(int(r->rectify_ms)) + " ms, match " + std::to_string(int(r->match_ms)) +
+       "), disparities 0.." + std::to_string(r->num_disparities) + ", depth up to " + FormatMetres(r->max_depth_m) +
+       " m, " + std::to_string(r->filled_pixels) + " filled; rectify " + std::to_string(int(r->rectify_ms)) + " ms, match " + std::to_string(int(r->match_ms)) +
        " ms, cloud " + std::to_string(int(r->cloud_ms)) + " ms");
   return Finish(WriteCloud(r->cloud, output, OutputCloudFormat(format, output)));
 }

@@ -86,11 +86,17 @@ Image StereoRectifier::RectifyRight(const Image& image) const {
 
 Status ValidateStereoCloudOptions(const StereoCloudOptions& o) {
   SQ_RETURN_IF_ERROR(ValidateStereoMatchOptions(o.match));
-  if (!(o.min_depth_m >= 0) || !(o.max_depth_m > o.min_depth_m))
-    return InvalidArgument("the depth range must satisfy 0 <= min_depth < max_depth");
+  if (!(o.min_depth_m >= 0) || !(o.max_depth_m >= 0) || (o.max_depth_m > 0 && !(o.max_depth_m > o.min_depth_m)))
+    return InvalidArgument("the depth range must satisfy 0 <= min_depth < max_depth (max_depth 0: from the calibration)");
+  if (!(o.max_depth_step > 0 && o.max_depth_step <= 1))
+    return InvalidArgument("max_depth_step must be in (0, 1]");
   if (o.roi[0] < 0 || o.roi[1] < 0 || o.roi[2] < 0 || o.roi[3] < 0)
     return InvalidArgument("the region of interest must have non-negative x, y, width, height");
   return Status::Ok();
+}
+
+double MaxDepthFor(const StereoCloudOptions& o, double focal_px, double baseline_m) {
+  return o.max_depth_m > 0 ? o.max_depth_m : focal_px * std::abs(baseline_m) * o.max_depth_step;
 }
 
 PointCloud CloudFromDisparity(const DisparityMap& disparity, const RectifiedGeometry& g, const Image& colour,
@@ -119,6 +125,7 @@ PointCloud CloudFromDisparity(const DisparityMap& disparity, const RectifiedGeom
   Isometry3d out_from_rect = output_from_left;
   out_from_rect.linear() = output_from_left.linear() * g.rect_from_left.transpose();
   const double fb = g.focal_px * g.baseline_m;
+  const double max_depth_m = MaxDepthFor(options, g.focal_px, g.baseline_m);
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t i = std::size_t(v) * w + u;
@@ -132,7 +139,7 @@ PointCloud CloudFromDisparity(const DisparityMap& disparity, const RectifiedGeom
       const double d = disparity.values[i];
       if (!std::isfinite(d) || d + g.doffs_px <= 0) continue;
       const double z = fb / (d + g.doffs_px);
-      if (z < options.min_depth_m || z > options.max_depth_m) continue;
+      if (z < options.min_depth_m || z > max_depth_m) continue;
       const Vector3d p_rect((u - g.cx_px) * z / g.focal_px, (v - g.cy_px) * z / g.focal_px, z);
       cloud.points[i] = out_from_rect * p_rect;
     }
@@ -193,6 +200,7 @@ Expected<StereoCloudResult> ComputeStereoCloud(const StereoRectifier& rectifier,
   if (!match.ok()) return match.status();
   result.match_ms = MsSince(t1);
   result.num_disparities = match->num_disparities;
+  result.max_depth_m = MaxDepthFor(options, g.focal_px, g.baseline_m);
   result.matched_pixels = match->matched_pixels;
   result.filled_pixels = match->filled_pixels;
 
@@ -213,6 +221,7 @@ nlohmann::json StereoCloudResult::ToJson() const {
           {"frame", cloud.frame},
           {"finite_points", finite_points},
           {"num_disparities", num_disparities},
+          {"max_depth_m", max_depth_m},
           {"matched_pixels", matched_pixels},
           {"filled_pixels", filled_pixels},
           {"focal_px", geometry.focal_px},

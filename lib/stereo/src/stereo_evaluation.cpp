@@ -73,6 +73,8 @@ Expected<MiddleburyEvaluation> EvaluateMiddleburyPair(const std::string& folder,
   StereoCloudOptions o = options;
   o.override_output_transform = true;  // depth along the (rectified = left) optical axis
   o.output_from_left = Isometry3d::Identity();
+  // Every matched pixel is scored: no depth cut unless one is asked for.
+  if (o.max_depth_m == 0) o.max_depth_m = std::numeric_limits<double>::infinity();
   Expected<StereoCloudResult> result = ComputeStereoCloud(*calib, *left, *right, Image(), o);
   if (!result.ok()) return result.status().WithContext(folder);
 

@@ -61,7 +61,15 @@ struct StereoCloudOptions {
   // also bounds the disparity search when match.num_disparities is 0 and the calibration gives no
   // hint (d_max = f B / min_depth - doffs).
   double min_depth_m = 0.0;
-  double max_depth_m = std::numeric_limits<double>::infinity();
+  // 0 (the default): the farthest depth the disparity resolves, where one pixel of disparity
+  // changes the depth by `max_depth_step` of itself: dz / z = 1 px / (d + doffs), so the cut is
+  // z_max = f B max_depth_step / 1 px. Beyond it a match error of a pixel moves a point by more
+  // than that share of its depth, and near-zero disparities put points kilometres away (an
+  // OpenCV chessboard pair: 1,001 of 307,193 points beyond 50 m, the farthest at 25.9 km).
+  double max_depth_m = 0.0;
+  // With max_depth_m 0: the largest relative depth change of one disparity pixel kept, (0, 1].
+  // Default 0.1 (d + doffs >= 10 px).
+  double max_depth_step = 0.1;
   // Region of interest in the rectified left image [px]: x, y, width, height; width 0 = all.
   std::array<int, 4> roi = {0, 0, 0, 0};
   // Replaces the calibration's output_from_left when set (with its frame name).
@@ -72,12 +80,17 @@ struct StereoCloudOptions {
 
 Status ValidateStereoCloudOptions(const StereoCloudOptions& options);
 
+// The farthest depth kept for a rig of focal length `focal_px` and baseline `baseline_m`: the
+// options' max_depth_m when set, else f B max_depth_step (StereoCloudOptions::max_depth_m).
+double MaxDepthFor(const StereoCloudOptions& options, double focal_px, double baseline_m);
+
 struct StereoCloudResult {
   // Organized (rectified width x height), NaN where there is no depth, colour from the left image.
   PointCloud cloud;
   RectifiedGeometry geometry;
   std::size_t finite_points = 0;
   int num_disparities = 0;
+  double max_depth_m = 0.0;  // the depth cut applied (MaxDepthFor)
   std::size_t matched_pixels = 0;
   std::size_t filled_pixels = 0;
   double rectify_ms = 0.0;
