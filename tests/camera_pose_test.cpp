@@ -215,5 +215,32 @@ TEST(CameraPose, SqGraspRootFromTableAndFile) {
   EXPECT_EQ(test::Run(base + " --head-joints 0,0,0").exit_code, 2);
 }
 
+
+TEST(CameraPose, RobotFileBlocksAreCheckedByPath) {
+  const std::string text = test::ReadText(test::IcubYamlPath());
+  auto robot = ParseRobotYaml(text, "r.yaml");
+  ASSERT_TRUE(robot.ok());
+  ASSERT_TRUE(robot->placement_object_root.has_value());
+  EXPECT_LT((*robot->placement_object_root - Vector3d(-0.3, 0, -0.19)).norm(), 1e-12);
+  EXPECT_LT((robot->placement_view_direction_root - Vector3d(-1, 0, 0)).norm(), 1e-12);
+  EXPECT_EQ(robot->eyes.at("left").NumJoints(), 8);
+  const auto edited = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const auto at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    return ParseRobotYaml(t, "r.yaml");
+  };
+  auto a = edited("object_position: [-0.3, 0, -0.19]", "object_position: [-0.3, 0]");
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.status().message().find("r.yaml: placement.object_position"), std::string::npos) << a.status().message();
+  auto b = edited("view_direction: [-1, 0, 0]", "view_direction: [0, 0, 0]");
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("placement.view_direction"), std::string::npos) << b.status().message();
+  auto c = edited("{name: eyes_tilt,   a: 0,       d: -0.034", "{name: eyes_tilt,   a: zz,      d: -0.034");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("eyes.left.joints[6].a"), std::string::npos) << c.status().message();
+}
+
 }  // namespace
 }  // namespace sq

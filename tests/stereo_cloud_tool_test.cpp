@@ -68,6 +68,22 @@ TEST(StereoCloudTool, ExtrinsicsMoveTheCloud) {
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(c->cloud.size(), 1600u);  // the 40x40 region of interest, all on the object
   EXPECT_NEAR(Centroid(c->cloud).x(), 1.0, 0.02);
+  // The VIEWPOINT is the left camera's centre in the output frame, and sq-fit takes it (auto).
+  ASSERT_TRUE(c->cloud.sensor_origin.has_value());
+  EXPECT_LT((*c->cloud.sensor_origin - Vector3d(1.0, 0, 0)).norm(), 1e-12);
+  const test::RunResult f = test::Run(test::ToolPath("sq-fit") + " -q " + s + "/c.pcd");
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  const auto fit = nlohmann::json::parse(f.out);
+  ASSERT_TRUE(fit["fit"].contains("viewpoint")) << f.out;
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(fit["fit"]["viewpoint"][i].get<double>(), i == 0 ? 1.0 : 0.0, 1e-9);
+  // In the camera's own frame the camera is the origin: VIEWPOINT 0 0 0.
+  const test::RunResult o = test::Run(test::ToolPath("stereo-cloud") + " -q --calib " + d +
+                                      "/calib.yaml --roi 300,220,40,40 " + d + "/left.png " + d + "/right.png -o " + s +
+                                      "/o.pcd");
+  ASSERT_EQ(o.exit_code, 0) << o.err;
+  Expected<CloudReadResult> oc = ReadCloud(s + "/o.pcd");
+  ASSERT_TRUE(oc.ok() && oc->cloud.sensor_origin.has_value());
+  EXPECT_EQ(oc->cloud.sensor_origin->norm(), 0.0);
 }
 
 TEST(StereoCloudTool, BadInputsExitThreeWithoutOutput) {
