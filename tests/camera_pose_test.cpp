@@ -85,6 +85,13 @@ TEST(CameraPose, TableAndHeightGiveTheTrueTransform) {
   TablePlacement bad = p;
   bad.view_direction_root = Vector3d::UnitZ();
   EXPECT_EQ(RootFromCameraOnTable(bad).status().code(), StatusCode::kInvalidInput);
+  // A plane whose normal points away from the camera (PCL's tutorial plane of the mug scene,
+  // d = -0.5288) would put the camera under the table: refused.
+  TablePlacement flipped = p;
+  flipped.table_camera = p.table_camera.Flipped();
+  auto f = RootFromCameraOnTable(flipped);
+  EXPECT_EQ(f.status().code(), StatusCode::kInvalidInput);
+  EXPECT_NE(f.status().message().find("not above the table"), std::string::npos) << f.status().message();
 }
 
 // The iKin iCubEye v2 chain at zero joints, read off its table by hand: up 0.032 (torso pitch's a),

@@ -78,6 +78,11 @@ Expected<Isometry3d> TransformFromJson(const nlohmann::json& doc, const std::str
 }  // namespace
 
 Expected<Isometry3d> RootFromCameraOnTable(const TablePlacement& p) {
+  if (!(p.table_camera.offset > 0))
+    return InvalidInput("the camera (the input frame's origin) is not above the table plane (a x + b y + c z + d = " +
+                        std::to_string(p.table_camera.offset) +
+                        " at it): give the plane with its normal towards the objects and the camera, as sq-filter "
+                        "--table writes it");
   const Vector3d n_c = p.table_camera.normal.normalized();
   const Vector3d n_r = p.table_root.normal.normalized();
   auto heading_root = OnPlane(p.view_direction_root, n_r);

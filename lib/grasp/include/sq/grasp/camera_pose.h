@@ -28,7 +28,8 @@ struct TablePlacement {
   Vector3d anchor_camera = Vector3d::Zero();  // camera frame [m]
   Vector3d anchor_root = Vector3d::Zero();    // root frame [m]
 };
-// kInvalidInput when the view direction is (within 1 degree) along the table normal.
+// kInvalidInput when the camera is not above the table (table_camera.offset <= 0: the normal points
+// away from it) or the view direction is (within 1 degree) along the table normal.
 Expected<Isometry3d> RootFromCameraOnTable(const TablePlacement& placement);
 
 // root_from_camera of the robot's eye `eye` (a key of robot.eyes) at `joints_rad` (one per joint of
