@@ -112,7 +112,9 @@ Expected<Isometry3d> ResolveRootFromInput(const FrameArguments& f, const RobotDe
     p.view_direction_root = robot.placement_view_direction_root;
     p.anchor_camera = model.center;
     p.anchor_root = *robot.placement_object_root;
-    return RootFromCameraOnTable(p);
+    auto placed = RootFromCameraOnTable(p);
+    if (!placed.ok()) return placed.status().WithContext("--root-from-table");
+    return placed;
   }
   if (!f.head_joints_deg.empty()) {
     Eigen::VectorXd q(static_cast<Eigen::Index>(f.head_joints_deg.size()));
