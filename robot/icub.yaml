@@ -34,6 +34,7 @@ hands:
     pregrasp_offset: [-0.075, 0, -0.015]   # hand frame: back along x, away from the palm
     arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
       # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).
+      # sq-grasp's IK keeps the joints --joint-margin (5 deg) inside these limits where the pose allows.
       base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
       joints:
         - {name: torso_pitch,           a: 0.032,      d: 0,        alpha_deg: 90,  offset_deg: 0,    min_deg: 0,     max_deg: 30}
@@ -65,6 +66,7 @@ hands:
     pregrasp_offset: [-0.075, 0, 0.015]
     arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
       # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).
+      # sq-grasp's IK keeps the joints --joint-margin (5 deg) inside these limits where the pose allows.
       base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
       joints:
         - {name: torso_pitch,           a: 0.032,      d: 0,        alpha_deg: 90,  offset_deg: 0,    min_deg: 0,     max_deg: 30}

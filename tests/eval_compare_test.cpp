@@ -149,6 +149,25 @@ TEST(Compare, CatchesAPalmMoveATurnAndAFlagAndNamesTheCandidate) {
   EXPECT_TRUE(Names(r, "best.hand")) << Listing(r);
 }
 
+// The pregrasp's IK: its reachability compared when both documents have it, absent from one (an
+// older document) ignored; joint angles and joints_near_limit not compared.
+TEST(Compare, PregraspReachabilityComparedWhenBothHaveIt) {
+  auto with = GraspDoc();
+  for (auto& g : with["grasps"]) {
+    g["pregrasp"]["reachability"] = {{"reachable", true}, {"joint_angles_rad", {0.1, 0.2}}};
+    g["reachability"]["joints_near_limit"] = nlohmann::json::array();
+  }
+  EXPECT_TRUE(Compare(GraspDoc(), with).equal()) << Listing(Compare(GraspDoc(), with));
+  auto other = with;
+  other["grasps"][1]["pregrasp"]["reachability"]["joint_angles_rad"] = {0.3, 0.2};
+  other["grasps"][1]["reachability"]["joints_near_limit"] = {{{"name", "elbow"}, {"margin_rad", 0.01}}};
+  EXPECT_TRUE(Compare(with, other).equal()) << Listing(Compare(with, other));
+  other["grasps"][1]["pregrasp"]["reachability"]["reachable"] = false;
+  const auto r = Compare(with, other);
+  ASSERT_EQ(r.differences.size(), 1u) << Listing(r);
+  EXPECT_EQ(r.differences[0].path, "grasps[1].pregrasp.reachability.reachable");
+}
+
 TEST(Compare, CatchesATwoDegreePlaneTiltAndAnOffset) {
   const nlohmann::json table = {{"plane", {0.0, 0.0, 1.0, 0.19}}, {"inliers", 1200}};
   // The same plane written with a non-unit normal is equal.

@@ -148,6 +148,63 @@ TEST(Grasp, ChosenGraspsPassTheGeometricChecksAgainstTheTruth) {
   EXPECT_GE(ok, 19);
 }
 
+// The pregrasp gets its own IK, from the grasp's joints; joints near their limits are reported by
+// name; on the table scenes the margin leaves fewer hands with a joint within 2 deg of a limit,
+// as many reachable and as accurate.
+TEST(Grasp, PregraspIkAndJointsNearLimits) {
+  const RobotDescription robot = Icub();
+  const Plane table = IcubTable();
+  GraspOptions off;
+  off.reachability.ik.joint_limit_margin_rad = 0.0;
+  const double two_deg = 2.0 * M_PI / 180.0;
+  int reachable[2] = {0, 0}, near[2] = {0, 0}, pregrasp_reachable = 0;
+  double worst_error[2] = {0.0, 0.0};
+  for (const TableScene& scene : MakeTableScenes(1)) {
+    for (int with_margin = 0; with_margin < 2; ++with_margin) {
+      const GraspResult r = ComputeGrasps(scene.truth, table, robot, {"right", "left"}, with_margin ? GraspOptions{} : off);
+      ASSERT_TRUE(r.status.ok()) << scene.name;
+      for (const GraspCandidate& g : r.grasps) {
+        if (!g.feasible || !g.reach || !g.reach->reachable) continue;
+        const DhChain& arm = robot.FindHand(g.hand)->arm;
+        ++reachable[with_margin];
+        worst_error[with_margin] = std::max(worst_error[with_margin], g.reach->position_error_m);
+        if (!JointsNearLimits(arm, g.reach->joints_rad, two_deg).empty()) ++near[with_margin];
+        // Every joint reported, and only those, is within the margin of the limit it names.
+        const double margin = with_margin ? IkOptions{}.joint_limit_margin_rad : 1e-9;
+        int expected = 0;
+        for (int i = 0; i < arm.NumJoints(); ++i) {
+          const double q = g.reach->joints_rad[i];
+          if (std::min(q - arm.links[i].min_rad, arm.links[i].max_rad - q) <= margin) ++expected;
+        }
+        ASSERT_EQ(static_cast<int>(g.joints_near_limit.size()), expected) << scene.name;
+        for (const JointNearLimit& j : g.joints_near_limit) {
+          EXPECT_EQ(j.name, arm.links[j.index].name);
+          EXPECT_DOUBLE_EQ(j.value_rad, g.reach->joints_rad[j.index]);
+          EXPECT_NEAR(std::abs(j.value_rad - j.limit_rad), j.margin_rad, 1e-12);
+          EXPECT_LE(j.margin_rad, margin);
+        }
+        // The pregrasp's joints reach the pregrasp pose within the tolerance.
+        ASSERT_TRUE(g.pregrasp_reach.has_value());
+        const Isometry3d pre = arm.Forward(g.pregrasp_reach->joints_rad);
+        const double error = (pre.translation() - g.root_from_pregrasp.translation()).norm();
+        EXPECT_NEAR(error, g.pregrasp_reach->position_error_m, 1e-12);
+        if (with_margin && g.pregrasp_reach->reachable) {
+          ++pregrasp_reachable;
+          EXPECT_LT(error, IkOptions{}.reachable_position_m);
+          EXPECT_LT(RotationAngleBetween(pre.linear(), g.root_from_pregrasp.linear()), IkOptions{}.reachable_orientation_rad);
+        }
+      }
+    }
+  }
+  std::cout << "table scenes: reachable hands " << reachable[0] << " -> " << reachable[1] << ", with a joint within 2 deg "
+            << near[0] << " -> " << near[1] << ", worst position error " << worst_error[0] << " -> " << worst_error[1]
+            << " m, pregrasp reachable " << pregrasp_reachable << "\n";
+  EXPECT_GE(reachable[1], reachable[0]);
+  EXPECT_LT(near[1], near[0]);
+  EXPECT_LE(worst_error[1], std::max(worst_error[0], IkOptions{}.position_tolerance_m));
+  EXPECT_GE(pregrasp_reachable, reachable[1] * 8 / 10);
+}
+
 // CheckGrasp's checks on grasps computed on models FITTED (sq-fit's library, the scene's table as
 // support plane) to generated partial views, judged against the TRUE shape: a small deterministic
 // set, the six paper objects at 1 mm noise.

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "sq/grasp/kinematics.h"
@@ -106,6 +107,58 @@ TEST(Kinematics, IkReportsUnreachableTargets) {
   const IkResult r = SolveIk(arm, target, IkOptions{});
   EXPECT_FALSE(r.reachable);
   EXPECT_GT(r.position_error_m, 0.9);
+}
+
+// Targets whose IK without the margin ends with a joint at its limit (the arm has four joints
+// more than the pose needs): with the default margin every such joint leaves its limit by most of
+// the margin, the pose reached as closely.
+TEST(Kinematics, JointLimitMarginKeepsJointsOffTheirLimits) {
+  const DhChain arm = Icub().FindHand("right")->arm;  // a copy: Icub() is a temporary
+  IkOptions off;
+  off.joint_limit_margin_rad = 0.0;
+  const IkOptions on;  // the default margin, 5 deg
+  ASSERT_NEAR(on.joint_limit_margin_rad, 5.0 * M_PI / 180.0, 1e-12);
+  std::mt19937_64 rng(7);
+  int pinned = 0, freed = 0;
+  for (int k = 0; k < 40; ++k) {
+    Eigen::VectorXd q = RandomPosture(arm, rng);
+    const int j = k % 10;  // one joint of the true posture at a limit
+    q[j] = k % 2 == 0 ? arm.links[j].min_rad : arm.links[j].max_rad;
+    const Isometry3d target = arm.Forward(q);
+    const IkResult a = SolveIk(arm, target, off);
+    if (!(a.position_error_m < off.position_tolerance_m)) continue;
+    const auto at_limit = JointsNearLimits(arm, a.joints_rad, 1e-9);
+    if (at_limit.empty()) continue;
+    ++pinned;
+    const IkResult b = SolveIk(arm, target, on);
+    EXPECT_TRUE(b.reachable) << k;
+    EXPECT_LT(b.position_error_m, on.position_tolerance_m) << k;
+    EXPECT_LT(b.orientation_error_rad, on.orientation_tolerance_rad) << k;
+    bool all_free = true;
+    for (const JointNearLimit& p : at_limit) {
+      const DhLink& l = arm.links[p.index];
+      const double d = std::min(b.joints_rad[p.index] - l.min_rad, l.max_rad - b.joints_rad[p.index]);
+      if (d < 0.8 * on.joint_limit_margin_rad) all_free = false;
+    }
+    freed += all_free ? 1 : 0;
+  }
+  EXPECT_GE(pinned, 10);
+  EXPECT_GE(freed, pinned * 8 / 10) << freed << " of " << pinned;
+}
+
+TEST(Kinematics, JointsNearLimitsNamesTheJoint) {
+  const DhChain arm = Icub().FindHand("right")->arm;
+  Eigen::VectorXd q = arm.MidRange();
+  q[6] = arm.links[6].max_rad - 0.01;  // the elbow, 0.01 rad below its maximum
+  const auto near = JointsNearLimits(arm, q, 0.05);
+  ASSERT_EQ(near.size(), 1u);
+  EXPECT_EQ(near[0].name, "elbow");
+  EXPECT_EQ(near[0].index, 6);
+  EXPECT_DOUBLE_EQ(near[0].limit_rad, arm.links[6].max_rad);
+  EXPECT_NEAR(near[0].margin_rad, 0.01, 1e-12);
+  EXPECT_TRUE(JointsNearLimits(arm, q, 0.005).empty());
+  EXPECT_DOUBLE_EQ(JointLimitCost(arm, arm.MidRange(), 0.1), 0.0);
+  EXPECT_NEAR(JointLimitCost(arm, q, 0.04), std::pow(0.03 / 0.04, 2), 1e-12);
 }
 
 TEST(Kinematics, ValidateChainNamesTheLink) {

@@ -35,7 +35,17 @@ TEST(SqGraspTool, WritesTheGraspDocument) {
     EXPECT_TRUE(g["hand_ellipsoid"].contains("size"));
     EXPECT_TRUE(g["pregrasp"].contains("position"));
     EXPECT_TRUE(g["reachability"]["joints"].contains("elbow"));
+    ASSERT_TRUE(g["reachability"]["joints_near_limit"].is_array());
+    for (const auto& j : g["reachability"]["joints_near_limit"]) {
+      EXPECT_TRUE(g["reachability"]["joints"].contains(j["name"].get<std::string>()));
+      EXPECT_EQ(j["value_rad"].get<double>(), g["reachability"]["joints"][j["name"].get<std::string>()].get<double>());
+      EXPECT_LE(j["margin_rad"].get<double>(), 5.0 * M_PI / 180.0 + 1e-12);
+    }
+    ASSERT_TRUE(g["pregrasp"].contains("reachability"));
+    EXPECT_EQ(g["pregrasp"]["reachability"]["joint_angles_rad"].size(), 10u);
+    EXPECT_TRUE(g["pregrasp"]["reachability"]["position_error_m"].is_number());
   }
+  EXPECT_TRUE(doc["grasps"][doc["best"].get<int>()]["pregrasp"]["reachability"]["reachable"].get<bool>());
   const auto& best = doc["grasps"][doc["best"].get<int>()];
   EXPECT_TRUE(best["feasible"].get<bool>());
   EXPECT_TRUE(best["reachability"]["reachable"].get<bool>());
@@ -59,6 +69,7 @@ TEST(SqGraspTool, DeterministicAndFrameAware) {
       g.erase("time_ms");
       g.erase("solve_time_ms");
       g["reachability"].erase("time_ms");
+      g["pregrasp"]["reachability"].erase("time_ms");
     }
     return d.dump();
   };

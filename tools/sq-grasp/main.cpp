@@ -58,7 +58,7 @@ Plane ToRoot(const Plane& p_input, const Isometry3d& root_from_input) {
 int Run(int argc, char** argv) {
   std::string robot_path, hand = "both", table_path, cost = "e1", mesh_path, obstacles_path, output = "-";
   std::vector<double> plane, root_from_input, viewpoint;
-  double view_cone_deg = 45.0;
+  double view_cone_deg = 45.0, joint_margin_deg = 5.0;
   GraspOptions options;
   bool no_stretch = false, no_ik = false, no_parts = false;
   PartsGraspOptions parts_options;
@@ -95,6 +95,8 @@ int Run(int argc, char** argv) {
   t.Flag("no-parts", 0, "grasp the single \"superquadric\" of a multi-part model, ignoring its \"parts\"", &no_parts);
   t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);
   t.Flag("no-ik", 0, "skip the reachability check", &no_ik);
+  t.Double("joint-margin", 0, "DEG", "IK: keep every joint DEG from its limits where the pose allows (0: off); "
+           "joints still within DEG of a limit are listed in joints_near_limit", &joint_margin_deg, 0.0, 90.0);
   t.String("mesh", 0, "FILE.ply", "also write the posed hand ellipsoids and hand frame axes (PLY)", &mesh_path);
   t.Output(&output);
   auto parsed = t.Parse(argc, argv, 1);
@@ -105,6 +107,7 @@ int Run(int argc, char** argv) {
   options.cost = cost == "f" ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
   options.hand.stretch_for_lifting = !no_stretch;
   options.reachability.check = !no_ik;
+  options.reachability.ik.joint_limit_margin_rad = joint_margin_deg * M_PI / 180.0;
   options.hand.aperture_m = parts_options.aperture_m;
 
   auto robot = ReadRobotFile(robot_path);

@@ -61,6 +61,11 @@ Status CompareCandidate(const nlohmann::json& e, const nlohmann::json& a, const 
   CompareEqual(Field(e, "feasible"), Field(a, "feasible"), path + ".feasible", out);
   CompareEqual(Field(Field(e, "reachability"), "reachable"), Field(Field(a, "reachability"), "reachable"),
                path + ".reachability.reachable", out);
+  // The pregrasp's IK when both documents have one (older documents have none); joint angles and
+  // joints_near_limit are the IK's choice among equivalent postures, not compared.
+  const nlohmann::json pre_e = Field(Field(e, "pregrasp"), "reachability"), pre_a = Field(Field(a, "pregrasp"), "reachability");
+  if (pre_e.is_object() && pre_a.is_object())
+    CompareEqual(Field(pre_e, "reachable"), Field(pre_a, "reachable"), path + ".pregrasp.reachability.reachable", out);
   return Status::Ok();
 }
 

@@ -679,6 +679,14 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.hand_ellipsoid.rotation = b.r * e;
   c.root_from_pregrasp = c.root_from_hand;
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
+  const double near_limit_rad = std::max(o.reachability.ik.joint_limit_margin_rad, 1e-9);
+  if (c.reach) {
+    c.joints_near_limit = JointsNearLimits(hand.arm, c.reach->joints_rad, near_limit_rad);
+    if (o.reachability.pregrasp) {
+      c.pregrasp_reach = SolveIk(hand.arm, c.root_from_pregrasp, o.reachability.ik, c.reach->joints_rad);
+      c.pregrasp_joints_near_limit = JointsNearLimits(hand.arm, c.pregrasp_reach->joints_rad, near_limit_rad);
+    }
+  }
 
   c.palm_clearance_m = RadialClearance(object, b.t, nullptr);
   c.table_clearance_m = p.TableClearance(b.t, b.r);
@@ -730,6 +738,8 @@ Status ValidateGraspOptions(const GraspOptions& o) {
     return InvalidArgument("solver tolerances must be > 0");
   if (o.solver.max_iterations < 1) return InvalidArgument("solver.max_iterations: expected >= 1");
   if (o.starts.stop_after_reachable < 0) return InvalidArgument("starts.stop_after_reachable: expected >= 0");
+  if (!(o.reachability.ik.joint_limit_margin_rad >= 0.0) || !std::isfinite(o.reachability.ik.joint_limit_margin_rad))
+    return InvalidArgument("reachability.ik.joint_limit_margin_rad: expected >= 0");
   if (o.viewpoint.position_root && !o.viewpoint.position_root->allFinite())
     return InvalidArgument("viewpoint.position_root: expected finite numbers");
   if (o.viewpoint.starts < 1 || o.viewpoint.starts > 24) return InvalidArgument("viewpoint.starts: expected 1..24");
@@ -872,6 +882,28 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   return result;
 }
 
+namespace {
+
+// The "reachability" block of one IK solution.
+nlohmann::json ReachabilityJson(const IkResult& ik, const std::vector<std::string>& names,
+                                const std::vector<JointNearLimit>& near_limit) {
+  nlohmann::json joints = nlohmann::json::object();
+  for (std::size_t i = 0; i < names.size() && i < static_cast<std::size_t>(ik.joints_rad.size()); ++i)
+    joints[names[i]] = ik.joints_rad[i];
+  nlohmann::json near = nlohmann::json::array();
+  for (const JointNearLimit& j : near_limit)
+    near.push_back({{"name", j.name}, {"value_rad", j.value_rad}, {"limit_rad", j.limit_rad}, {"margin_rad", j.margin_rad}});
+  return {{"reachable", ik.reachable},
+          {"position_error_m", ik.position_error_m},
+          {"orientation_error_rad", ik.orientation_error_rad},
+          {"joint_angles_rad", ToJsonArray(ik.joints_rad)},
+          {"joints", joints},
+          {"joints_near_limit", near},
+          {"time_ms", ik.time_ms}};
+}
+
+}  // namespace
+
 nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& object_input,
                                  const std::optional<Plane>& table_input, const Isometry3d& root_from_input) {
   const Isometry3d input_from_root = root_from_input.inverse();
@@ -899,6 +931,8 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
                            {"stretched", c.stretched}};
     const Isometry3d pre = input_from_root * c.root_from_pregrasp;
     g["pregrasp"] = PoseJson(pre);
+    if (c.pregrasp_reach)
+      g["pregrasp"]["reachability"] = ReachabilityJson(*c.pregrasp_reach, c.joint_names, c.pregrasp_joints_near_limit);
     g["cost"] = Finite(c.cost);
     g["cost_form"] = c.cost_form;
     g["objective"] = Finite(c.objective);
@@ -920,15 +954,7 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
                         {"in_workspace", c.in_workspace},
                         {"approach_cones", cones}};
     if (c.reach) {
-      nlohmann::json joints = nlohmann::json::object();
-      for (std::size_t i = 0; i < c.joint_names.size() && i < static_cast<std::size_t>(c.reach->joints_rad.size()); ++i)
-        joints[c.joint_names[i]] = c.reach->joints_rad[i];
-      g["reachability"] = {{"reachable", c.reach->reachable},
-                           {"position_error_m", c.reach->position_error_m},
-                           {"orientation_error_rad", c.reach->orientation_error_rad},
-                           {"joint_angles_rad", ToJsonArray(c.reach->joints_rad)},
-                           {"joints", joints},
-                           {"time_ms", c.reach->time_ms}};
+      g["reachability"] = ReachabilityJson(*c.reach, c.joint_names, c.joints_near_limit);
     } else {
       g["reachability"] = nullptr;
     }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/SVD>
+
 namespace sq {
 namespace {
 
@@ -31,6 +33,35 @@ double RadicalInverse(int index, int base) {
 }
 
 constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
+
+// The joint-limit margin of link i: the option, at most half the joint's range.
+double LinkMargin(const DhLink& l, double margin) { return std::min(margin, 0.5 * (l.max_rad - l.min_rad)); }
+
+// The joint motion that halves every joint's shortfall from its margin (a Gauss-Newton step on the
+// joint-limit cost, damped by one half): towards the inside, zero for joints clear of their limits.
+Eigen::VectorXd MarginStep(const DhChain& chain, const Eigen::VectorXd& q, double margin) {
+  Eigen::VectorXd z = Eigen::VectorXd::Zero(chain.NumJoints());
+  if (margin <= 0.0) return z;
+  for (int i = 0; i < chain.NumJoints(); ++i) {
+    const DhLink& l = chain.links[i];
+    const double m = LinkMargin(l, margin);
+    const double below = q[i] - l.min_rad, above = l.max_rad - q[i];
+    if (below < m && below <= above) z[i] = 0.5 * (m - below);
+    else if (above < m) z[i] = -0.5 * (m - above);
+  }
+  return z;
+}
+
+// z projected onto the null space of the task Jacobian j (exact, rank from the singular values), so
+// that it moves no joint combination the pose depends on.
+Eigen::VectorXd NullSpaceProjection(const Eigen::Matrix<double, 6, Eigen::Dynamic>& j, const Eigen::VectorXd& z) {
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
+  const Eigen::VectorXd& sv = svd.singularValues();
+  Eigen::VectorXd out = z;
+  for (int r = 0; r < sv.size(); ++r)
+    if (sv[r] > 1e-6 * std::max(1.0, sv[0])) out -= svd.matrixV().col(r) * svd.matrixV().col(r).dot(z);
+  return out;
+}
 
 }  // namespace
 
@@ -97,8 +128,32 @@ Status ValidateDhChain(const DhChain& chain) {
   return Status::Ok();
 }
 
-IkResult SolveIk(const DhChain& chain, const Isometry3d& target, const IkOptions& o, const Eigen::VectorXd& initial) {
-  const auto t0 = std::chrono::steady_clock::now();
+std::vector<JointNearLimit> JointsNearLimits(const DhChain& chain, const Eigen::VectorXd& q, double within_rad) {
+  std::vector<JointNearLimit> out;
+  for (int i = 0; i < chain.NumJoints() && i < q.size(); ++i) {
+    const DhLink& l = chain.links[i];
+    const double below = std::max(0.0, q[i] - l.min_rad), above = std::max(0.0, l.max_rad - q[i]);
+    const double d = std::min(below, above);
+    if (d <= within_rad) out.push_back({i, l.name, q[i], below <= above ? l.min_rad : l.max_rad, d});
+  }
+  return out;
+}
+
+double JointLimitCost(const DhChain& chain, const Eigen::VectorXd& q, double margin_rad) {
+  if (margin_rad <= 0.0) return 0.0;
+  double cost = 0.0;
+  for (int i = 0; i < chain.NumJoints() && i < q.size(); ++i) {
+    const DhLink& l = chain.links[i];
+    const double m = LinkMargin(l, margin_rad);
+    const double d = std::min(q[i] - l.min_rad, l.max_rad - q[i]);
+    if (m > 0.0 && d < m) cost += std::pow((m - d) / m, 2);
+  }
+  return cost;
+}
+
+namespace {
+
+IkResult SolveIkStarts(const DhChain& chain, const Isometry3d& target, const IkOptions& o, const Eigen::VectorXd& initial) {
   const int n = chain.NumJoints();
   const Eigen::VectorXd lo = chain.MinLimits(), hi = chain.MaxLimits();
   const double k = o.orientation_weight_m_per_rad;
@@ -108,8 +163,13 @@ IkResult SolveIk(const DhChain& chain, const Isometry3d& target, const IkOptions
     *ori = RotationAngleBetween(reached.linear(), target.linear());
   };
 
+  // Starts meeting the tolerances rank by the joint-limit cost, then all by the weighted error.
+  auto converged = [&](double pos, double ori) {
+    return pos < o.position_tolerance_m && (k == 0.0 || ori < o.orientation_tolerance_rad);
+  };
   IkResult best;
   double best_score = std::numeric_limits<double>::infinity();
+  bool best_converged = false;
   for (int s = 0; s <= o.extra_starts; ++s) {
     Eigen::VectorXd q(n);
     if (s == 0) {
@@ -117,7 +177,8 @@ IkResult SolveIk(const DhChain& chain, const Isometry3d& target, const IkOptions
     } else {
       for (int i = 0; i < n; ++i) q[i] = lo[i] + (hi[i] - lo[i]) * (0.15 + 0.7 * RadicalInverse(s, kPrimes[i % 16]));
     }
-    int it = 0;
+    int it = 0, stalled = 0;
+    double last_cost = std::numeric_limits<double>::infinity();
     for (; it < o.max_iterations; ++it) {
       const Isometry3d reached = chain.Forward(q);
       Eigen::Matrix<double, 6, 1> e;
@@ -126,12 +187,27 @@ IkResult SolveIk(const DhChain& chain, const Isometry3d& target, const IkOptions
       e.tail<3>() = k * RotationVectorFromRotation(target.linear() * reached.linear().transpose());
       double pos, ori;
       errors(reached, &pos, &ori);
-      if (pos < o.position_tolerance_m && (k == 0.0 || ori < o.orientation_tolerance_rad)) break;
+      const Eigen::VectorXd z = MarginStep(chain, q, o.joint_limit_margin_rad);
+      const bool task_done = converged(pos, ori);
+      if (task_done && z.cwiseAbs().maxCoeff() < 1e-6) break;
+      // The pose reached and the joint-limit cost no longer falling (by 1e-4 over 3 steps): done.
+      if (z.cwiseAbs().maxCoeff() > 0.0) {
+        const double cost = JointLimitCost(chain, q, o.joint_limit_margin_rad);
+        stalled = task_done && cost > last_cost - 1e-4 ? stalled + 1 : 0;
+        if (stalled >= 3) break;
+        last_cost = std::min(last_cost, cost);
+      }
       Eigen::Matrix<double, 6, Eigen::Dynamic> j = chain.Jacobian(q);
       j.bottomRows<3>() *= k;
+      Eigen::VectorXd dz = Eigen::VectorXd::Zero(n);
+      if (z.cwiseAbs().maxCoeff() > 0.0) {
+        dz = NullSpaceProjection(j, z);
+        // Nothing left to gain within the limits: the task pins the joints in their margins.
+        if (task_done && dz.cwiseAbs().maxCoeff() < 1e-5) break;
+      }
       const Eigen::Matrix<double, 6, 6> jjt =
           j * j.transpose() + o.damping * o.damping * Eigen::Matrix<double, 6, 6>::Identity();
-      Eigen::VectorXd dq = j.transpose() * jjt.ldlt().solve(e);
+      Eigen::VectorXd dq = j.transpose() * jjt.ldlt().solve(e) + dz;
       // Keep steps small enough for the linearisation (0.3 rad per joint at most).
       const double m = dq.cwiseAbs().maxCoeff();
       if (m > 0.3) dq *= 0.3 / m;
@@ -142,19 +218,52 @@ IkResult SolveIk(const DhChain& chain, const Isometry3d& target, const IkOptions
     double pos, ori;
     errors(reached, &pos, &ori);
     const double score = pos + k * ori;
-    if (score < best_score) {
+    const bool conv = converged(pos, ori);
+    const double limit_cost = JointLimitCost(chain, q, o.joint_limit_margin_rad);
+    const bool better = conv != best_converged ? conv
+                        : conv && limit_cost != best.limit_cost ? limit_cost < best.limit_cost
+                                                                : score < best_score;
+    if (best.joints_rad.size() == 0 || better) {
       best_score = score;
+      best_converged = conv;
       best.joints_rad = q;
       best.reached = reached;
       best.position_error_m = pos;
       best.orientation_error_rad = ori;
+      best.limit_cost = limit_cost;
     }
     best.reachable = best.position_error_m < o.reachable_position_m &&
                      best.orientation_error_rad < o.reachable_orientation_rad;
-    if (pos < o.position_tolerance_m && ori < o.orientation_tolerance_rad) break;
+    if (best_converged && best.limit_cost == 0.0) break;
   }
-  best.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return best;
+}
+
+}  // namespace
+
+IkResult SolveIk(const DhChain& chain, const Isometry3d& target, const IkOptions& o, const Eigen::VectorXd& initial) {
+  const auto t0 = std::chrono::steady_clock::now();
+  IkResult r = SolveIkStarts(chain, target, o, initial);
+  const bool converged = r.position_error_m < o.position_tolerance_m &&
+                         (o.orientation_weight_m_per_rad == 0.0 || r.orientation_error_rad < o.orientation_tolerance_rad);
+  if (o.joint_limit_margin_rad > 0.0 && !converged) {
+    // A pose not met within the tolerances: the margin's null-space motion may have led a start
+    // into another basin (measured: a pregrasp 11 mm off, reachable without the margin), so the
+    // search without it is kept when it gets closer.
+    IkOptions plain = o;
+    plain.joint_limit_margin_rad = 0.0;
+    IkResult r0 = SolveIkStarts(chain, target, plain, initial);
+    const double k = o.orientation_weight_m_per_rad;
+    r0.iterations += r.iterations;
+    if (r0.position_error_m + k * r0.orientation_error_rad < r.position_error_m + k * r.orientation_error_rad) {
+      r0.limit_cost = JointLimitCost(chain, r0.joints_rad, o.joint_limit_margin_rad);
+      r = r0;
+    } else {
+      r.iterations = r0.iterations;
+    }
+  }
+  r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 }  // namespace sq

@@ -154,7 +154,11 @@ struct GraspReachabilityOptions {
   // `best`). GraspStartOptions::stop_after_reachable counts reachable candidates, so without the
   // check every start is tried.
   bool check = true;
-  IkOptions ik;  // the IK solver (kinematics.h)
+  IkOptions ik;  // the IK solver (kinematics.h); its joint_limit_margin_rad also says which joints
+                 // are reported near a limit (GraspCandidate::joints_near_limit)
+  // Also solve the IK of the pregrasp pose, from the grasp's joint angles (the arm moves between
+  // the two): GraspCandidate::pregrasp_reach.
+  bool pregrasp = true;
 };
 
 struct GraspOptions {
@@ -214,6 +218,11 @@ struct GraspCandidate {
   double obstacle_value = 0.0;           // min over obstacles and points of F^e1 - 1 (inf if none)
   bool in_workspace = true;
   std::optional<IkResult> reach;         // when reachability.check
+  // The joints of `reach` within the IK's joint_limit_margin_rad of a limit (at the limit when
+  // the margin is 0): the task pins them there.
+  std::vector<JointNearLimit> joints_near_limit;
+  std::optional<IkResult> pregrasp_reach;  // the pregrasp pose's IK (reachability.pregrasp)
+  std::vector<JointNearLimit> pregrasp_joints_near_limit;
   std::vector<std::string> joint_names;
   std::vector<Vector3d> points_root;     // the sampled points of H, root frame (for checks, meshes)
 };

@@ -66,6 +66,14 @@ struct IkOptions {
   // A pose counts as reachable when the solution's errors are below these (method.md section 6).
   double reachable_position_m = 0.01;
   double reachable_orientation_rad = 0.1;
+  // Keep every joint this far from its limits where the task allows [rad], >= 0; 0 turns it off.
+  // The secondary cost sum_i ((m_i - d_i) / m_i)^2 over the joints whose distance d_i to the nearer
+  // limit is below m_i = min(margin, half the joint's range) is descended in the null space of the
+  // task (exact projector), so it moves no joint the pose needs; a start that meets the tolerances
+  // with a lower cost is preferred; when no start meets them, the search without the margin is kept
+  // if it gets closer. Not 0: on the iCub clouds 13 of 14 reachable hands had a joint within 2 deg
+  // of a limit, 2 with it (docs/sq-grasp.md, "Joint limits"). Default 5 deg.
+  double joint_limit_margin_rad = 0.08726646259971647;
 };
 
 struct IkResult {
@@ -74,13 +82,29 @@ struct IkResult {
   double position_error_m = 0.0;     // |p_reached - p_target|
   double orientation_error_rad = 0.0;  // angle of R_reached^T R_target
   bool reachable = false;            // both errors under the IkOptions thresholds
+  double limit_cost = 0.0;           // the joint-limit cost at joints_rad (IkOptions::joint_limit_margin_rad)
   int iterations = 0;                // over all starts
   double time_ms = 0.0;
 };
 
+// A joint within some distance of one of its limits.
+struct JointNearLimit {
+  int index = 0;
+  std::string name;
+  double value_rad = 0.0;
+  double limit_rad = 0.0;   // the nearer limit
+  double margin_rad = 0.0;  // |value - limit| >= 0
+};
+// The joints of `q` within `within_rad` (>= 0) of a limit, in chain order.
+std::vector<JointNearLimit> JointsNearLimits(const DhChain& chain, const Eigen::VectorXd& q, double within_rad);
+
+// The joint-limit cost of IkOptions::joint_limit_margin_rad at q (0 when the margin is 0).
+double JointLimitCost(const DhChain& chain, const Eigen::VectorXd& q, double margin_rad);
+
 // Damped least squares on the 6-vector (position error, weighted rotation-vector error), joint
-// angles clamped to their limits after every step; several starts, the best (weighted error) kept.
-// `initial` may be empty (mid-range).
+// angles clamped to their limits after every step, plus the joint-limit cost's descent in the
+// task's null space; several starts, the best kept (those meeting the tolerances by the joint-limit
+// cost, the others by the weighted error). `initial` may be empty (mid-range).
 IkResult SolveIk(const DhChain& chain, const Isometry3d& root_from_target, const IkOptions& options,
                  const Eigen::VectorXd& initial = Eigen::VectorXd());
 
