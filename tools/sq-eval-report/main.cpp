@@ -121,23 +121,56 @@ int RunAggregate(int argc, char** argv) {
   return kExitOk;
 }
 
+// The iCub's eyes in its root frame (SceneOptions::camera_position): root-frame clouds are seen
+// from there.
+const Vector3d kIcubEyeRoot(-0.05, 0.0, 0.33);
+
+// A cloud in a camera's optical frame (z forward, y down): almost every point in front of z = 0.
+bool LooksLikeCameraFrame(const PointCloud& cloud) {
+  std::size_t finite = 0, ahead = 0;
+  for (const auto& p : cloud.points)
+    if (p.allFinite()) ++finite, ahead += p.z() > 0.05 ? 1 : 0;
+  return finite > 0 && ahead >= 0.95 * finite;
+}
+
+// The side the picture is taken from and the screen's up: the truth's camera, else the cloud's
+// non-zero PCD viewpoint, else the camera (origin) of a camera-frame cloud, else the iCub's eyes.
+void ChooseView(const std::string& frame, const PointCloud& cloud, const std::optional<PinholeCamera>& truth_camera,
+                RenderOptions* o) {
+  const bool camera_frame = frame == "camera" || (frame == "auto" && !truth_camera && LooksLikeCameraFrame(cloud));
+  const bool viewpoint = cloud.sensor_origin && cloud.sensor_origin->norm() > 0.0;
+  if (truth_camera) o->sensor = truth_camera->world_from_camera.translation();
+  else if (viewpoint) o->sensor = *cloud.sensor_origin;
+  else o->sensor = camera_frame ? Vector3d::Zero() : kIcubEyeRoot;
+  o->up = camera_frame ? Vector3d(0.0, -1.0, 0.0) : Vector3d::UnitZ();
+}
+
 int RunRender(int argc, char** argv) {
   OptionTable t({"sq-eval render", "--cloud CLOUD [--fit FIT.json] [--grasp GRASP.json] [--truth T.json] -o PNG",
-                 "Draws the cloud, the fitted superquadric (orange), each hand candidate's ellipsoid (green: the "
-                 "chosen one) with the hand frame's axes (x red, y green, z blue), the table (from --truth) and, "
-                 "with --show-truth, the true shape (a grey veil) from a chosen viewpoint, with a z-buffer, into a PNG (the paper's Figs. 9-10).",
+                 "Draws the cloud, the fitted superquadric (orange), the chosen hand's ellipsoid (green; every "
+                 "candidate with --all-grasps) with the hand frame's axes (x red, y green, z blue), the table (from "
+                 "--table or --truth, translucent) and, with --show-truth, the true shape (a grey veil), with a "
+                 "z-buffer and a legend, into a PNG (the paper's Figs. 9-10). Seen from the camera's side when it "
+                 "is known (--truth's camera, the PCD VIEWPOINT, the origin of a camera-frame cloud), else from "
+                 "the iCub's eyes.",
                  "sq-eval render --cloud c.pcd --fit fit.json --grasp grasp.json --truth t.json -o view.png"});
-  std::string cloud_path, fit_path, grasp_path, truth_path, output;
+  std::string cloud_path, fit_path, grasp_path, truth_path, table_path, frame = "auto", output;
   std::vector<double> eye, target;
   RenderOptions o;
-  bool show_truth = false;
+  bool show_truth = false, all_grasps = false, no_legend = false;
   t.String("cloud", 0, "FILE", "the point cloud", &cloud_path);
   t.String("fit", 0, "FILE", "sq-fit result", &fit_path);
   t.String("grasp", 0, "FILE", "sq-grasp result", &grasp_path);
-  t.String("truth", 0, "FILE", "truth file (adds the true shape and the table)", &truth_path);
-  t.Doubles("eye", 0, "X,Y,Z", "viewpoint [m]; default 0.45 m from the target, in front, above, to the left", 3, &eye);
+  t.String("truth", 0, "FILE", "truth file (adds the true shape, the table and the camera)", &truth_path);
+  t.String("table", 0, "FILE", "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter --table), drawn under the object",
+           &table_path);
+  t.Flag("all-grasps", 0, "draw every hand candidate (default: the chosen one)", &all_grasps);
+  t.Choice("frame", 0, "the cloud's frame: camera (optical, y down: drawn with the camera's up), root (z up), auto",
+           {"auto", "camera", "root"}, &frame);
+  t.Doubles("eye", 0, "X,Y,Z", "viewpoint [m]; default 0.45 m from the target towards the camera", 3, &eye);
   t.Doubles("target", 0, "X,Y,Z", "point looked at [m]; default the middle of the cloud", 3, &target);
   t.Flag("show-truth", 0, "draw the true shape from --truth", &show_truth);
+  t.Flag("no-legend", 0, "draw no legend", &no_legend);
   t.Int("width", 0, "PX", "image width", &o.width_px, 64, 4096);
   t.Int("height", 0, "PX", "image height", &o.height_px, 64, 4096);
   t.Double("focal", 0, "PX", "focal length", &o.focal_px, 1.0, 1e5);
@@ -147,6 +180,7 @@ int RunRender(int argc, char** argv) {
   if (output.empty()) return Fail(InvalidArgument("-o PNG is required"));
   o.eye = PointIfGiven(eye);
   o.target = PointIfGiven(target);
+  o.legend = !no_legend;
   RenderInput in;
   if (!cloud_path.empty()) {
     auto cloud = LoadCloud(cloud_path);
@@ -168,22 +202,34 @@ int RunRender(int argc, char** argv) {
     if (!j->contains("grasps") || !(*j)["grasps"].is_array())
       return Fail(InvalidInput(DisplayName(grasp_path) + ": grasps: expected a list"));
     // "best" is null when no candidate is feasible: then draw them all in file order.
-    const int best = j->contains("best") && (*j)["best"].is_number_integer() ? (*j)["best"].get<int>() : 0;
+    const bool has_best = j->contains("best") && (*j)["best"].is_number_integer();
+    const int best = has_best ? (*j)["best"].get<int>() : 0;
+    all_grasps = all_grasps || !has_best;
     const auto& grasps = (*j)["grasps"];
     for (int pass = 0; pass < 2; ++pass)  // the chosen candidate first
       for (int i = 0; i < static_cast<int>(grasps.size()); ++i) {
-        if ((pass == 0) != (i == best)) continue;
+        if ((pass == 0) != (i == best) || (pass == 1 && !all_grasps)) continue;
         auto hand = HandPoseFromJson(grasps[i], DisplayName(grasp_path) + ": grasps[" + std::to_string(i) + "]");
         if (!hand.ok()) return Fail(hand.status());
         in.hands.push_back(*hand);
       }
   }
+  std::optional<PinholeCamera> truth_camera;
   if (!truth_path.empty()) {
     auto truth = ReadSceneTruth(truth_path);
     if (!truth.ok()) return Fail(truth.status());
     if (show_truth) in.truth = truth->truth.surface();
     in.table = truth->table;
+    truth_camera = truth->camera;
   }
+  if (!table_path.empty()) {
+    auto doc = ReadJsonFile(table_path);
+    if (!doc.ok()) return Fail(doc.status());
+    auto plane = PlaneFromJson(*doc, DisplayName(table_path));
+    if (!plane.ok()) return Fail(plane.status());
+    in.table = *plane;
+  }
+  ChooseView(frame, in.cloud, truth_camera, &o);
   auto png = RenderPng(in, o);
   if (!png.ok()) return Fail(png.status());
   if (Status s = WriteFileAtomically(output, *png); !s.ok()) return Fail(s);

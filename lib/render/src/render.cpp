@@ -20,7 +20,9 @@ struct Canvas {
   }
 
   // Flat-shaded triangle with a z-buffer; depth is interpolated as 1/z (perspective-correct).
-  void Triangle(const Vector3d& a, const Vector3d& b, const Vector3d& c, const cv::Vec3b& colour, double alpha = 1.0) {
+  // depth_test false: drawn over everything (a veil), no depth write.
+  void Triangle(const Vector3d& a, const Vector3d& b, const Vector3d& c, const cv::Vec3b& colour, double alpha = 1.0,
+                bool depth_test = true) {
     cv::Point2d pa, pb, pc;
     double za, zb, zc;
     if (!ToPixel(a, &pa, &za) || !ToPixel(b, &pb, &zb) || !ToPixel(c, &pc, &zc)) return;
@@ -44,15 +46,16 @@ struct Canvas {
         if (w0 < 0 || w1 < 0 || w2 < 0) continue;
         const double z = 1.0 / (w0 / za + w1 / zb + w2 / zc);
         float& zbuf = depth[std::size_t(y) * image.cols + x];
-        if (z >= zbuf) continue;
-        if (alpha >= 1.0) zbuf = static_cast<float>(z);
+        if (depth_test && z >= zbuf) continue;
+        if (depth_test && alpha >= 1.0) zbuf = static_cast<float>(z);
         cv::Vec3b& pix = image.at<cv::Vec3b>(y, x);
         for (int k = 0; k < 3; ++k) pix[k] = cv::saturate_cast<uchar>(alpha * colour[k] * shade + (1 - alpha) * pix[k]);
       }
   }
 
-  void Mesh(const TriangleMesh& m, const cv::Vec3b& colour, double alpha = 1.0) {
-    for (const auto& t : m.triangles) Triangle(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], colour, alpha);
+  void Mesh(const TriangleMesh& m, const cv::Vec3b& colour, double alpha = 1.0, bool depth_test = true) {
+    for (const auto& t : m.triangles)
+      Triangle(m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]], colour, alpha, depth_test);
   }
 
   void Line(const Vector3d& a, const Vector3d& b, const cv::Scalar& colour, int thickness) {
@@ -62,6 +65,38 @@ struct Canvas {
     cv::line(image, pa, pb, colour, thickness, cv::LINE_AA);
   }
 };
+
+const cv::Vec3b kModelColour(60, 150, 245), kHandColour(90, 200, 90), kOtherHandColour(170, 190, 170),
+    kTableColour(150, 150, 150);  // BGR
+
+// A box and a word per kind of thing drawn, top left.
+void DrawLegend(const RenderInput& in, cv::Mat* image) {
+  std::vector<std::pair<std::string, cv::Scalar>> rows;
+  auto bgr = [](const cv::Vec3b& c) { return cv::Scalar(c[0], c[1], c[2]); };
+  if (!in.cloud.points.empty()) {
+    // The cloud's mean colour when it has colours, else the dots' dark blue.
+    cv::Scalar mean(120, 40, 20);
+    if (in.cloud.has_rgb()) {
+      double sum[3] = {0, 0, 0};
+      for (const std::uint32_t c : in.cloud.rgb)
+        for (int k = 0; k < 3; ++k) sum[k] += (c >> (8 * k)) & 0xFF;
+      for (int k = 0; k < 3; ++k) mean[k] = sum[k] / in.cloud.rgb.size();
+    }
+    rows.push_back({"cloud", mean});
+  }
+  if (in.fit || !in.fit_parts.empty()) rows.push_back({"model", bgr(kModelColour)});
+  if (!in.hands.empty()) rows.push_back({"hand (chosen)", bgr(kHandColour)});
+  if (in.hands.size() > 1) rows.push_back({"other hands", bgr(kOtherHandColour)});
+  if (in.table) rows.push_back({"table", cv::Scalar(200, 200, 200)});
+  if (in.truth) rows.push_back({"true shape", cv::Scalar(120, 120, 120)});
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const int y = 10 + 22 * static_cast<int>(i);
+    cv::rectangle(*image, cv::Rect(10, y, 16, 16), rows[i].second, cv::FILLED);
+    cv::rectangle(*image, cv::Rect(10, y, 16, 16), cv::Scalar(60, 60, 60), 1);
+    cv::putText(*image, rows[i].first, {32, y + 13}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(40, 40, 40), 1,
+                cv::LINE_AA);
+  }
+}
 
 }  // namespace
 
@@ -86,7 +121,9 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
   }
   if (lo.x() > hi.x()) return InvalidArgument("nothing to draw");
   const Vector3d target = o.target.value_or(0.5 * (lo + hi));
-  const Vector3d eye = o.eye.value_or(target + 0.45 * Vector3d(-0.6, -0.55, 0.58).normalized());
+  Vector3d towards_eye = Vector3d(-0.6, -0.55, 0.58).normalized();
+  if (o.sensor && (*o.sensor - target).norm() > 1e-6) towards_eye = (*o.sensor - target).normalized();
+  const Vector3d eye = o.eye.value_or(target + 0.45 * towards_eye);
   PinholeCamera intrinsics;
   intrinsics.width = o.width_px;
   intrinsics.height = o.height_px;
@@ -98,21 +135,15 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
   canvas.image = cv::Mat(o.height_px, o.width_px, CV_8UC3, cv::Scalar(255, 255, 255));
   canvas.depth.assign(std::size_t(o.width_px) * o.height_px, std::numeric_limits<float>::infinity());
 
-  if (in.table && o.table_half_size_m > 0.0) {
-    const Plane& t = *in.table;
-    const Vector3d foot = target - t.SignedDistance(target) * t.normal;
-    const Vector3d u = t.normal.unitOrthogonal() * o.table_half_size_m, v = t.normal.cross(u);
-    const Vector3d c[4] = {foot - u - v, foot + u - v, foot + u + v, foot - u + v};
-    canvas.Triangle(c[0], c[1], c[2], cv::Vec3b(215, 215, 215));
-    canvas.Triangle(c[0], c[2], c[3], cv::Vec3b(215, 215, 215));
-  }
-  if (in.fit) canvas.Mesh(MeshSuperquadric(*in.fit, 24), cv::Vec3b(60, 150, 245));  // BGR orange
+  if (in.fit) canvas.Mesh(MeshSuperquadric(*in.fit, 24), kModelColour);  // orange
   // Neighbouring parts alternate between orange and a darker brown so that their borders show.
   for (std::size_t i = 0; i < in.fit_parts.size(); ++i)
-    canvas.Mesh(MeshSuperquadric(in.fit_parts[i], 24), i % 2 == 0 ? cv::Vec3b(60, 150, 245) : cv::Vec3b(40, 90, 170));
-  for (std::size_t i = 0; i < in.hands.size(); ++i)
-    canvas.Mesh(MeshSuperquadric(in.hands[i].ellipsoid, 12),
-                i == 0 ? cv::Vec3b(90, 200, 90) : cv::Vec3b(170, 190, 170), 0.55);
+    canvas.Mesh(MeshSuperquadric(in.fit_parts[i], 24), i % 2 == 0 ? kModelColour : cv::Vec3b(40, 90, 170));
+  std::vector<TriangleMesh> hands;
+  for (std::size_t i = 0; i < in.hands.size(); ++i) {
+    hands.push_back(MeshSuperquadric(in.hands[i].ellipsoid, 12));
+    canvas.Mesh(hands.back(), i == 0 ? kHandColour : kOtherHandColour, 0.55);
+  }
   // Points: depth-tested against the opaque surfaces with a small tolerance, so that points lying on
   // the fitted surface stay visible.
   for (std::size_t i = 0; i < in.cloud.points.size(); ++i) {
@@ -129,12 +160,26 @@ Expected<std::string> RenderPng(const RenderInput& in, const RenderOptions& o) {
     }
     cv::circle(canvas.image, {x, y}, o.point_radius_px, colour, cv::FILLED, cv::LINE_AA);
   }
+  // The table after the opaque surfaces, translucent (no depth write): hidden where the model is in
+  // front of it, the model seen through it where the table is in front.
+  if (in.table && o.table_half_size_m > 0.0) {
+    const Plane& t = *in.table;
+    const Vector3d foot = target - t.SignedDistance(target) * t.normal;
+    const Vector3d u = t.normal.unitOrthogonal() * o.table_half_size_m, v = t.normal.cross(u);
+    const Vector3d c[4] = {foot - u - v, foot + u - v, foot + u + v, foot - u + v};
+    canvas.Triangle(c[0], c[1], c[2], kTableColour, 0.45);
+    canvas.Triangle(c[0], c[2], c[3], kTableColour, 0.45);
+  }
+  // The hands also as a veil over everything, where the model and the cloud hide them (half of the
+  // hand ellipsoid lies inside the object by construction).
+  for (std::size_t i = 0; i < hands.size(); ++i) canvas.Mesh(hands[i], i == 0 ? kHandColour : kOtherHandColour, 0.2, false);
   // The true shape as a faint veil over everything else (no depth write).
   if (in.truth) canvas.Mesh(*in.truth, cv::Vec3b(120, 120, 120), 0.25);
   for (const auto& h : in.hands) {
     const cv::Scalar axis_colour[3] = {{0, 0, 230}, {0, 170, 0}, {230, 0, 0}};
     for (int k = 0; k < 3; ++k) canvas.Line(h.position, h.position + o.axis_length_m * h.rotation.col(k), axis_colour[k], 3);
   }
+  if (o.legend) DrawLegend(in, &canvas.image);
   std::vector<uchar> png;
   try {
     cv::imencode(".png", canvas.image, png);
