@@ -1,7 +1,9 @@
 // sq-filter on the real clouds of ../shared/data (skipped when it is absent): the PCL mug scene
-// (table plane against PCL's tutorial, the mug isolated and, through sq-fit, its radius), the PCL
-// milk/bottles Kinect frame (three objects as three clusters), and the iCub cleanser cloud
-// (stray points removed, the object kept).
+// (table plane against PCL's tutorial, the mug isolated and, through sq-fit, its radius), with
+// the tutorial's crop and with default flags (the wall behind the table is not the table), the
+// PCL milk/bottles Kinect frame (three objects as three clusters), the iCub cleanser cloud (stray
+// points removed, the object kept) and the object-only clouds with default flags (no table found,
+// the object kept whole).
 #include <algorithm>
 #include <random>
 
@@ -59,12 +61,50 @@ TEST(FilterRealDataTest, MugSceneTableMatchesPclTutorialAndMugIsIsolated) {
   EXPECT_LT((hi - lo).maxCoeff(), 0.16);
 }
 
-TEST(FilterRealDataTest, MugThroughSqFitRecoversTheBodyRadius) {
+// Default flags on the whole scene: the wall behind the table holds more points than the table
+// and is the first RANSAC plane; the support rule takes the table, and the mug keeps its bottom.
+TEST(FilterRealDataTest, MugSceneDefaultFlagsTakeTheTableNotTheWall) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::ScratchDir();
+  const std::string table = dir + "/table.json", mug = dir + "/mug.pcd", report = dir + "/report.json";
+  auto r = test::Run(test::ToolPath("sq-filter") + " " + Shared("pcl/table_scene_mug_stereo_textured.pcd") +
+                     " --table " + table + " --report " + report + " -o " + mug);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto plane = PlaneFromJson(*ReadJsonFile(table), table);
+  ASSERT_TRUE(plane.ok());
+  const Plane pcl_plane = Plane{Eigen::Vector3d(-0.0162, 0.8377, 0.5459).normalized(), -0.5288}.Flipped();
+  EXPECT_LT(test::AngleDeg(plane->normal, pcl_plane.normal), 2.0);
+  EXPECT_NEAR(plane->offset, pcl_plane.offset, 0.01);
+  auto rep = ReadJsonFile(report);
+  ASSERT_TRUE(rep.ok());
+  ASSERT_GE((*rep)["plane_candidates"].size(), 2u);
+  EXPECT_FALSE((*rep)["plane_candidates"][0]["chosen"].get<bool>()) << (*rep)["plane_candidates"].dump();
+
+  auto cloud = ReadCloud(mug);
+  ASSERT_TRUE(cloud.ok());
+  EXPECT_GT(cloud->cloud.size(), 700u);
+  double h_min = 1.0, h_max = 0.0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
+  for (const auto& p : cloud->cloud.points) {
+    const double h = plane->SignedDistance(p);
+    h_min = std::min(h_min, h), h_max = std::max(h_max, h);
+    lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  }
+  EXPECT_GT(h_max, 0.07);
+  EXPECT_LT(h_max, 0.14);
+  EXPECT_LT((hi - lo).maxCoeff(), 0.16);
+  EXPECT_LT(h_min, 0.006) << "the mug lost its bottom";
+  EXPECT_GT(h_min, 0.0);
+}
+
+class MugFitTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(MugFitTest, ThroughSqFitRecoversTheBodyRadius) {
   SQ_REQUIRE_SHARED_DATA();
   const std::string fit = test::ToolPath("sq-fit");
   if (!test::FileExists(fit)) GTEST_SKIP() << "sq-fit is not built yet: skipping the filter | fit test";
   const std::string dir = test::ScratchDir(), table = dir + "/table.json";
-  auto r = test::Run(test::ToolPath("sq-filter") + " " + Shared("pcl/table_scene_mug_stereo_textured.pcd") + kMugCrop +
+  auto r = test::Run(test::ToolPath("sq-filter") + " " + Shared("pcl/table_scene_mug_stereo_textured.pcd") + GetParam() +
                      " --table " + table + " | " + fit);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = ParseJson(r.out, "sq-fit output");
@@ -84,6 +124,8 @@ TEST(FilterRealDataTest, MugThroughSqFitRecoversTheBodyRadius) {
     if (a != height_axis) radius = std::min(radius, model->size[a]);
   EXPECT_NEAR(radius, 0.0396, 0.005) << r.out;
 }
+
+INSTANTIATE_TEST_SUITE_P(CropAndDefault, MugFitTest, ::testing::Values(kMugCrop, ""));
 
 // Pixel boxes of the three objects in the 640 x 480 Kinect image (read off the RGB picture):
 // the milk carton in the middle, the bleach bottle on the right, the detergent bottle on the left.
@@ -177,6 +219,41 @@ TEST(FilterRealDataTest, CleanserStrayPointsRemovedObjectKept) {
     EXPECT_LT(((khi - klo) - (hi - lo - Eigen::Vector3d::Constant(0.2))).cwiseAbs().maxCoeff(), 0.01) << input;
   }
 }
+
+// The object-only clouds (iCub root-frame views, the segmented PCL milk carton) with default
+// flags: their largest planes are faces of the object, so no table is found (said on stderr) and
+// the object is kept: at least 85% of the file's points within 1 cm of a kept point.
+class ObjectOnlyTest : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ObjectOnlyTest, DefaultFlagsKeepTheWholeObject) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string input = Shared(GetParam()), dir = test::ScratchDir(), out = dir + "/out.txt";
+  auto r = test::Run(test::ToolPath("sq-filter") + " " + input + " -o " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("no table found"), std::string::npos) << r.err;
+  auto in = ReadCloud(input);
+  auto kept = ReadCloud(out);
+  ASSERT_TRUE(in.ok() && kept.ok());
+  std::size_t covered = 0;
+  for (const auto& p : in->cloud.points)
+    for (const auto& q : kept->cloud.points)
+      if ((p - q).squaredNorm() <= 1e-4) {
+        ++covered;
+        break;
+      }
+  EXPECT_GE(covered, 0.85 * in->cloud.size()) << covered << " of " << in->cloud.size();
+  // --plane required refuses, naming the plane step.
+  r = test::Run(test::ToolPath("sq-filter") + " " + input + " --plane required -o " + dir + "/refused.txt");
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_NE(r.err.find("plane: no support plane"), std::string::npos) << r.err;
+  EXPECT_FALSE(test::FileExists(dir + "/refused.txt"));
+}
+
+INSTANTIATE_TEST_SUITE_P(RealObjects, ObjectOnlyTest,
+                         ::testing::Values("find-superquadric/box.txt", "find-superquadric/car.txt",
+                                           "find-superquadric/cleanser.txt", "find-superquadric/cylinder.txt",
+                                           "find-superquadric/toy.txt", "superquadric-lib/example-bottle",
+                                           "superquadric-lib/example-drill", "pcl/milk.pcd"));
 
 }  // namespace
 }  // namespace sq

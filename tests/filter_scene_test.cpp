@@ -50,11 +50,13 @@ TEST_P(TiltedTableTest, PlaneOrientedAndObjectIsolated) {
     ASSERT_TRUE(r->plane.has_value());
     EXPECT_LT(AngleDeg(r->plane->normal, scene.truth.normal), 0.5) << TableSideName(side);
     EXPECT_NEAR(r->plane->offset, scene.truth.offset, 0.002);
-    // The object, minus its bottom centimetre (inside the plane band) and a few edge points.
+    // The object with its bottom centimetre (inside the plane band, given back), minus a few edge
+    // points.
     const std::size_t object_out = CountTag(r->object, ObjectTag(0));
-    EXPECT_GT(object_out, 0.8 * object_in);
-    // At most a couple of uniform outliers can land within the clustering distance of the object.
-    EXPECT_LE(r->object.size() - object_out, 2u) << "the cluster holds table or outlier points";
+    EXPECT_GT(object_out, 0.95 * object_in);
+    // A few table points above the noise under the object's footprint, and a couple of uniform
+    // outliers within the clustering distance of the object, may join it.
+    EXPECT_LE(r->object.size() - object_out, 0.02 * object_out) << "the cluster holds table or outlier points";
   }
 }
 
@@ -74,8 +76,9 @@ TEST(FilterSceneTest, ViewpointAtTheOriginOrientsACameraFrameCloud) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_LT(AngleDeg(r->plane->normal, scene.truth.normal), 0.5);
   EXPECT_GT(r->plane->SignedDistance(Eigen::Vector3d::Zero()), 0.0);
-  // Default chain (downsampled): the object's cluster is all object.
-  EXPECT_EQ(CountTag(r->object, ObjectTag(0)), r->object.size());
+  // Default chain (downsampled): the object's cluster is the object (and at most 1% of table
+  // points above the table's noise under its footprint, which come with its bottom).
+  EXPECT_GE(CountTag(r->object, ObjectTag(0)), 0.99 * r->object.size());
   EXPECT_GT(r->object.size(), 100u);
 }
 
@@ -87,9 +90,14 @@ TEST(FilterSceneTest, ClustersDecideTheSideWhenTheViewpointIsWrong) {
   FilterOptions o;
   // The camera mirrored through the table: a viewpoint on the wrong side.
   o.viewpoint = spec.camera - 2.0 * scene.truth.SignedDistance(spec.camera) * scene.truth.normal;
-  auto wrong = DetectSupportPlane(scene.cloud, o);
-  ASSERT_TRUE(wrong.ok()) << wrong.status().message();
-  EXPECT_GT(AngleDeg(wrong->plane.normal, scene.truth.normal), 179.0);  // the viewpoint rule is fooled
+  // The viewpoint rule is fooled: the table, turned upside down, has the object behind it, so it
+  // is taken for an object's face and no support plane is found.
+  std::vector<PlaneCandidateReport> candidates;
+  auto wrong = DetectSupportPlane(scene.cloud, o, &candidates);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.status().message().find("behind it"), std::string::npos) << wrong.status().message();
+  ASSERT_FALSE(candidates.empty());
+  EXPECT_GT(AngleDeg(candidates[0].plane.normal, scene.truth.normal), 179.0);
   o.table_side = TableSide::kClusters;
   auto r = FilterScene(scene.cloud, o);
   ASSERT_TRUE(r.ok()) << r.status().message();
@@ -110,6 +118,7 @@ TEST(FilterSceneTest, UpDirectionConstrainsAndOrientsThePlane) {
   EXPECT_LT(AngleDeg(r->plane->normal, scene.truth.normal), 0.5);
   // An up direction 60 degrees off the table: no plane qualifies.
   o.up = Eigen::Vector3d(1.0, 0.0, 0.4);
+  o.plane_mode = PlaneMode::kRequired;
   auto none = FilterScene(scene.cloud, o);
   EXPECT_EQ(none.status().code(), StatusCode::kInfeasible);
   EXPECT_NE(none.status().message().find("plane"), std::string::npos);
@@ -212,6 +221,7 @@ TEST(FilterSceneTest, BadInputFailsWithTheStepNamed) {
   o.outlier_mean_k = 0;
   o.cluster = false;
   o.plane_min_inlier_fraction = 0.2;  // a 2 cm band through a 30 cm cube holds ~7-10%
+  o.plane_mode = PlaneMode::kRequired;
   auto required = FilterScene(volume, o);
   EXPECT_EQ(required.status().code(), StatusCode::kInfeasible);
   EXPECT_NE(required.status().message().find("no plane"), std::string::npos) << required.status().message();

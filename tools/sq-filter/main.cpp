@@ -29,13 +29,14 @@ int Main(int argc, char** argv) {
               side = TableSideName(o.table_side);
   std::vector<double> crop, up, viewpoint = {o.viewpoint.x(), o.viewpoint.y(), o.viewpoint.z()}, near, box;
   double up_max_angle_deg = o.up_max_angle_rad * 180.0 / M_PI;
-  bool all = false, keep_below = false, no_cluster = false;
+  bool all = false, keep_below = false, no_cluster = false, cut_bottom = false;
   std::size_t cluster_max = 0;
 
   cli::OptionTable t({"sq-filter", "[options] [INPUT|-]",
                       "Cleans a single-view scene cloud and extracts one object, in this fixed order: drop non-finite "
-                      "points, crop box, voxel downsampling (one measured point per voxel), RANSAC support plane (its "
-                      "inliers and the points below it removed; normal towards the objects), density filter (keep a point "
+                      "points, crop box, voxel downsampling (one measured point per voxel), support plane (the RANSAC plane "
+                      "objects stand on, not a wall or an object's face; its inliers and the points below it removed, "
+                      "normal towards the objects; none in an object-only cloud), density filter (keep a point "
                       "with at least N neighbours within R), statistical outlier removal, Euclidean clustering, choice "
                       "of the object cluster (largest, --near, --in-box). Colour and extra fields are kept.",
                       "  sq-filter scene.pcd --crop -1,-1,0,1,1,1.5 --table table.json | sq-fit -o mug.json\n"
@@ -54,11 +55,16 @@ int Main(int argc, char** argv) {
   t.Int("outlier-k", 0, "K", "statistical outlier removal: neighbours, 0 = off", &o.outlier_mean_k, 0, 1000);
   t.Double("outlier-stddev", 0, "S", "statistical outlier removal: threshold in standard deviations",
            &o.outlier_stddev_mul, 1e-6, 100.0);
-  t.Choice("plane", 0, "support plane: off, optional (remove one if found) or required", {"off", "optional", "required"},
+  t.Choice("plane", 0, "support plane: off, optional (remove it if found, else keep every point) or required",
+           {"off", "optional", "required"},
            &plane);
   t.Double("plane-distance", 0, "M", "plane inlier band [m]", &o.plane_distance_m, 1e-6, 1.0);
   t.Int("plane-iterations", 0, "N", "RANSAC iterations", &o.plane_max_iterations, 1, 1000000);
-  t.Double("plane-min-fraction", 0, "F", "a plane needs this share of the points", &o.plane_min_inlier_fraction, 0.0, 1.0);
+  t.Double("plane-min-fraction", 0, "F", "a candidate plane needs this share of the points", &o.plane_min_inlier_fraction,
+           0.0, 1.0);
+  t.Int("plane-candidates", 0, "N", "RANSAC planes judged for the support plane", &o.plane_candidates, 1, 20);
+  t.Flag("cut-bottom", 0, "leave the objects' bottoms in the plane band (default: given back to the object)",
+         &cut_bottom);
   t.Flag("keep-below", 0, "keep the points below the plane (default: removed with it)", &keep_below);
   t.Doubles("up", 0, "X,Y,Z", "expected plane normal (e.g. 0,0,1 in the iCub root frame); orients it", 3, &up);
   t.Double("up-max-angle-deg", 0, "DEG", "largest angle between the plane normal and --up", &up_max_angle_deg, 1e-4, 90.0);
@@ -77,6 +83,7 @@ int Main(int argc, char** argv) {
   if (!crop.empty()) o.crop_min = Vec(crop), o.crop_max = Vec(crop, 3);
   o.plane_mode = plane == "off" ? PlaneMode::kOff : plane == "optional" ? PlaneMode::kOptional : PlaneMode::kRequired;
   o.plane_remove_below = !keep_below;
+  o.plane_keep_bottom = !cut_bottom;
   if (!up.empty()) o.up = Vec(up);
   o.up_max_angle_rad = up_max_angle_deg * M_PI / 180.0;
   o.table_side = side == "clusters" ? TableSide::kClusters : TableSide::kViewpoint;
@@ -98,6 +105,16 @@ int Main(int argc, char** argv) {
   auto result = FilterScene(*cloud, o);
   if (!result.ok()) return cli::Fail(result.status().WithContext(DisplayName(input)));
 
+  if (!result->plane_note.empty())
+    cli::Warn(DisplayName(input) + ": no table found, so no plane removed (" + result->plane_note +
+              "); an object-only cloud keeps all its points, --plane required refuses instead");
+  for (std::size_t k = 0; k < result->plane_candidates.size(); ++k) {
+    const auto& c = result->plane_candidates[k];
+    cli::Detail("plane candidate " + std::to_string(k) + ": " + std::to_string(c.inliers) + " inliers, size " +
+                std::to_string(c.size_m) + " m, " + std::to_string(c.below) + " behind, " +
+                std::to_string(c.object_points) + " object points on it (largest " + std::to_string(c.largest_object_m) +
+                " m): " + c.verdict + (c.chosen ? " (chosen)" : ""));
+  }
   for (const auto& s : result->steps)
     if (s.enabled)
       cli::Detail(s.name + ": " + std::to_string(s.points_in) + " -> " + std::to_string(s.points_out) + " points (" +
@@ -105,7 +122,8 @@ int Main(int argc, char** argv) {
   if (result->plane) {
     const auto c = result->plane->Coefficients();
     cli::Detail("plane: [" + std::to_string(c[0]) + ", " + std::to_string(c[1]) + ", " + std::to_string(c[2]) + ", " +
-                std::to_string(c[3]) + "], " + std::to_string(result->plane_inliers) + " inliers");
+                std::to_string(c[3]) + "], " + std::to_string(result->plane_inliers) + " inliers; " + std::to_string(result->bottom_points) +
+                " band points given back to the clusters as their bottoms");
   }
   cli::Detail(std::to_string(result->clusters.size()) + " clusters; object: " + std::to_string(result->object.size()) +
               " points; total " + std::to_string(result->total_time_ms) + " ms");

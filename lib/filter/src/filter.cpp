@@ -2,6 +2,7 @@
 // and the report.
 #include "sq/filter/filter.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -70,6 +71,7 @@ Status ValidateFilterOptions(const FilterOptions& o) {
   SQ_RETURN_IF_ERROR(CheckRange("plane_distance_m", o.plane_distance_m, 1e-6, 1.0));
   SQ_RETURN_IF_ERROR(CheckRange("plane_max_iterations", o.plane_max_iterations, 1, 1e6));
   SQ_RETURN_IF_ERROR(CheckRange("plane_min_inlier_fraction", o.plane_min_inlier_fraction, 0.0, 1.0));
+  SQ_RETURN_IF_ERROR(CheckRange("plane_candidates", o.plane_candidates, 1, 20));
   if (!AllFinite(o.up)) return InvalidArgument("up must be finite");
   SQ_RETURN_IF_ERROR(CheckRange("up_max_angle_rad", o.up_max_angle_rad, 1e-6, M_PI / 2));
   if (!AllFinite(o.viewpoint)) return InvalidArgument("viewpoint must be finite");
@@ -95,6 +97,14 @@ nlohmann::json FilterResult::ToJson() const {
   j["total_time_ms"] = total_time_ms;
   j["plane"] = plane ? ToJsonArray(plane->Coefficients()) : nlohmann::json(nullptr);
   j["plane_inliers"] = plane_inliers;
+  j["plane_note"] = plane_note;
+  j["plane_candidates"] = nlohmann::json::array();
+  for (const auto& c : plane_candidates)
+    j["plane_candidates"].push_back({{"plane", ToJsonArray(c.plane.Coefficients())}, {"inliers", c.inliers},
+                                     {"noise_m", c.noise_m}, {"size_m", c.size_m}, {"below", c.below},
+                                     {"object_points", c.object_points}, {"largest_object_m", c.largest_object_m},
+                                     {"support", c.support}, {"chosen", c.chosen}, {"verdict", c.verdict}});
+  j["bottom_points"] = bottom_points;
   j["clusters"] = nlohmann::json::array();
   for (const auto& c : clusters) j["clusters"].push_back({{"points", c.size()}, {"centroid", ToJsonArray(Centroid(c))}});
   j["chosen"] = clusters.empty() ? nlohmann::json(nullptr) : nlohmann::json(chosen);
@@ -145,17 +155,27 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
   SQ_RETURN_IF_ERROR(keep("downsample", o.voxel_size_m > 0.0, "voxel " + Num(o.voxel_size_m) + " m",
                           [&] { return DownsampleIndices(cloud, o.voxel_size_m); }));
   // 4. plane
+  PointCloud bottom;  // plane-band points above the table's noise: candidates for the objects' bottoms
   {
     FilterStepReport report{"plane", o.plane_mode != PlaneMode::kOff, cloud.size(), cloud.size(), 0.0};
     if (report.enabled) {
       const auto t0 = Clock::now();
-      auto detection = DetectSupportPlane(cloud, o);
+      auto detection = DetectSupportPlane(cloud, o, &result.plane_candidates);
       if (detection.ok()) {
         result.plane = detection->plane;
         result.plane_inliers = detection->inliers.size();
+        if (o.plane_keep_bottom) {
+          const double noise = std::max(0.002, 3.0 * detection->noise_m);
+          std::vector<std::size_t> above_noise;
+          for (auto i : detection->inliers)
+            if (detection->plane.SignedDistance(cloud.points[i]) > noise) above_noise.push_back(i);
+          bottom = cloud.Select(above_noise);
+        }
         cloud = cloud.Select(detection->kept);
       } else if (o.plane_mode == PlaneMode::kRequired) {
         return detection.status();
+      } else {
+        result.plane_note = detection.status().message();
       }
       report.time_ms = MsSince(t0);
       report.points_out = cloud.size();
@@ -186,6 +206,13 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
         result.clusters.push_back(cloud.Select(c));
         clustered += c.size();
       }
+      if (result.plane) {
+        result.bottom_points =
+            GiveBackBottom(bottom, *result.plane, std::max(o.voxel_size_m, 0.005), &result.clusters);
+        std::stable_sort(result.clusters.begin(), result.clusters.end(),
+                         [](const PointCloud& a, const PointCloud& b) { return a.size() > b.size(); });
+        OrderStandingFirst(*result.plane, o.plane_distance_m, &result.clusters);
+      }
       report.time_ms = MsSince(t0);
       report.points_out = clustered;
     }
@@ -196,11 +223,14 @@ Expected<FilterResult> FilterScene(const PointCloud& input, const FilterOptions&
                              ? std::string()
                              : " and at most " + std::to_string(o.cluster_max_points)) +
                         " points (tolerance " + Num(o.cluster_tolerance_m) + " m) among " +
-                        std::to_string(cloud.size()) + " points");
+                        std::to_string(cloud.size()) + " points" +
+                        (result.plane ? " left after the plane step took " + std::to_string(result.plane_inliers) +
+                                            " points for the table (an object-only cloud: --plane off)"
+                                      : std::string()));
   }
   // 8. choose
   {
-    FilterStepReport report{"choose", o.cluster, result.steps.back().points_out, cloud.size(), 0.0};
+    FilterStepReport report{"choose", o.cluster, result.steps.back().points_out + result.bottom_points, cloud.size(), 0.0};
     if (o.cluster) {
       const auto t0 = Clock::now();
       auto chosen = ChooseCluster(result.clusters, o);

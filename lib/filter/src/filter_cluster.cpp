@@ -1,6 +1,10 @@
 // Steps 7 and 8: Euclidean clusters (pcl::EuclideanClusterExtraction) and the choice of the object.
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <unordered_map>
+
+#include <Eigen/Geometry>
 
 #include <pcl/search/kdtree.h>
 #include <pcl/segmentation/extract_clusters.h>
@@ -33,6 +37,60 @@ std::vector<std::vector<std::size_t>> EuclideanClusters(const PointCloud& cloud,
     return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
   });
   return clusters;
+}
+
+bool StandsOn(const PointCloud& cluster, const Plane& plane, double band_m) {
+  if (cluster.empty()) return false;
+  double low = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d lo = cluster.points.front(), hi = lo;
+  for (const auto& p : cluster.points) {
+    low = std::min(low, plane.SignedDistance(p));
+    lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  }
+  return low <= band_m + 0.02 && (hi - lo).maxCoeff() <= 0.5;
+}
+
+void OrderStandingFirst(const Plane& plane, double band_m, std::vector<PointCloud>* clusters) {
+  std::vector<std::pair<bool, std::size_t>> key(clusters->size());
+  for (std::size_t k = 0; k < clusters->size(); ++k) key[k] = {!StandsOn((*clusters)[k], plane, band_m), k};
+  std::stable_sort(key.begin(), key.end());
+  std::vector<PointCloud> out;
+  out.reserve(clusters->size());
+  for (const auto& [unused, k] : key) out.push_back(std::move((*clusters)[k]));
+  *clusters = std::move(out);
+}
+
+std::size_t GiveBackBottom(const PointCloud& band, const Plane& plane, double cell_m, std::vector<PointCloud>* clusters) {
+  if (band.empty() || clusters->empty()) return 0;
+  const Eigen::Vector3d u = plane.normal.unitOrthogonal(), v = plane.normal.cross(u);
+  auto cell = [&](const Eigen::Vector3d& p) {
+    return std::make_pair(static_cast<long long>(std::floor(u.dot(p) / cell_m)),
+                          static_cast<long long>(std::floor(v.dot(p) / cell_m)));
+  };
+  struct PairHash {
+    std::size_t operator()(const std::pair<long long, long long>& c) const {
+      return static_cast<std::size_t>(c.first * 73856093LL ^ c.second * 19349663LL);
+    }
+  };
+  // Cell -> the largest cluster with a point over it (clusters come largest first).
+  std::unordered_map<std::pair<long long, long long>, std::size_t, PairHash> owner;
+  for (std::size_t k = 0; k < clusters->size(); ++k)
+    for (const auto& p : (*clusters)[k].points) {
+      const auto c = cell(p);
+      for (long long da = -1; da <= 1; ++da)
+        for (long long db = -1; db <= 1; ++db) owner.emplace(std::make_pair(c.first + da, c.second + db), k);
+    }
+  std::vector<std::vector<std::size_t>> given(clusters->size());
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < band.size(); ++i) {
+    auto it = owner.find(cell(band.points[i]));
+    if (it == owner.end()) continue;
+    given[it->second].push_back(i);
+    ++total;
+  }
+  for (std::size_t k = 0; k < clusters->size(); ++k)
+    if (!given[k].empty()) (*clusters)[k].Append(band.Select(given[k]));
+  return total;
 }
 
 Expected<std::size_t> ChooseCluster(const std::vector<PointCloud>& clusters, const FilterOptions& o) {

@@ -6,8 +6,10 @@
 //   1. finite       drop non-finite points (organized clouds hold NaN pixels)
 //   2. crop         keep the points inside an axis-aligned box (pcl::CropBox)
 //   3. downsample   one measured point per cubic voxel (pcl::UniformSampling)
-//   4. plane        RANSAC support plane (pcl::SACSegmentation), its inliers and everything
-//                   below it removed; the normal is oriented to the side where objects stand
+//   4. plane        the support plane: RANSAC (pcl::SACSegmentation) proposes several planes, the
+//                   one objects stand on is chosen (not a wall, a far floor or an object's face),
+//                   its inliers and everything below it removed; the normal points to the objects.
+//                   Object-only clouds have no such plane: the step then passes every point on
 //   5. density      the paper's density filter: keep a point when a radius search finds at least
 //                   k other points (pcl::RadiusOutlierRemoval)
 //   6. outliers     statistical outlier removal (pcl::StatisticalOutlierRemoval)
@@ -41,8 +43,9 @@ namespace sq {
 // What the plane step does.
 enum class PlaneMode {
   kOff,       // no plane detection (object-only clouds such as the iCub reference clouds)
-  kOptional,  // remove a plane when one with enough inliers is found, else go on without one
-  kRequired,  // no plane with enough inliers is a failure (kInfeasible)
+  kOptional,  // remove the support plane when one is found, else go on without one (the reason is
+              // in FilterResult::plane_note)
+  kRequired,  // no support plane is a failure (kInfeasible)
 };
 
 // How the side of the plane where objects stand is decided (when FilterOptions::up is not set).
@@ -74,15 +77,22 @@ struct FilterOptions {
   double voxel_size_m = 0.005;
 
   // --- 4. support plane.
-  PlaneMode plane_mode = PlaneMode::kRequired;
+  PlaneMode plane_mode = PlaneMode::kOptional;
   // RANSAC inlier threshold and removal band [m]: points with |h(p)| <= this are the table.
   // Range (0, 1], default 0.01 m (stereo noise at 1 m is a few mm).
   double plane_distance_m = 0.01;
   // RANSAC iterations, [1, 1e6], default 1000.
   int plane_max_iterations = 1000;
-  // A plane counts as found when it holds at least this share of the points reaching the step.
-  // Range [0, 1], default 0.1.
+  // A plane counts as a candidate when it holds at least this share of the points reaching the
+  // step. Range [0, 1], default 0.1.
   double plane_min_inlier_fraction = 0.1;
+  // RANSAC runs up to this many times, each on the points the previous planes left; the support
+  // plane is chosen among these candidates. Range [1, 20], default 4 (table, wall, floor, a face).
+  int plane_candidates = 4;
+  // The object keeps its bottom: after clustering, the plane-band points higher than the table's
+  // noise (max(2 mm, 2 x the inliers' RMS distance)) that lie under a cluster's footprint go back
+  // to that cluster. Default true.
+  bool plane_keep_bottom = true;
   // Also remove the points below the plane (h(p) < -plane_distance_m): table legs, the floor
   // seen past the table's edge. Default true.
   bool plane_remove_below = true;
@@ -152,23 +162,48 @@ struct FilterStepReport {
   std::size_t removed() const { return points_in - points_out; }
 };
 
+// One RANSAC candidate of the plane step and what lies around it (docs/sq-filter.md, "Which plane
+// is the table"). Blobs: the points off every candidate plane, above this one by at most 0.5 m,
+// joined through 2 cm cells; a blob stands on the plane when its lowest point is within
+// plane_distance_m + 2 cm of it and it is near the plane's footprint.
+struct PlaneCandidateReport {
+  Plane plane;                    // oriented
+  std::size_t inliers = 0;
+  double noise_m = 0.0;           // RMS distance of the inliers to the plane
+  double size_m = 0.0;            // square root of the inliers' footprint area (2 cm cells)
+  std::size_t below = 0;          // points behind it (up to 0.5 m) inside its footprint
+  std::size_t object_points = 0;  // points of the blobs of object size (<= 0.5 m) standing on it
+  double largest_object_m = 0.0;  // the largest blob standing on it (its bounding box's longest side)
+  bool support = false;           // passes the rule
+  bool chosen = false;
+  std::string verdict;            // "support" or why not
+};
+
 struct FilterResult {
   // The chosen object's points (every point left when clustering is off), fields kept.
   PointCloud object;
-  // Every cluster, largest first (ties: the one whose first point comes first). Empty when
-  // clustering is off.
+  // Every cluster, largest first (ties: the one whose first point comes first); with a support
+  // plane, the clusters standing on it (StandsOn) come first. Empty when clustering is off.
   std::vector<PointCloud> clusters;
   std::size_t chosen = 0;  // index into `clusters`
   // The support plane, oriented (h > 0 where objects stand); absent when the step is off or found
   // nothing (kOptional).
   std::optional<Plane> plane;
   std::size_t plane_inliers = 0;
+  // Why no plane was removed when the step is optional and found no support plane (empty when a
+  // plane was found or the step is off or required).
+  std::string plane_note;
+  // The candidate planes and the verdict on each (empty when the step is off).
+  std::vector<PlaneCandidateReport> plane_candidates;
+  // Plane-band points given back to the chosen object as its bottom.
+  std::size_t bottom_points = 0;
   std::vector<FilterStepReport> steps;  // in chain order
   double total_time_ms = 0.0;
 
   // {"steps": [{name, enabled, points_in, points_out, removed, time_ms}], "total_time_ms",
-  //  "plane": [a,b,c,d] | null, "plane_inliers", "clusters": [{points, centroid}], "chosen",
-  //  "object_points"}.
+  //  "plane": [a,b,c,d] | null, "plane_inliers", "plane_note", "plane_candidates": [{plane,
+  //  inliers, noise_m, size_m, below, object_points, largest_object_m, support, chosen, verdict}],
+  //  "bottom_points", "clusters": [{points, centroid}], "chosen", "object_points"}.
   nlohmann::json ToJson() const;
 };
 
@@ -188,17 +223,33 @@ std::vector<std::size_t> StatisticalOutlierIndices(const PointCloud& cloud, int 
 
 struct PlaneDetection {
   Plane plane;                       // oriented (see FilterOptions::table_side / up)
+  double noise_m = 0.0;              // RMS distance of the plane's inliers
   std::vector<std::size_t> inliers;  // |h| <= plane_distance_m, ascending
   std::vector<std::size_t> kept;     // the points left after removing the table (and below it)
+  std::vector<PlaneCandidateReport> candidates;
 };
 // The plane step on `cloud` (uses the plane_* fields, up, up_max_angle_rad, table_side, viewpoint,
-// cluster_side_band_m). PCL seeds its RANSAC sampler with a fixed value, so
-// the result is deterministic. kInfeasible when no plane holds plane_min_inlier_fraction.
-Expected<PlaneDetection> DetectSupportPlane(const PointCloud& cloud, const FilterOptions& options);
+// cluster_side_band_m). PCL seeds its RANSAC sampler with a fixed value, so the result is
+// deterministic. kInfeasible when no plane holds plane_min_inlier_fraction of the points, or when
+// no candidate is a support plane (the message gives each candidate's verdict). `candidates`, when
+// given, receives the candidates' reports whatever the outcome.
+Expected<PlaneDetection> DetectSupportPlane(const PointCloud& cloud, const FilterOptions& options,
+                                            std::vector<PlaneCandidateReport>* candidates = nullptr);
 
 // Clusters as index lists into `cloud`, largest first, each ascending.
 std::vector<std::vector<std::size_t>> EuclideanClusters(const PointCloud& cloud, double tolerance_m,
                                                         std::size_t min_points, std::size_t max_points);
+// Whether a cluster stands on the plane: its lowest point is within band_m + 2 cm of it and its
+// bounding box's longest side is at most 0.5 m (not a wall rising behind the table).
+bool StandsOn(const PointCloud& cluster, const Plane& plane, double band_m);
+// Orders `clusters` (largest first) with those standing on the plane first (stable).
+void OrderStandingFirst(const Plane& plane, double band_m, std::vector<PointCloud>* clusters);
+// Gives each cluster back its bottom: the points of `band` (plane-band points above the table's
+// noise) whose projection on the plane falls in a cell of side cell_m (or a neighbouring cell)
+// under a cluster's points go to that cluster (the larger cluster when two claim a cell).
+// Returns how many points were given back.
+std::size_t GiveBackBottom(const PointCloud& band, const Plane& plane, double cell_m, std::vector<PointCloud>* clusters);
+
 // The index of the chosen cluster (choice, near_point, choice_box_* of `options`). kInfeasible when
 // there is no cluster, or none has a point in the box.
 Expected<std::size_t> ChooseCluster(const std::vector<PointCloud>& clusters, const FilterOptions& options);
