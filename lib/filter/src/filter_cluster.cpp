@@ -72,14 +72,20 @@ std::size_t GiveBackBottom(const PointCloud& band, const Plane& plane, double ce
       return static_cast<std::size_t>(c.first * 73856093LL ^ c.second * 19349663LL);
     }
   };
-  // Cell -> the largest cluster with a point over it (clusters come largest first).
+  // Cell -> the largest cluster (clusters come largest first) with a point of its base over it:
+  // within 2 cm of its lowest point, where the object meets the band (not a handle or a lid
+  // overhanging the table).
   std::unordered_map<std::pair<long long, long long>, std::size_t, PairHash> owner;
-  for (std::size_t k = 0; k < clusters->size(); ++k)
+  for (std::size_t k = 0; k < clusters->size(); ++k) {
+    double low = std::numeric_limits<double>::infinity();
+    for (const auto& p : (*clusters)[k].points) low = std::min(low, plane.SignedDistance(p));
     for (const auto& p : (*clusters)[k].points) {
+      if (plane.SignedDistance(p) > low + 0.02) continue;
       const auto c = cell(p);
       for (long long da = -1; da <= 1; ++da)
         for (long long db = -1; db <= 1; ++db) owner.emplace(std::make_pair(c.first + da, c.second + db), k);
     }
+  }
   std::vector<std::vector<std::size_t>> given(clusters->size());
   std::size_t total = 0;
   for (std::size_t i = 0; i < band.size(); ++i) {

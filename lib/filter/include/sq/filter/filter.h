@@ -90,7 +90,7 @@ struct FilterOptions {
   // plane is chosen among these candidates. Range [1, 20], default 4 (table, wall, floor, a face).
   int plane_candidates = 4;
   // The object keeps its bottom: after clustering, the plane-band points higher than the table's
-  // noise (max(2 mm, 2 x the inliers' RMS distance)) that lie under a cluster's footprint go back
+  // noise (max(2 mm, 3 x the inliers' RMS distance)) that lie under a cluster's base go back
   // to that cluster. Default true.
   bool plane_keep_bottom = true;
   // Also remove the points below the plane (h(p) < -plane_distance_m): table legs, the floor
@@ -246,7 +246,7 @@ bool StandsOn(const PointCloud& cluster, const Plane& plane, double band_m);
 void OrderStandingFirst(const Plane& plane, double band_m, std::vector<PointCloud>* clusters);
 // Gives each cluster back its bottom: the points of `band` (plane-band points above the table's
 // noise) whose projection on the plane falls in a cell of side cell_m (or a neighbouring cell)
-// under a cluster's points go to that cluster (the larger cluster when two claim a cell).
+// under a cluster's base (its points within 2 cm of its lowest one) go to that cluster (the larger cluster when two claim a cell).
 // Returns how many points were given back.
 std::size_t GiveBackBottom(const PointCloud& band, const Plane& plane, double cell_m, std::vector<PointCloud>* clusters);
 
