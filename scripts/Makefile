@@ -29,8 +29,9 @@ SOLVERS ?= ipopt ceres
 NOISE ?= 0.002
 OUTLIERS ?= 0
 # The visible table kept around the object [m] (sq-filter removes it again), and sq-filter's voxel:
-# 2 mm, about one pixel's footprint of sq-eval's 320 x 240 camera at 0.5 m. At 0.1 m the cereal
-# box's top face holds more points than the visible table and sq-filter takes it for the table.
+# 2 mm, about one pixel's footprint of sq-eval's 320 x 240 camera at 0.5 m. At 0.1 m the visible
+# table next to the cereal box is a 0.14 m patch, below sq-filter's least table size (0.15 m):
+# sq-filter --up 0,0,1 refuses it (exit 4; seeds 1-6 of sq-eval scene --object cereal_box).
 TABLE_RADIUS ?= 0.15
 VOXEL ?= 0.002
 SCENE_ARGS ?=
