@@ -132,6 +132,7 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
   if (o.filter) {
     FilterOptions fo = o.filter_options;
     fo.up = scene->table.normal;
+    fo.plane_mode = PlaneMode::kRequired;  // the scene holds a table: as `sq-filter --table`
     Expected<FilterResult> f = FilterScene(scene->cloud, fo);
     if (f.ok()) {
       filtered = std::move(*f);
