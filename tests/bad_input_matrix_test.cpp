@@ -190,19 +190,25 @@ TEST_F(BadInputMatrix, SqFilterOnDegenerateClouds) {
                            "POINTS 100\nDATA ascii\n1 2 3\n4 5 6\n") +
                      out,
                  3, "lying.pcd");
-  // Exit 4 (sq-filter: no plane when one is required, the default): a single point and
-  // 200 copies of one point (one voxel) leave fewer than 3 points for RANSAC.
-  ExpectRejected(filter + Write("single.txt", "0.1 0.2 0.3\n") + out, 4, "single.txt");
-  ExpectRejected(filter + WriteCloudFile("same.txt", std::vector<Vector3d>(200, Vector3d(0.1, 0.2, 0.3))) + out, 4,
-                 "same.txt");
+  // A single point and 200 copies of one point (one voxel) leave fewer than 3 points for RANSAC:
+  // exit 4 when the plane is required; by default (no table found, go on) the density step
+  // removes the lone point (exit 3).
+  ExpectRejected(filter + "--plane required " + Write("single.txt", "0.1 0.2 0.3\n") + out, 4, "single.txt");
+  ExpectRejected(filter + Write("single.txt", "0.1 0.2 0.3\n") + out, 3, "single.txt");
+  ExpectRejected(filter + "--plane required " +
+                     WriteCloudFile("same.txt", std::vector<Vector3d>(200, Vector3d(0.1, 0.2, 0.3))) + out,
+                 4, "same.txt");
   ExpectRejected(filter + Write("columns.txt", "1 2 3\n4 5\n") + out, 3, "columns.txt");
-  // A plane is the support, removed with every point (exit 3); a line holds no plane (exit 4).
-  std::vector<Vector3d> line, plane;
+  // A bare 0.6 m plane is a table, removed with every point (exit 3); a 10 cm patch is no table
+  // (an object's face), which --plane required refuses (exit 4); a line holds no plane (exit 4).
+  std::vector<Vector3d> line, plane, patch;
   for (int i = 0; i < 400; ++i) {
     line.emplace_back(0.0005 * i, 0.001 * i, 0.5);
-    plane.emplace_back(0.005 * (i % 20), 0.005 * (i / 20), 0.5);
+    patch.emplace_back(0.005 * (i % 20), 0.005 * (i / 20), 0.5);
   }
+  for (int i = 0; i < 1600; ++i) plane.emplace_back(0.015 * (i % 40), 0.015 * (i / 40), 0.5);
   ExpectRejected(filter + WriteCloudFile("plane.txt", plane) + out, 3, "plane.txt");
+  ExpectRejected(filter + "--plane required " + WriteCloudFile("patch.txt", patch) + out, 4, "patch.txt");
   ExpectRejected(filter + "--plane required " + WriteCloudFile("line.txt", line) + out, 4, "line.txt");
 }
 

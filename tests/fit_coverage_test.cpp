@@ -181,10 +181,12 @@ TEST(FitCoverage, HiddenDepthGrownBehindTheDataIsCutBack) {
     so.seed = seed;
     auto scene = MakeScene(*shape, so);
     ASSERT_TRUE(scene.ok()) << scene.status().message();
-    // sq-filter's chain as in sq-eval batch --table-radius 0.15 (its table band takes the box's
-    // lowest centimetre with the table).
+    // sq-filter's chain as in sq-eval batch --table-radius 0.15, with the box's lowest centimetre
+    // left in the table band (--cut-bottom): the view that lets the hidden depth grow (with its
+    // bottom given back, the grown fit stays within 10 mm).
     FilterOptions fo;
     fo.voxel_size_m = 0.002;
+    fo.plane_keep_bottom = false;
     fo.up = scene->table.normal;
     auto filtered = FilterScene(scene->cloud, fo);
     ASSERT_TRUE(filtered.ok() && filtered->plane.has_value()) << filtered.status().message();

@@ -258,10 +258,18 @@ Expected<PlaneDetection> DetectSupportPlane(const PointCloud& cloud, const Filte
   if (reports) (*reports)[best].chosen = true;
   out.plane = candidates[best].plane;
   out.noise_m = out.candidates[best].noise_m;
+  // The other candidates larger than any object (walls, the floor) go too: no object is made of
+  // them, and they would cost every later neighbour search.
+  std::vector<char> other_plane(cloud.size(), 0);
+  for (std::size_t k = 0; k < candidates.size(); ++k)
+    if (static_cast<int>(k) != best && out.candidates[k].size_m > kMaxObjectSize)
+      for (auto i : candidates[k].inliers) other_plane[i] = 1;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const double h = out.plane.SignedDistance(cloud.points[i]);
     if (std::abs(h) <= o.plane_distance_m) {
       out.inliers.push_back(i);
+    } else if (other_plane[i]) {
+      ++out.other_planes_removed;
     } else if (h > 0.0 || !o.plane_remove_below) {
       out.kept.push_back(i);
     }

@@ -8,7 +8,8 @@
 //   3. downsample   one measured point per cubic voxel (pcl::UniformSampling)
 //   4. plane        the support plane: RANSAC (pcl::SACSegmentation) proposes several planes, the
 //                   one objects stand on is chosen (not a wall, a far floor or an object's face),
-//                   its inliers and everything below it removed; the normal points to the objects.
+//                   its inliers, everything below it and the other candidates larger than an
+//                   object (walls) removed; the normal points to the objects.
 //                   Object-only clouds have no such plane: the step then passes every point on
 //   5. density      the paper's density filter: keep a point when a radius search finds at least
 //                   k other points (pcl::RadiusOutlierRemoval)
@@ -226,6 +227,9 @@ struct PlaneDetection {
   double noise_m = 0.0;              // RMS distance of the plane's inliers
   std::vector<std::size_t> inliers;  // |h| <= plane_distance_m, ascending
   std::vector<std::size_t> kept;     // the points left after removing the table (and below it)
+  // Points removed because they are inliers of another candidate larger than an object (0.5 m:
+  // a wall, the floor), above the table.
+  std::size_t other_planes_removed = 0;
   std::vector<PlaneCandidateReport> candidates;
 };
 // The plane step on `cloud` (uses the plane_* fields, up, up_max_angle_rad, table_side, viewpoint,
