@@ -45,6 +45,15 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+# MuJoCo (Debian libmujoco-dev) is optional: without it lib/sim, sq-eval-sim and their tests are
+# skipped and `sq-eval simulate` reports that the simulator is not built.
+find_package(mujoco QUIET)
+if(mujoco_FOUND)
+  set(SQ_HAVE_MUJOCO ON)
+else()
+  set(SQ_HAVE_MUJOCO OFF)
+  message(STATUS "MuJoCo not found: lib/sim, sq-eval-sim and the simulation tests are skipped")
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(tools)

@@ -48,6 +48,10 @@ target_include_directories(sq_stereo SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 sq_add_module(eval PUBLIC sq_core sq_fit sq_grasp sq_filter PRIVATE sq_io)
 sq_add_module(render PUBLIC sq_core sq_eval PRIVATE ${OpenCV_LIBS})
 target_include_directories(sq_render SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The physics judge (MuJoCo), loaded only by sq-eval-sim: sq-eval itself never links it.
+if(SQ_HAVE_MUJOCO)
+  sq_add_module(sim PUBLIC sq_core sq_eval PRIVATE sq_io mujoco::mujoco yaml-cpp)
+endif()
 
 # sq::sq: every module, for programs that want the whole library (the tests, the benchmarks).
 get_property(SQ_MODULES GLOBAL PROPERTY SQ_MODULES)

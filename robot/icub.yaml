@@ -32,6 +32,22 @@ hands:
       - {axis: x, direction: [-0.8, -0.7, -0.5], half_angle_deg: 60}
       - {axis: z, direction: [0, -1, 0], half_angle_deg: 85}
     pregrasp_offset: [-0.075, 0, -0.015]   # hand frame: back along x, away from the palm
+    # The simulated hand of `sq-eval simulate` (lib/sim, docs/method.md "Simulated grasp and lift"),
+    # in the palm frame: x towards the fingers, z the palm normal (the left hand uses the same model
+    # turned half a turn about x). Sizes: the iCub hand is about the size of a 3.5-year-old child's
+    # hand (Schmitz et al., "Design, realization and sensorization of the dexterous iCub hand",
+    # Humanoids 2010); the lengths, ranges and efforts below are assumed at that scale, not measured.
+    # Index, middle and the coupled ring-little pair curl towards the palm normal from the palm's
+    # distal edge; the thumb opposes them from the proximal edge with their summed effort.
+    hand_model: &icub_hand_model
+      palm: {size: [0.03, 0.025, 0.01], center: [0, 0, -0.01]}   # half extents [m]; surface at z = 0
+      mass_kg: 0.2
+      closing_time_s: 0.6
+      digits:   # range [deg] open..closed per joint; effort [N m] per joint (position servo's limit)
+        - {name: index,       base: [0.037, 0.016, 0.007],  direction: [1, 0, 0],  phalanges: [0.025, 0.02, 0.018], radius: 0.007, range: [0, 90], effort: 0.1}
+        - {name: middle,      base: [0.037, 0.0, 0.007],    direction: [1, 0, 0],  phalanges: [0.027, 0.022, 0.018], radius: 0.007, range: [0, 90], effort: 0.1}
+        - {name: ring_little, base: [0.037, -0.016, 0.007], direction: [1, 0, 0],  phalanges: [0.023, 0.018, 0.016], radius: 0.007, range: [0, 90], effort: 0.1}
+        - {name: thumb,       base: [-0.037, 0.0, 0.007],   direction: [-1, 0, 0], phalanges: [0.025, 0.02, 0.018], radius: 0.008, range: [0, 90], effort: 0.3}
     arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
       # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).
       base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]
@@ -63,6 +79,7 @@ hands:
       - {axis: x, direction: [-0.8, 0.7, -0.5], half_angle_deg: 60}
       - {axis: -z, direction: [0, 1, 0], half_angle_deg: 85}
     pregrasp_offset: [-0.075, 0, 0.015]
+    hand_model: *icub_hand_model   # the right hand's, in the palm frame (z = this hand's palm normal)
     arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
       # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).
       base: [[0, -1, 0, 0], [0, 0, -1, 0], [1, 0, 0, 0], [0, 0, 0, 1]]

@@ -9,7 +9,7 @@ build=${1:-$here/build}
 packages=(
   build-essential cmake pkg-config make
   libeigen3-dev libpcl-dev coinor-libipopt-dev libceres-dev libyaml-cpp-dev nlohmann-json3-dev
-  libopencv-dev liblzf-dev liblapack-dev libgtest-dev libgmock-dev libbenchmark-dev
+  libopencv-dev liblzf-dev liblapack-dev libgtest-dev libgmock-dev libbenchmark-dev libmujoco-dev
   python3   # scripts/results.sh and scripts/function_lengths.py (the FunctionLengths test)
   parallel  # sq-eval batch runs over local workers or ssh hosts (scripts/Makefile, docs/sq-eval.md)
 )

@@ -3,6 +3,10 @@ include(GoogleTest)
 
 # All tests/*_test.cpp go into one binary (one link of the heavy dependencies, not one per file).
 file(GLOB SQ_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+# sim_*_test.cpp need lib/sim (MuJoCo).
+if(NOT SQ_HAVE_MUJOCO)
+  list(FILTER SQ_TEST_SOURCES EXCLUDE REGEX "/sim_[^/]*_test\\.cpp$")
+endif()
 add_executable(sq_tests ${SQ_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
 target_link_libraries(sq_tests PRIVATE sq::sq GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 # The tools' shared option layer (tools/common), for its unit tests (cli_test.cpp).

@@ -128,6 +128,8 @@ help_of() {
 
 for tool in "${tools[@]}"; do
   name=$(basename "$tool")
+  # sq-eval-sim's one subcommand is documented, and checked, as `sq-eval simulate` in sq-eval.md.
+  [[ $name == sq-eval-sim ]] && continue
   page=$docs_dir/$name.md
   if [[ ! -f $page ]]; then
     fail "$name: no page $page"
@@ -162,6 +164,11 @@ for tool in "${tools[@]}"; do
     continue
   fi
   while IFS= read -r sub; do
+    # simulate runs sq-eval-sim, which is not built without MuJoCo.
+    if [[ $name == sq-eval && $sub == simulate && ! -x $(dirname "$tool")/sq-eval-sim ]]; then
+      echo "docs_help_check: sq-eval-sim not built (no MuJoCo): 'sq-eval simulate' not checked"
+      continue
+    fi
     if ! text=$(help_of "$tool" "$sub" --help); then
       fail "$name $sub: '$tool $sub --help' failed"
       continue

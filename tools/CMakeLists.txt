@@ -11,12 +11,16 @@ set(SQ_TOOL_MODULES_sq-fit sq::sq_fit)
 set(SQ_TOOL_MODULES_sq-grasp sq::sq_grasp)
 set(SQ_TOOL_MODULES_sq-eval sq::sq_eval)
 set(SQ_TOOL_MODULES_sq-eval-report sq::sq_render)
+set(SQ_TOOL_MODULES_sq-eval-sim sq::sq_sim)
 
 # Every folder tools/<name>/ with a main.cpp becomes the program <name>.
 file(GLOB SQ_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${SQ_TOOL_DIRS})
+  get_filename_component(tool ${dir} NAME)
+  if(tool STREQUAL "sq-eval-sim" AND NOT SQ_HAVE_MUJOCO)
+    continue()
+  endif()
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/main.cpp)
-    get_filename_component(tool ${dir} NAME)
     file(GLOB tool_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     add_executable(${tool} ${tool_sources})
     # Each tool links the modules it calls (SQ_TOOL_MODULES_<tool> above) and, with --as-needed,
@@ -33,4 +37,8 @@ set(SQ_TOOLS ${SQ_TOOLS} PARENT_SCOPE)
 # sq-eval runs sq-eval-report (the OpenCV part: aggregate, render): building one builds both.
 if(TARGET sq-eval AND TARGET sq-eval-report)
   add_dependencies(sq-eval sq-eval-report)
+endif()
+# ... and sq-eval-sim (the MuJoCo part: simulate), when MuJoCo is there.
+if(TARGET sq-eval AND TARGET sq-eval-sim)
+  add_dependencies(sq-eval sq-eval-sim)
 endif()

@@ -34,6 +34,7 @@ const char* kSubcommands =
     "  aggregate  many score files -> CSV, Markdown report, PNG plots (runs sq-eval-report)\n"
     "  render     PNG picture of a cloud, its fitted superquadric and the hand poses (runs sq-eval-report)\n"
     "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines\n"
+    "  simulate   grasp-and-lift trial of a grasp on the true object in MuJoCo (runs sq-eval-sim)\n"
     "  compare    two documents (fits, grasps, planes, clouds, scores, reports) within tolerances; exit 6 if they differ\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
 
@@ -41,18 +42,21 @@ const char* kSubcommands =
 // of CPU at start-up (imgcodecs brings GDAL and some 150 shared libraries). They live in the
 // sibling program sq-eval-report, so that scene, score and batch, run thousands of times by a batch
 // evaluation, start in 0.1 s; `sq-eval aggregate|render ...` runs it with the same arguments.
-int RunReportTool(char** argv) {
+// simulate runs MuJoCo in the sibling sq-eval-sim for the same reason (and because MuJoCo is
+// optional: without it only that program is missing).
+int RunSibling(const char* program, char** argv) {
   char self[4096];
   const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  std::string path = "sq-eval-report";
+  std::string path = program;
   if (n > 0) {
     self[n] = '\0';
     std::string dir(self);
-    path = dir.substr(0, dir.find_last_of('/') + 1) + "sq-eval-report";
+    path = dir.substr(0, dir.find_last_of('/') + 1) + program;
   }
   std::cout.flush();
   execv(path.c_str(), argv);
-  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with sq-eval"));
+  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with sq-eval" +
+                       (std::strcmp(program, "sq-eval-sim") == 0 ? " when MuJoCo (libmujoco-dev) is installed" : "")));
 }
 
 int RunScene(int argc, char** argv) {
@@ -229,7 +233,9 @@ int main(int argc, char** argv) {
       OptionTable t({"sq-eval", "", "", ""});
       return t.Parse(argc, argv, 0).exit_code;
     }
-    if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0) return RunReportTool(argv);
+    if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0)
+      return RunSibling("sq-eval-report", argv);
+    if (std::strcmp(argv[1], "simulate") == 0) return RunSibling("sq-eval-sim", argv);
     if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"batch", RunBatch}, {"compare", RunCompare}}))
       return *code;
     std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;

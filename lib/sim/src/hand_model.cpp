@@ -1,0 +1,180 @@
+#include "sq/sim/hand_model.h"
+
+#include <cmath>
+
+#include <yaml-cpp/yaml.h>
+
+#include "sq/io/file_io.h"
+
+namespace sq {
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+Expected<double> Number(const YAML::Node& n, const std::string& path) {
+  if (!n || !n.IsScalar()) return InvalidInput(path + ": expected a number");
+  double v;
+  if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v))
+    return InvalidInput(path + ": expected a finite number, got '" + n.Scalar() + "'");
+  return v;
+}
+
+Expected<std::vector<double>> Numbers(const YAML::Node& n, int count, const std::string& path) {
+  if (!n || !n.IsSequence() || (count > 0 && static_cast<int>(n.size()) != count) || n.size() == 0)
+    return InvalidInput(path + ": expected " + (count > 0 ? std::to_string(count) : std::string("a list of")) + " numbers");
+  std::vector<double> v;
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    auto x = Number(n[i], path + "[" + std::to_string(i) + "]");
+    if (!x.ok()) return x.status();
+    v.push_back(*x);
+  }
+  return v;
+}
+
+Expected<Vector3d> Vec3(const YAML::Node& n, const std::string& path, bool unit) {
+  auto v = Numbers(n, 3, path);
+  if (!v.ok()) return v.status();
+  Vector3d x((*v)[0], (*v)[1], (*v)[2]);
+  if (unit) {
+    if (x.norm() < 1e-9) return InvalidInput(path + ": expected a non-zero direction");
+    x.normalize();
+  }
+  return x;
+}
+
+Expected<double> Positive(const YAML::Node& n, const std::string& path) {
+  auto v = Number(n, path);
+  if (!v.ok()) return v;
+  if (*v <= 0.0) return InvalidInput(path + ": expected > 0");
+  return v;
+}
+
+Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
+  if (!n.IsMap()) return InvalidInput(p + ": expected a map {name, joint, base, direction, ...}");
+  d->name = n["name"] && n["name"].IsScalar() ? n["name"].Scalar() : p;
+  const std::string joint = n["joint"] && n["joint"].IsScalar() ? n["joint"].Scalar() : "hinge";
+  if (joint != "hinge" && joint != "slide") return InvalidInput(p + ".joint: expected hinge or slide");
+  d->slide = joint == "slide";
+  for (const char* key : {"base", "direction", "range", "effort"})
+    if (!n[key]) return InvalidInput(p + "." + key + ": missing");
+  auto base = Vec3(n["base"], p + ".base", false);
+  if (!base.ok()) return base.status();
+  d->base = *base;
+  auto dir = Vec3(n["direction"], p + ".direction", true);
+  if (!dir.ok()) return dir.status();
+  d->direction = *dir;
+  auto range = Numbers(n["range"], 2, p + ".range");
+  if (!range.ok()) return range.status();
+  const double scale = d->slide ? 1.0 : kDeg;  // slide ranges in metres, hinge ranges in degrees
+  d->open = (*range)[0] * scale;
+  d->closed = (*range)[1] * scale;
+  if (d->open == d->closed) return InvalidInput(p + ".range: open and closed must differ");
+  auto effort = Positive(n["effort"], p + ".effort");
+  if (!effort.ok()) return effort.status();
+  d->effort = *effort;
+  if (n["radius"]) {
+    auto r = Positive(n["radius"], p + ".radius");
+    if (!r.ok()) return r.status();
+    d->radius_m = *r;
+  }
+  if (d->slide) {
+    for (const char* key : {"length", "slide_axis"})
+      if (!n[key]) return InvalidInput(p + "." + key + ": missing");
+    auto length = Positive(n["length"], p + ".length");
+    if (!length.ok()) return length.status();
+    d->phalanges_m = {*length};
+    auto axis = Vec3(n["slide_axis"], p + ".slide_axis", true);
+    if (!axis.ok()) return axis.status();
+    d->slide_axis = *axis;
+    if (n["half_width"]) {
+      auto w = Positive(n["half_width"], p + ".half_width");
+      if (!w.ok()) return w.status();
+      d->half_width_m = *w;
+    }
+    return Status::Ok();
+  }
+  if (!n["phalanges"]) return InvalidInput(p + ".phalanges: missing");
+  auto ph = Numbers(n["phalanges"], 0, p + ".phalanges");
+  if (!ph.ok()) return ph.status();
+  for (double l : *ph)
+    if (l <= 0.0) return InvalidInput(p + ".phalanges: lengths must be > 0");
+  if (ph->size() > 4) return InvalidInput(p + ".phalanges: at most 4");
+  d->phalanges_m = *ph;
+  if (std::abs(d->direction.z()) > 0.99) return InvalidInput(p + ".direction: must not be along the palm normal");
+  return Status::Ok();
+}
+
+Status ParseModel(const YAML::Node& root, const std::string& hand, HandModel* m) {
+  if (!root.IsMap() || !root["hands"] || !root["hands"].IsMap()) return InvalidInput("hands: missing");
+  const YAML::Node h = root["hands"][hand];
+  const std::string hp = "hands." + hand;
+  if (!h || !h.IsMap()) return InvalidInput(hp + ": no such hand");
+  auto normal = Vec3(h["palm_normal"], hp + ".palm_normal", true);
+  if (!normal.ok()) return normal.status();
+  const YAML::Node n = h["hand_model"];
+  const std::string p = hp + ".hand_model";
+  if (!n || !n.IsMap()) return InvalidInput(p + ": missing (the simulated hand; see robot/icub.yaml)");
+  // Palm frame x is the hand's x; the palm normal must be across it.
+  const Vector3d x = Vector3d::UnitX();
+  if (std::abs(normal->dot(x)) > 1e-6) return InvalidInput(hp + ".palm_normal: must be perpendicular to the hand's x");
+  m->hand_from_palm.col(0) = x;
+  m->hand_from_palm.col(1) = normal->cross(x);
+  m->hand_from_palm.col(2) = *normal;
+  if (n["palm"]) {
+    const YAML::Node palm = n["palm"];
+    if (!palm.IsMap() || !palm["size"]) return InvalidInput(p + ".palm: expected {size, center}");
+    auto size = Vec3(palm["size"], p + ".palm.size", false);
+    if (!size.ok()) return size.status();
+    if (size->minCoeff() <= 0.0) return InvalidInput(p + ".palm.size: half extents must be > 0");
+    m->palm_half_size_m = *size;
+    m->palm_center_m = Vector3d(0, 0, -size->z());
+    if (palm["center"]) {
+      auto c = Vec3(palm["center"], p + ".palm.center", false);
+      if (!c.ok()) return c.status();
+      m->palm_center_m = *c;
+    }
+  }
+  if (n["mass_kg"]) {
+    auto mass = Positive(n["mass_kg"], p + ".mass_kg");
+    if (!mass.ok()) return mass.status();
+    m->mass_kg = *mass;
+  }
+  if (n["closing_time_s"]) {
+    auto t = Positive(n["closing_time_s"], p + ".closing_time_s");
+    if (!t.ok()) return t.status();
+    m->closing_time_s = *t;
+  }
+  const YAML::Node ds = n["digits"];
+  if (!ds || !ds.IsSequence() || ds.size() == 0) return InvalidInput(p + ".digits: expected a list of digits");
+  for (std::size_t i = 0; i < ds.size(); ++i) {
+    DigitModel d;
+    SQ_RETURN_IF_ERROR(ParseDigit(ds[i], p + ".digits[" + std::to_string(i) + "]", &d));
+    m->digits.push_back(d);
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Expected<HandModel> ParseHandModel(const std::string& yaml_text, const std::string& source, const std::string& hand) {
+  HandModel m;
+  m.robot = source;
+  m.hand = hand;
+  try {
+    Status st = ParseModel(YAML::Load(yaml_text), hand, &m);
+    if (!st.ok()) return st.WithContext(source);
+  } catch (const YAML::ParserException& e) {
+    return InvalidInput(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    return InvalidInput(source + ": " + e.what());
+  }
+  return m;
+}
+
+Expected<HandModel> ReadHandModel(const std::string& robot_path, const std::string& hand) {
+  auto bytes = ReadFileBytes(robot_path, std::size_t(16) << 20);
+  if (!bytes.ok()) return bytes.status();
+  return ParseHandModel(*bytes, DisplayName(robot_path), hand);
+}
+
+}  // namespace sq
