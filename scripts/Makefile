@@ -12,6 +12,8 @@
 #   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
 #   make -C scripts parts-batch               # the same in one program (sq-eval batch --parts)
 #   make -C scripts results                   # docs/results.md from the benchmarks (scripts/results.sh)
+#   make -C scripts sim -j2                   # the paper's 6 objects x 10 trials through the chain, each best
+#                                             # grasp simulated (sq-eval simulate): $(OUT)/sim.md
 #
 # Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
@@ -75,11 +77,11 @@ trial = $(word 2,$(subst /, ,$*))
 shape_args = $(if $(filter $(PAPER_OBJECTS),$(obj)),--object $(obj),--mesh $(SHARED)/ycb/$(obj)/textured_simple_reoriented.obj)
 progress = printf '[eval %s] %s\n' "$$(date +%T)"
 
-.PHONY: eval scores report golden clean help parts parts-batch results
+.PHONY: eval scores report golden clean help parts parts-batch results sim
 eval: $(OUT)/report.md
 scores: $(scores)
 help:
-	@sed -n '2,14p' $(lastword $(MAKEFILE_LIST))
+	@sed -n '2,16p' $(lastword $(MAKEFILE_LIST))
 
 # Scene: cloud, truth and table plane; the seed is the trial number, so each trial has fresh
 # noise, pose and camera jitter.
@@ -150,6 +152,23 @@ report:
 	  --title "sq-eval: fit and grasp against known truth" --preamble $(OUT)/preamble.md -o $(OUT)/report.md.tmp
 	@sed 's#](\([a-z_]*\.png\))#](plots/\1)#' $(OUT)/report.md.tmp > $(OUT)/report.md && rm -f $(OUT)/report.md.tmp
 	@$(progress) "report $(OUT)/report.md ($$(wc -l < $(OUT)/scores.txt) score files)"
+
+# The physics judge: the best grasp of every scene of SIM_OBJECTS simulated on the true object
+# (sq-eval simulate, MuJoCo), the success rate per object beside the geometric checks and the
+# trials where they disagree, in $(OUT)/sim.md. A grasp document without a candidate (exit 4) is
+# recorded as "no_candidate", a failure.
+SIM_OBJECTS ?= $(PAPER_OBJECTS)
+SIM_SOLVER ?= ceres
+SIM_ARGS ?=
+sims := $(foreach o,$(SIM_OBJECTS),$(foreach t,$(trials),$(OUT)/scenes/$(o)/$(t)/sim-$(SIM_SOLVER).json))
+$(OUT)/scenes/%/sim-$(SIM_SOLVER).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes/%/grasp-$(SIM_SOLVER).json \
+    $(OUT)/scenes/%/score-$(SIM_SOLVER).json $(ROBOT)
+	@$(EVAL) simulate -q --truth $< --grasp $(OUT)/scenes/$*/grasp-$(SIM_SOLVER).json --robot $(ROBOT) $(SIM_ARGS) -o $@ \
+	  || { rc=$$?; [ $$rc -eq 4 ] || exit $$rc; echo '{"simulation": {"success": false, "outcome": "no_candidate"}}' > $@; }
+	@$(progress) "simulate $* $$(grep -o '"outcome": "[a-z_]*"' $@)"
+sim: $(sims)
+	@python3 $(ROOT)/scripts/sim_report.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim.md
+	@cat $(OUT)/sim.md
 
 # Multi-superquadric models against the single fit: four YCB meshes, both models fitted
 # to the same scenes with the table plane, grasped and scored; the report in $(PARTS_OUT)/report.md.
