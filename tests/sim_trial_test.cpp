@@ -252,6 +252,11 @@ TEST(SimTrial, SimulateSubcommand) {
   EXPECT_TRUE(out["simulation"]["success"].get<bool>()) << out.dump();
   for (const char* key : {"lift_m", "slip_m", "contacts", "max_penetration_m", "steps", "time_ms"})
     EXPECT_TRUE(out["simulation"].contains(key)) << key;
+  // --frames: three pictures drawn by sq-eval-report.
+  auto frames = test::Run(tool + "--grasp " + dir + "/g.json --frames " + dir + "/frames -o " + dir + "/sim2.json");
+  ASSERT_EQ(frames.exit_code, 0) << frames.err;
+  for (const char* f : {"before_closing", "closed", "lifted"})
+    EXPECT_TRUE(test::FileExists(dir + "/frames/" + f + ".png")) << f;
   EXPECT_EQ(test::Run(tool + "--grasp " + dir + "/none.json").exit_code, 4);
   EXPECT_EQ(test::Run(tool + "--grasp " + dir + "/g.json --candidate 3").exit_code, 3);
   EXPECT_EQ(test::Run(tool + "--grasp " + dir + "/missing.json").exit_code, 3);

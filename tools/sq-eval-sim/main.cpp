@@ -1,10 +1,16 @@
 // sq-eval-sim: the subcommand of sq-eval that runs MuJoCo (simulate), in its own program so that
 // sq-eval itself does not load the physics engine (tools/sq-eval/main.cpp runs this one for
 // `sq-eval simulate`). Call it as `sq-eval simulate ...` or as `sq-eval-sim simulate ...`.
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstring>
 #include <iostream>
 
 #include "cli.h"
+#include "sq/io/cloud_io.h"
 #include "sq/io/file_io.h"
 #include "sq/io/json_io.h"
 #include "sq/sim/grasp_trial.h"
@@ -48,6 +54,57 @@ Expected<int> ChooseCandidate(const nlohmann::json& doc, const std::string& whic
   return static_cast<int>(n);
 }
 
+// The sibling sq-eval-report beside this program (it draws with OpenCV, which this one does not load).
+std::string ReportToolPath() {
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  if (n <= 0) return "sq-eval-report";
+  self[n] = '\0';
+  const std::string dir(self);
+  return dir.substr(0, dir.find_last_of('/') + 1) + "sq-eval-report";
+}
+
+// Each frame of the trial as DIR/<frame>.png, drawn by `sq-eval-report render` from the object's
+// vertices (DIR/<frame>_object.ply, a cloud), the hand's solids (DIR/<frame>_hand.json, a
+// multi-part model) and the truth file's table.
+Status WriteFrames(const std::vector<TrialFrame>& frames, const std::string& dir, const std::string& truth_path) {
+  if (mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST) return IoError(dir + ": cannot create (" + std::strerror(errno) + ")");
+  const std::string tool = ReportToolPath();
+  for (const auto& f : frames) {
+    const std::string base = dir + "/" + f.name;
+    PointCloud cloud;
+    cloud.points = f.object_points;
+    cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+    cloud.frame = "root";
+    SQ_RETURN_IF_ERROR(WriteCloud(cloud, base + "_object.ply"));
+    nlohmann::json parts = nlohmann::json::array();
+    for (const auto& s : f.hand_parts) parts.push_back({{"superquadric", SuperquadricToJson(s)}});
+    SQ_RETURN_IF_ERROR(WriteJsonFile({{"parts", parts}}, base + "_hand.json"));
+    Vector3d centre = Vector3d::Zero();
+    for (const auto& p : f.object_points) centre += p;
+    centre /= std::max<std::size_t>(1, f.object_points.size());
+    const std::string target = std::to_string(centre.x()) + "," + std::to_string(centre.y()) + "," + std::to_string(centre.z());
+    const std::vector<std::string> args = {tool, "render", "-q", "--cloud", base + "_object.ply", "--fit", base + "_hand.json",
+                                           "--truth", truth_path, "--target", target, "-o", base + ".png"};
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::cout.flush();
+    const pid_t pid = fork();
+    if (pid < 0) return Internal(std::string("fork: ") + std::strerror(errno));
+    if (pid == 0) {
+      execv(tool.c_str(), argv.data());
+      _exit(127);
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+      return IoError(base + ".png: " + tool + " render failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
+                     ")");
+  }
+  return Status::Ok();
+}
+
 int RunSimulate(int argc, char** argv) {
   OptionTable t({"sq-eval simulate", "--truth TRUTH.json --grasp GRASP.json --robot ROBOT.yaml [options] [-o OUT.json]",
                  "Simulates one candidate of an sq-grasp result in MuJoCo: the scene's true object (convex pieces) "
@@ -70,9 +127,13 @@ int RunSimulate(int argc, char** argv) {
   t.Double("timestep", 0, "S", "simulation time step", &o.timestep_s, 1e-5, 0.01);
   t.Int("noslip", 0, "N", "iterations of MuJoCo's noslip solver (0: MuJoCo's soft friction alone)", &o.noslip_iterations, 0, 100);
   t.Int("slabs", 0, "N", "convex slabs of a mesh without collision_vhacd.obj beside it", &slabs, 1, 64);
+  std::string frames_dir;
+  t.String("frames", 0, "DIR", "also draw the trial before closing, closed and lifted: DIR/<frame>.png (runs sq-eval-report)",
+           &frames_dir);
   t.Output(&output);
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
+  o.record_frames = !frames_dir.empty();
   if (truth_path.empty() || grasp_path.empty() || robot_path.empty())
     return Fail(InvalidArgument("--truth, --grasp and --robot are required"));
   auto scene = SimSceneFromTruthFile(truth_path, slabs);
@@ -108,6 +169,8 @@ int RunSimulate(int argc, char** argv) {
   Info(scene->object.name + ": " + hand_name + " hand, candidate " + std::to_string(*index) + ": " + result->outcome +
        ", lift " + std::to_string(result->lift_m) + " m, slip " + std::to_string(result->slip_m) + " m, " +
        std::to_string(result->time_ms) + " ms");
+  if (!frames_dir.empty())
+    if (Status s = WriteFrames(result->frames, frames_dir, truth_path); !s.ok()) return Fail(s);
   if (Status s = WriteJsonFile(out, output); !s.ok()) return Fail(s);
   return kExitOk;
 }

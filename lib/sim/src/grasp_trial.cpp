@@ -242,6 +242,35 @@ void SetTarget(mjData* d, int mocap, const Vector3d& p, const Eigen::Quaterniond
   d->mocap_quat[4 * mocap + 3] = q.z();
 }
 
+// The object's vertices and the hand's solids as they are now.
+TrialFrame Snapshot(const char* name, const mjModel* m, const mjData* d, const Roles& r, const SimObject& object,
+                    const Vector3d& origin) {
+  TrialFrame f;
+  f.name = name;
+  const Isometry3d world_from_object = BodyPose(d, r.object_body);
+  for (const auto& p : object.pieces)
+    for (const auto& v : p.vertices) f.object_points.push_back(world_from_object * (v - origin));
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->body_rootid[m->geom_bodyid[g]] != r.hand_body) continue;
+    Superquadric s;
+    const mjtNum* size = m->geom_size + 3 * g;
+    if (m->geom_type[g] == mjGEOM_BOX) {
+      s.size = Vector3d(size[0], size[1], size[2]);
+      s.epsilon = Eigen::Vector2d(0.1, 0.1);
+    } else if (m->geom_type[g] == mjGEOM_CAPSULE) {
+      s.size = Vector3d(size[0], size[0], size[1] + size[0]);
+      s.epsilon = Eigen::Vector2d(0.6, 1.0);
+    } else {
+      continue;
+    }
+    s.center = Vector3d(d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]);
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) s.rotation(a, b) = d->geom_xmat[9 * g + 3 * a + b];
+    f.hand_parts.push_back(s);
+  }
+  return f;
+}
+
 double Smooth(double s) { return s <= 0 ? 0.0 : s >= 1 ? 1.0 : 0.5 - 0.5 * std::cos(3.14159265358979323846 * s); }
 
 }  // namespace
@@ -285,6 +314,7 @@ Expected<GraspTrialResult> RunTrial(const SimScene& scene, const HandModel& hand
   const double t_lift = t_closed + o.settle_time_s, t_lifted = t_lift + o.lift_time_s, t_end = t_lifted + o.hold_time_s;
   const Eigen::Quaterniond q_pre(root_from_pregrasp.linear()), q_grasp(root_from_grasp.linear());
   const Vector3d up = scene.table.normal;
+  const Vector3d origin = ObjectOrigin(scene.object);
   Vector3d object_rest = Vector3d::Zero(), object_in_hand_lift = Vector3d::Zero();
   bool rest_taken = false, lift_taken = false;
   const int steps = static_cast<int>(std::ceil(t_end / o.timestep_s));
@@ -313,6 +343,11 @@ Expected<GraspTrialResult> RunTrial(const SimScene& scene, const HandModel& hand
       const double s = Smooth((t - t_lift) / o.lift_time_s);
       SetTarget(d, r.target_mocap, root_from_grasp.translation() + s * o.lift_height_m * up, q_grasp);
     }
+    if (o.record_frames) {
+      const double dt = o.timestep_s;
+      if (t < t_approach && t + dt >= t_approach) res.frames.push_back(Snapshot("before_closing", m, d, r, scene.object, origin));
+      if (t < t_lift && t + dt >= t_lift) res.frames.push_back(Snapshot("closed", m, d, r, scene.object, origin));
+    }
     CompensateHandGravity(m, d, r.hand_body);
     mj_step(m, d);
     res.max_penetration_m = std::max(res.max_penetration_m, SummariseContacts(m, d, r).object_depth);
@@ -323,6 +358,7 @@ Expected<GraspTrialResult> RunTrial(const SimScene& scene, const HandModel& hand
   res.lift_m = up.dot(object_end - object_rest);
   res.slip_m = (BodyPose(d, r.hand_body).inverse() * object_end - object_in_hand_lift).norm();
   res.contacts = SummariseContacts(m, d, r).object_contacts;
+  if (o.record_frames) res.frames.push_back(Snapshot("lifted", m, d, r, scene.object, origin));
   const bool unstable = d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(res.lift_m + res.slip_m);
   if (unstable) res.outcome = "unstable";
   else if (res.lift_m < o.lift_height_m - o.max_slip_m) res.outcome = "not_lifted";

@@ -66,6 +66,15 @@ struct GraspTrialOptions {
   double hold_time_s = 2.0;
   double max_slip_m = 0.01;        // success: the object moves at most this relative to the hand
   double penetration_tolerance_m = 0.001;  // a start contact deeper than this is a penetration
+  bool record_frames = false;      // fill GraspTrialResult::frames
+};
+
+// A picture's worth of a trial (sq-eval simulate --frames): the object's piece vertices and the
+// hand's solids (palm and jaws as box-like superquadrics, phalanges as rounded ones), world frame.
+struct TrialFrame {
+  std::string name;  // "before_closing" (at the grasp pose), "closed", "lifted" (end of the hold)
+  std::vector<Vector3d> object_points;
+  std::vector<Superquadric> hand_parts;
 };
 
 struct GraspTrialResult {
@@ -81,6 +90,7 @@ struct GraspTrialResult {
   int steps = 0;
   double sim_time_s = 0.0;
   double time_ms = 0.0;           // CPU time of building and running the model
+  std::vector<TrialFrame> frames;  // with GraspTrialOptions::record_frames
   nlohmann::json ToJson() const;
 };
 
