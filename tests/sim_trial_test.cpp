@@ -220,6 +220,40 @@ TEST(SimTrial, ObjGroupsAndSlabsAreConvexPieces) {
   EXPECT_NEAR(hi - lo, 0.04, 0.002);
 }
 
+// A YCB mesh's truth takes the convex pieces of collision_vhacd.obj beside it (same frame, volume
+// near the object's: the mustard bottle is 603 g in the YCB set), and slabs when there is none.
+TEST(SimTrial, MeshTruthUsesVhacdPiecesElseSlabs) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string ycb = test::SharedDataDir() + "/ycb/YcbMustardBottle";
+  const std::string dir = test::ScratchDir();
+  auto truth = [&](const std::string& mesh) {
+    return nlohmann::json{{"table", {{"plane", {0, 0, 1, 0.19}}}},
+                          {"truth",
+                           {{"kind", "mesh"},
+                            {"name", "mustard"},
+                            {"mesh", mesh},
+                            {"world_from_object",
+                             {{"position", {-0.3, 0, -0.106}}, {"rotation", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}}}}}}
+        .dump();
+  };
+  test::WriteText(dir + "/t.json", truth(ycb + "/textured_simple_reoriented.obj"));
+  auto scene = SimSceneFromTruthFile(dir + "/t.json");
+  ASSERT_TRUE(scene.ok()) << scene.status().message();
+  EXPECT_EQ(scene->object.decomposition, "vhacd");
+  EXPECT_EQ(scene->object.pieces.size(), 4u);
+  double lowest = 1.0;
+  for (const auto& p : scene->object.pieces)
+    for (const auto& v : p.vertices) lowest = std::min(lowest, v.z());
+  EXPECT_NEAR(lowest, -0.19, 0.003);  // posed like the mesh: its bottom (z = -0.084) on the table
+  // The same mesh alone in a folder: slabs.
+  test::WriteText(dir + "/mesh.obj", test::ReadText(ycb + "/textured_simple_reoriented.obj"));
+  test::WriteText(dir + "/t2.json", truth("mesh.obj"));
+  auto slabs = SimSceneFromTruthFile(dir + "/t2.json", 5);
+  ASSERT_TRUE(slabs.ok()) << slabs.status().message();
+  EXPECT_EQ(slabs->object.decomposition, "slabs");
+  EXPECT_EQ(slabs->object.pieces.size(), 5u);
+}
+
 // `sq-eval simulate` (through sq-eval-sim): the output document and the exit codes.
 TEST(SimTrial, SimulateSubcommand) {
   const std::string dir = test::ScratchDir();
