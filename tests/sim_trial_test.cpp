@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -299,6 +300,24 @@ TEST(SimTrial, SimulateSubcommand) {
                         "/t.json --grasp " + dir + "/g.json");
   EXPECT_EQ(bare.exit_code, 3);
   EXPECT_NE(bare.err.find("hand_model: missing"), std::string::npos) << bare.err;
+}
+
+// `sq-eval batch --simulate`: a simulation block in every line; --simulate needs --robot.
+TEST(SimTrial, BatchSimulate) {
+  const std::string dir = test::ScratchDir();
+  const std::string batch = test::ToolPath("sq-eval") + " batch -q --count 2 --objects paper --simulate ";
+  auto r = test::Run(batch + "--robot " + RobotPath("icub.yaml") + " -o " + dir + "/b.jsonl");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in(test::ReadText(dir + "/b.jsonl"));
+  int lines = 0;
+  for (std::string line; std::getline(in, line); ++lines) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j.contains("simulation")) << line;
+    EXPECT_TRUE(j["simulation"]["success"].is_boolean());
+    EXPECT_NE(j["simulation"]["outcome"], "error") << j["simulation"].dump();
+  }
+  EXPECT_EQ(lines, 2);
+  EXPECT_EQ(test::Run(batch + "-o " + dir + "/c.jsonl").exit_code, 2);
 }
 
 }  // namespace

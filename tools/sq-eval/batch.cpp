@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -37,6 +38,8 @@ struct BatchPlan {
   std::string objects;
   std::vector<ShapeSpec> meshes;  // --objects mesh
   ScenePipelineOptions pipeline;
+  bool simulate = false;          // --simulate: each line's grasps judged by sq-eval-sim
+  std::string robot_path;
 };
 
 ShapeSpec ShapeFor(const BatchPlan& plan, std::size_t i) {
@@ -49,12 +52,63 @@ ShapeSpec ShapeFor(const BatchPlan& plan, std::size_t i) {
   return shape;
 }
 
+// `sq-eval-sim simulate` on one line's best grasp (files in a temporary folder): its "simulation"
+// block, {"success": false, "outcome": "no_candidate"} when the document has none (exit 4), or
+// {"success": false, "outcome": "error", "message"} when the simulation could not run.
+nlohmann::json SimulateLine(const BatchPlan& plan, const nlohmann::json& truth, const nlohmann::json& grasp_doc) {
+  char dir[] = "/tmp/sq-eval-batch-sim-XXXXXX";
+  if (mkdtemp(dir) == nullptr) return {{"success", false}, {"outcome", "error"}, {"message", "mkdtemp failed"}};
+  const std::string d = dir;
+  nlohmann::json result = {{"success", false}, {"outcome", "error"}, {"message", "sq-eval-sim failed"}};
+  if (WriteJsonFile(truth, d + "/truth.json").ok() && WriteJsonFile(grasp_doc, d + "/grasp.json").ok()) {
+    char self[4096];
+    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    std::string tool = "sq-eval-sim";
+    if (n > 0) tool = std::string(self, n).substr(0, std::string(self, n).find_last_of('/') + 1) + "sq-eval-sim";
+    const std::vector<std::string> args = {tool, "simulate", "-q", "--truth", d + "/truth.json", "--grasp", d + "/grasp.json",
+                                           "--robot", plan.robot_path, "-o", d + "/sim.json"};
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    std::fflush(stdout);
+    const pid_t pid = fork();
+    if (pid == 0) {
+      execv(tool.c_str(), argv.data());
+      _exit(127);
+    }
+    int status = 0;
+    if (pid > 0) waitpid(pid, &status, 0);
+    const int code = pid > 0 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (code == kExitOk) {
+      auto doc = ReadJsonFile(d + "/sim.json");
+      if (doc.ok() && doc->contains("simulation")) result = (*doc)["simulation"];
+    } else if (code == kExitSolver) {
+      result = {{"success", false}, {"outcome", "no_candidate"}};
+    } else {
+      result["message"] = "sq-eval-sim exit " + std::to_string(code);
+    }
+  }
+  for (const char* f : {"/truth.json", "/grasp.json", "/sim.json"}) std::remove((d + f).c_str());
+  rmdir(dir);
+  return result;
+}
+
 // Scene i: its seed is i + 1 (as the Makefile's trial k has seed k + 1).
 Expected<SceneEvaluation> RunOne(const BatchPlan& plan, std::size_t i) {
   ScenePipelineOptions o = plan.pipeline;
   o.scene.seed = i + 1;
   const ShapeSpec shape = ShapeFor(plan, i);
-  return EvaluateScene(shape, shape.name + "/" + std::to_string(i), o);
+  auto ev = EvaluateScene(shape, shape.name + "/" + std::to_string(i), o);
+  if (!ev.ok() || !plan.simulate) return ev;
+  nlohmann::json truth = ev->truth;
+  // A mesh is named by the path it was read from: absolute, for the temporary folder.
+  if (truth.contains("truth") && truth["truth"].contains("mesh") && truth["truth"]["mesh"].is_string()) {
+    char real[4096];
+    if (realpath(truth["truth"]["mesh"].get<std::string>().c_str(), real) != nullptr) truth["truth"]["mesh"] = real;
+  }
+  for (std::size_t k = 0; k < ev->lines.size() && k < ev->grasp_docs.size(); ++k)
+    ev->lines[k]["simulation"] = SimulateLine(plan, truth, ev->grasp_docs[k]);
+  return ev;
 }
 
 std::string Lines(const SceneEvaluation& ev) {
@@ -148,6 +202,8 @@ void DeclareBatchOptions(OptionTable& t, BatchPlan& plan, BatchFlags& flags) {
          "also fit each scene with sq-fit --parts (a multi-superquadric model per solver), grasp and score it: one "
          "more line per solver, labelled SOLVER+parts",
          &po.parts);
+  t.Flag("simulate", 0, "with --robot: also simulate each line's best grasp in MuJoCo (runs sq-eval-sim simulate)",
+         &plan.simulate);
   t.String("robot", 0, "FILE", "also compute grasps for both hands with this robot file (e.g. robot/icub.yaml)",
            &flags.robot_path);
   t.Size("workers", 'j', "N", "worker processes (e.g. the number of cores)", &flags.workers, 1, 256);
@@ -369,7 +425,9 @@ int RunBatch(int argc, char** argv) {
     if (!r.ok()) return Fail(r.status());
     robot = std::move(*r);
     plan.pipeline.robot = &*robot;
+    plan.robot_path = flags.robot_path;
   }
+  if (plan.simulate && !robot) return Fail(InvalidArgument("--simulate needs --robot"));
   const std::size_t workers = std::min(flags.workers, plan.count);
 
   BatchOutput output(flags.output);

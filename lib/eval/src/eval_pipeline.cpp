@@ -57,6 +57,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
                          const std::vector<Vector3d>& truth_samples, const std::vector<Vector3d>& grasp_samples,
                          SceneEvaluation* ev) {
   StageTimes st;
+
   CpuLap lap;
   const std::string solver = std::string(FitSolverName(fit_options.solve.solver)) + "+parts";
   Expected<PartsResult> split = single.ok() ? Expected<PartsResult>(Infeasible("no parts")) : single.status();
@@ -106,6 +107,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
   ev->times.fit_ms += st.fit_ms - single_fit_ms;
   ev->times.grasp_ms += st.grasp_ms - (models.size() == 1 ? single_grasp_ms : 0.0);
   ev->times.score_ms += st.score_ms;
+  if (o.robot != nullptr) ev->grasp_docs.push_back(grasp_doc);
   return line;
 }
 
@@ -120,6 +122,7 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
   CpuLap lap;
 
   Expected<Scene> scene = MakeScene(shape, o.scene);
+  if (scene.ok() && o.robot != nullptr) ev.truth = scene->TruthJson();
   if (!scene.ok()) return scene.status().WithContext(scene_name);
   ev.times.scene_ms = lap();
 
@@ -210,6 +213,7 @@ Expected<SceneEvaluation> EvaluateScene(const ShapeSpec& shape, const std::strin
     ev.times.grasp_ms += st.grasp_ms;
     ev.times.score_ms += st.score_ms - (k == 0 ? shared_score_ms : 0.0);
     ev.lines.push_back(std::move(line));
+    if (o.robot != nullptr) ev.grasp_docs.push_back(grasp_doc);
     if (o.parts) {
       lap();
       ev.lines.push_back(PartsLine(*scene, shape.name, scene_name, object_cloud, plane, fit, fit_options, st.fit_ms,

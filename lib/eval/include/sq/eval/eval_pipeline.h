@@ -72,6 +72,11 @@ struct SceneEvaluation {
   // "fit": {...}, "grasp": {...}}) plus "filter" (counts, plane) and "cpu_ms" (this solver's fit,
   // grasp and score; the scene and filter stages, shared by the solvers, are on the first line).
   std::vector<nlohmann::json> lines;
+  // With a robot: the grasp document behind each line (as sq-grasp writes it), and the scene's
+  // truth file (as `sq-eval scene --truth` writes it), for judging the grasps elsewhere
+  // (`sq-eval batch --simulate`).
+  std::vector<nlohmann::json> grasp_docs;
+  nlohmann::json truth;
   StageTimes times;  // the whole scene, every solver
   int failed_fits = 0;
 };
