@@ -48,6 +48,15 @@ pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # image files (sq/io/image_io.h)
 # FLANN's kd-tree, compiled into the filter module with PCL's templates, compresses with LZ4.
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+# MuJoCo (Debian libmujoco-dev) is optional: without it lib/sim, sq-eval-sim and their tests are
+# skipped and `sq-eval simulate` reports that the simulator is not built.
+find_package(mujoco QUIET)
+if(mujoco_FOUND)
+  set(SQ_HAVE_MUJOCO ON)
+else()
+  set(SQ_HAVE_MUJOCO OFF)
+  message(STATUS "MuJoCo not found: lib/sim, sq-eval-sim and the simulation tests are skipped")
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(tools)

@@ -12,12 +12,16 @@ set(SQ_TOOL_MODULES_sq-grasp sq::sq_grasp)
 set(SQ_TOOL_MODULES_sq-eval sq::sq_eval)
 set(SQ_TOOL_MODULES_sq-eval-batch sq::sq_pipeline)
 set(SQ_TOOL_MODULES_sq-eval-report sq::sq_render)
+set(SQ_TOOL_MODULES_sq-eval-sim sq::sq_sim)
 
 # Every folder tools/<name>/ with a main.cpp becomes the program <name>.
 file(GLOB SQ_TOOL_DIRS LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
 foreach(dir ${SQ_TOOL_DIRS})
+  get_filename_component(tool ${dir} NAME)
+  if(tool STREQUAL "sq-eval-sim" AND NOT SQ_HAVE_MUJOCO)
+    continue()
+  endif()
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/main.cpp)
-    get_filename_component(tool ${dir} NAME)
     file(GLOB tool_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
     add_executable(${tool} ${tool_sources})
     # Each tool links the modules it calls (SQ_TOOL_MODULES_<tool> above) and, with --as-needed,
@@ -31,9 +35,9 @@ foreach(dir ${SQ_TOOL_DIRS})
   endif()
 endforeach()
 set(SQ_TOOLS ${SQ_TOOLS} PARENT_SCOPE)
-# sq-eval runs its siblings sq-eval-report (aggregate, render) and sq-eval-batch (batch): building
-# sq-eval builds them.
-foreach(sibling sq-eval-report sq-eval-batch)
+# sq-eval runs its siblings sq-eval-report (aggregate, render), sq-eval-batch (batch) and, when
+# MuJoCo is there, sq-eval-sim (simulate): building sq-eval builds them.
+foreach(sibling sq-eval-report sq-eval-batch sq-eval-sim)
   if(TARGET sq-eval AND TARGET ${sibling})
     add_dependencies(sq-eval ${sibling})
   endif()

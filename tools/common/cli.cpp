@@ -348,7 +348,7 @@ std::optional<int> RunSubcommand(int argc, char** argv,
   return std::nullopt;
 }
 
-int ExecSibling(const char* name, char** argv) {
+int ExecSibling(const char* name, char** argv, const std::string& built_when) {
   char self[4096];
   const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
   std::string path = name;
@@ -359,7 +359,7 @@ int ExecSibling(const char* name, char** argv) {
   }
   std::cout.flush();
   execv(path.c_str(), argv);
-  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with " + g_program));
+  return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with " + g_program + built_when));
 }
 
 int RunTool(const char* name, const std::function<int()>& body) {

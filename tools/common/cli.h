@@ -122,8 +122,9 @@ std::optional<int> RunSubcommand(int argc, char** argv,
 
 // Replaces this process with the program `name` from this executable's own directory (sq-eval's
 // siblings: sq-eval-report, sq-eval-batch), passing argv unchanged. Returns only when that fails,
-// with the internal-error exit code and a message naming the program.
-int ExecSibling(const char* name, char** argv);
+// with the internal-error exit code and a message naming the program (and `built_when`, the
+// condition under which it is built, if any).
+int ExecSibling(const char* name, char** argv, const std::string& built_when = "");
 
 // Runs a tool's body: ignores SIGPIPE (so a closed pipe is a write error, not a silent death),
 // sets the program name for messages, and turns an escaped exception into exit 1 with a message.

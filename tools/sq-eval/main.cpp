@@ -32,13 +32,15 @@ const char* kSubcommands =
     "  aggregate  many score files -> CSV, Markdown report, PNG plots (runs sq-eval-report)\n"
     "  render     PNG picture of a cloud, its fitted superquadric and the hand poses (runs sq-eval-report)\n"
     "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines (runs sq-eval-batch)\n"
+    "  simulate   grasp-and-lift trial of a grasp on the true object in MuJoCo (runs sq-eval-sim)\n"
     "  compare    two documents (fits, grasps, planes, clouds, scores, reports) within tolerances; exit 6 if they differ\n"
     "Run 'sq-eval SUBCOMMAND --help' for its options.\n";
 
 // aggregate and render draw with OpenCV, batch runs the whole chain in process (PCL's filters, Ceres,
-// Ipopt): each lives in a sibling program (sq-eval-report, sq-eval-batch) that `sq-eval SUBCOMMAND
-// ...` runs with the same arguments, so that scene, score and compare, run once per trial by batch
-// evaluations, load none of those libraries.
+// Ipopt), simulate runs MuJoCo: each lives in a sibling program (sq-eval-report, sq-eval-batch,
+// sq-eval-sim) that `sq-eval SUBCOMMAND ...` runs with the same arguments, so that scene, score and
+// compare, run once per trial by batch evaluations, load none of those libraries (and MuJoCo stays
+// optional: without it only sq-eval-sim is missing).
 int RunScene(int argc, char** argv) {
   OptionTable t({"sq-eval scene", "[options] -o CLOUD --truth TRUTH.json [--table TABLE.json]",
                  "Makes a benchmark scene in the iCub root frame (z up, x backwards): a true shape (a superquadric "
@@ -216,6 +218,8 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[1], "aggregate") == 0 || std::strcmp(argv[1], "render") == 0)
       return ExecSibling("sq-eval-report", argv);
     if (std::strcmp(argv[1], "batch") == 0) return ExecSibling("sq-eval-batch", argv);
+    if (std::strcmp(argv[1], "simulate") == 0)
+      return ExecSibling("sq-eval-sim", argv, " when MuJoCo (libmujoco-dev) is installed");
     if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"compare", RunCompare}}))
       return *code;
     std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;
