@@ -31,6 +31,7 @@
 #             --no-fill); --calibrate on the OpenCV chessboards                         ~0.5 min
 #   eval      eval_bench; sq-eval batch: 1,000 random scenes, 60 paper-object scenes with
 #             the table and both solvers                                               ~2-4.5 min
+#   sim       sim_bench: CPU per simulated grasp-and-lift trial (MuJoCo; skipped when not built) ~0.2 min
 #   real      sq-fit on the real clouds of ../shared/data, both solvers                 ~0.1 min
 # Only with --full (16 minutes more at load 6-8; 9.8 minutes of CPU):
 #   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~12 min
@@ -60,11 +61,11 @@ build=$(cd "$build" && pwd)
 out=${out:-$root/docs/results.md}
 case $out in /*) ;; *) out=$PWD/$out ;; esac
 shared=$(cd "$root/.." && pwd)/shared/data
-all_sections="startup fitspeed accuracy grasp filter stereo eval real"
+all_sections="startup fitspeed accuracy grasp filter stereo eval sim real"
 [ "$full" = 1 ] && all_sections="$all_sections heldout bigcloud makeeval"
 [ -n "$sections" ] && all_sections=${sections//,/ }
 for section in $all_sections; do
-  case " accuracy fitspeed grasp filter stereo eval real heldout bigcloud makeeval " in
+  case " startup accuracy fitspeed grasp filter stereo eval sim real heldout bigcloud makeeval " in
     *" $section "*) ;;
     *) echo "results.sh: unknown section $section" >&2; exit 2 ;;
   esac
@@ -255,6 +256,13 @@ run_eval() {
   run eval_random "$e" batch --count 1000 --objects random --workers 2 --robot robot/icub.yaml -o "$logs/eval_random.jsonl"
   run eval_paper "$e" batch --count 60 --objects paper --solvers both --table-radius 0.15 --noise 0.002 \
     --robot robot/icub.yaml --workers 2 -o "$logs/eval_paper.jsonl"
+}
+
+run_sim() {
+  local b
+  b=$(bench sim_bench)
+  need "$b" || return 0
+  run_gb sim_bench "$b"
 }
 
 run_real() {
@@ -971,6 +979,20 @@ if "startup" in sections_run:
                 w(f"| `{name}` (1,000 points) | {m['wall_ms']:.1f} | {m['cpu_ms']:.1f} | {extra} |")
             w("")
 
+if "sim" in sections_run:
+    section_head("sim", "Physics judge: CPU per simulated trial")
+    if "sim_bench" in ran:
+        command("sim_bench")
+        w("`sq-eval simulate`'s trial (pregrasp, approach, close, lift 10 cm, hold 2 s) in MuJoCo; CPU time per")
+        w("trial (median of three repetitions of 5 trials) and the verdict of the last trial.")
+        w("")
+        w("| case | CPU ms per trial | success | lift mm | slip mm | steps |")
+        w("|---|---|---|---|---|---|")
+        for name, b in gbench("sim_bench.json").items():
+            w(f"| `{name}` | {f2(ms(b), 0)} | {'yes' if b.get('success', 0) >= 0.5 else 'no'} | {b.get('lift_mm', 0):.1f} | "
+              f"{b.get('slip_mm', 0):.1f} | {b.get('steps', 0):.0f} |")
+        w("")
+
 if "real" in sections_run:
     section_head("real", "sq-fit on real clouds (../shared/data)")
     ids = sorted(r for r in ran if r.startswith("real_"))
@@ -1050,7 +1072,7 @@ if "makeeval" in sections_run:
               f"{f2(c[3])} / {f2(i[3])} |")
         w("")
 
-DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "real"]
+DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "sim", "real"]
 missing = [x for x in DEFAULT if x not in sections_run]
 if missing or full != "1":
     w("")

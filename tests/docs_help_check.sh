@@ -6,7 +6,7 @@
 # Each TOOL is a built tool binary (its page is DOCS_DIR/<basename>.md); a DIR stands for every
 # tool of the toolkit found in it (DIR/<tool> or DIR/<tool>/<tool>). For each tool, and for each
 # subcommand of a tool with subcommands (sq-eval: the "Subcommands:" list of its --help;
-# sq-eval-report, sq-eval-batch: the "aggregate|render" or "batch" of their usage lines), every long option that --help lists
+# sq-eval-report: the "aggregate|render" of its usage line), every long option that --help lists
 # (option lines: "  -x, --name ..." or "      --name ...") must appear in the first column of an
 # options table of the page ("| `--name ARG` | ..."), and every --option in the first column of
 # such a table must be one that --help lists. A subcommand's options are looked for in its own
@@ -15,7 +15,7 @@
 # matches, 1 with one line per mismatch otherwise, 2 on bad usage.
 set -euo pipefail
 
-readonly KNOWN_TOOLS=(stereo-cloud sq-filter sq-fit sq-grasp sq-eval sq-eval-report sq-eval-batch)
+readonly KNOWN_TOOLS=(stereo-cloud sq-filter sq-fit sq-grasp sq-eval sq-eval-report)
 
 usage() {
   echo "usage: $0 DOCS_DIR TOOL_OR_DIR..." >&2
@@ -128,8 +128,9 @@ help_of() {
 
 for tool in "${tools[@]}"; do
   name=$(basename "$tool")
-  # sq-eval-sim's one subcommand is documented, and checked, as `sq-eval simulate` in sq-eval.md.
-  [[ $name == sq-eval-sim ]] && continue
+  # sq-eval-sim's and sq-eval-batch's one subcommand each is documented, and checked, as `sq-eval
+  # simulate` and `sq-eval batch` in sq-eval.md (sq-eval runs them for those subcommands).
+  [[ $name == sq-eval-sim || $name == sq-eval-batch ]] && continue
   page=$docs_dir/$name.md
   if [[ ! -f $page ]]; then
     fail "$name: no page $page"
@@ -144,8 +145,8 @@ for tool in "${tools[@]}"; do
       subs=$(sed -n '/^Subcommands:/,/^[^ ]/ s/^  \([a-z][a-z-]*\) .*/\1/p' <<<"$top")
       [[ -n $subs ]] || fail "$name: --help lists no subcommands"
       ;;
-    sq-eval-report | sq-eval-batch)
-      # Without arguments each prints "usage: NAME aggregate|render [options] ..." (exit 2).
+    sq-eval-report)
+      # Without arguments it prints "usage: sq-eval-report aggregate|render [options] ..." (exit 2).
       usage_line=$("$tool" 2>&1 || true)
       subs=$(grep -o -E "$name [a-z|-]+" <<<"$usage_line" | head -n 1 | cut -d' ' -f2 | tr '|' '\n' || true)
       [[ -n $subs ]] || fail "$name: its usage line names no subcommands: $usage_line"
@@ -155,7 +156,7 @@ for tool in "${tools[@]}"; do
       ;;
   esac
   if [[ -z $subs ]]; then
-    [[ $name == sq-eval || $name == sq-eval-report || $name == sq-eval-batch ]] && continue
+    [[ $name == sq-eval || $name == sq-eval-report ]] && continue
     if ! text=$(help_of "$tool" --help); then
       fail "$name: '$tool --help' failed"
       continue
