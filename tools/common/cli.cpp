@@ -1,6 +1,7 @@
 #include "cli.h"
 
 #include <fcntl.h>
+#include <sys/wait.h>
 #include <getopt.h>
 #include <unistd.h>
 
@@ -348,18 +349,39 @@ std::optional<int> RunSubcommand(int argc, char** argv,
   return std::nullopt;
 }
 
-int ExecSibling(const char* name, char** argv, const std::string& built_when) {
+std::string SiblingPath(const std::string& name) {
   char self[4096];
   const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  std::string path = name;
-  if (n > 0) {
-    self[n] = '\0';
-    const std::string dir(self);
-    path = dir.substr(0, dir.find_last_of('/') + 1) + name;
-  }
+  if (n <= 0) return name;
+  const std::string exe(self, std::size_t(n));
+  return exe.substr(0, exe.find_last_of('/') + 1) + name;
+}
+
+int ExecSibling(const char* name, char** argv, const std::string& built_when) {
+  const std::string path = SiblingPath(name);
   std::cout.flush();
   execv(path.c_str(), argv);
   return Fail(Internal(path + ": cannot run (" + std::strerror(errno) + "); it is built with " + g_program + built_when));
+}
+
+Expected<int> RunSibling(const std::vector<std::string>& args) {
+  if (args.empty()) return InvalidArgument("RunSibling: no program given");
+  const std::string path = SiblingPath(args[0]);
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv[0] = const_cast<char*>(path.c_str());
+  argv.push_back(nullptr);
+  std::cout.flush();
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid < 0) return Internal(std::string("fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    execv(path.c_str(), argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 int RunTool(const char* name, const std::function<int()>& body) {

@@ -120,6 +120,14 @@ using SubcommandBody = int (*)(int argc, char** argv);
 std::optional<int> RunSubcommand(int argc, char** argv,
                                  const std::vector<std::pair<const char*, SubcommandBody>>& subcommands);
 
+// The program `name` in this executable's own directory (sq-eval's siblings are installed and
+// built beside it); `name` itself when /proc/self/exe cannot be read.
+std::string SiblingPath(const std::string& name);
+
+// Runs the sibling program args[0] (SiblingPath) with the arguments args[1..] as a child process
+// and waits for it: its exit code, -1 when a signal ended it (127 when it could not be started).
+Expected<int> RunSibling(const std::vector<std::string>& args);
+
 // Replaces this process with the program `name` from this executable's own directory (sq-eval's
 // siblings: sq-eval-report, sq-eval-batch), passing argv unchanged. Returns only when that fails,
 // with the internal-error exit code and a message naming the program (and `built_when`, the

@@ -61,24 +61,9 @@ nlohmann::json SimulateLine(const BatchPlan& plan, const nlohmann::json& truth, 
   const std::string d = dir;
   nlohmann::json result = {{"success", false}, {"outcome", "error"}, {"message", "sq-eval-sim failed"}};
   if (WriteJsonFile(truth, d + "/truth.json").ok() && WriteJsonFile(grasp_doc, d + "/grasp.json").ok()) {
-    char self[4096];
-    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-    std::string tool = "sq-eval-sim";
-    if (n > 0) tool = std::string(self, n).substr(0, std::string(self, n).find_last_of('/') + 1) + "sq-eval-sim";
-    const std::vector<std::string> args = {tool, "simulate", "-q", "--truth", d + "/truth.json", "--grasp", d + "/grasp.json",
-                                           "--robot", plan.robot_path, "-o", d + "/sim.json"};
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    std::fflush(stdout);
-    const pid_t pid = fork();
-    if (pid == 0) {
-      execv(tool.c_str(), argv.data());
-      _exit(127);
-    }
-    int status = 0;
-    if (pid > 0) waitpid(pid, &status, 0);
-    const int code = pid > 0 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    const Expected<int> run = RunSibling({"sq-eval-sim", "simulate", "-q", "--truth", d + "/truth.json", "--grasp",
+                                          d + "/grasp.json", "--robot", plan.robot_path, "-o", d + "/sim.json"});
+    const int code = run.ok() ? *run : -1;
     if (code == kExitOk) {
       auto doc = ReadJsonFile(d + "/sim.json");
       if (doc.ok() && doc->contains("simulation")) result = (*doc)["simulation"];

@@ -2,7 +2,6 @@
 // sq-eval itself does not load the physics engine (tools/sq-eval/main.cpp runs this one for
 // `sq-eval simulate`). Call it as `sq-eval simulate ...` or as `sq-eval-sim simulate ...`.
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -54,22 +53,11 @@ Expected<int> ChooseCandidate(const nlohmann::json& doc, const std::string& whic
   return static_cast<int>(n);
 }
 
-// The sibling sq-eval-report beside this program (it draws with OpenCV, which this one does not load).
-std::string ReportToolPath() {
-  char self[4096];
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-  if (n <= 0) return "sq-eval-report";
-  self[n] = '\0';
-  const std::string dir(self);
-  return dir.substr(0, dir.find_last_of('/') + 1) + "sq-eval-report";
-}
-
 // Each frame of the trial as DIR/<frame>.png, drawn by `sq-eval-report render` from the object's
 // vertices (DIR/<frame>_object.ply, a cloud), the hand's solids (DIR/<frame>_hand.json, a
 // multi-part model) and the truth file's table.
 Status WriteFrames(const std::vector<TrialFrame>& frames, const std::string& dir, const std::string& truth_path) {
   if (mkdir(dir.c_str(), 0777) != 0 && errno != EEXIST) return IoError(dir + ": cannot create (" + std::strerror(errno) + ")");
-  const std::string tool = ReportToolPath();
   for (const auto& f : frames) {
     const std::string base = dir + "/" + f.name;
     PointCloud cloud;
@@ -84,23 +72,11 @@ Status WriteFrames(const std::vector<TrialFrame>& frames, const std::string& dir
     for (const auto& p : f.object_points) centre += p;
     centre /= std::max<std::size_t>(1, f.object_points.size());
     const std::string target = std::to_string(centre.x()) + "," + std::to_string(centre.y()) + "," + std::to_string(centre.z());
-    const std::vector<std::string> args = {tool, "render", "-q", "--cloud", base + "_object.ply", "--fit", base + "_hand.json",
-                                           "--truth", truth_path, "--target", target, "-o", base + ".png"};
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    std::cout.flush();
-    const pid_t pid = fork();
-    if (pid < 0) return Internal(std::string("fork: ") + std::strerror(errno));
-    if (pid == 0) {
-      execv(tool.c_str(), argv.data());
-      _exit(127);
-    }
-    int status = 0;
-    waitpid(pid, &status, 0);
-    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-      return IoError(base + ".png: " + tool + " render failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
-                     ")");
+    // sq-eval-report draws with OpenCV, which this program does not load.
+    const Expected<int> code = RunSibling({"sq-eval-report", "render", "-q", "--cloud", base + "_object.ply", "--fit",
+                                           base + "_hand.json", "--truth", truth_path, "--target", target, "-o", base + ".png"});
+    if (!code.ok()) return code.status();
+    if (*code != 0) return IoError(base + ".png: sq-eval-report render failed (exit " + std::to_string(*code) + ")");
   }
   return Status::Ok();
 }
