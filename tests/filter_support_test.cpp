@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "filter_test_scene.h"
+#include "sq/eval/scene.h"
 #include "sq/filter/filter.h"
 
 namespace sq {
@@ -149,6 +150,38 @@ TEST(FilterSupportTest, ObjectKeepsItsBottom) {
   EXPECT_EQ(count_bottom(cut->object, &lowest), 0u);
   EXPECT_GT(lowest, 0.0095);
   EXPECT_EQ(cut->bottom_points, 0u);
+}
+
+// A cereal box (about 20 x 7 x 26 cm) on a table disc of 10 cm radius, of which the box hides most:
+// the box's large face is the largest plane and its other faces are candidates too. Never a face
+// for the table: either the table (within 2 degrees) or the refusal that keeps every point.
+TEST(FilterSupportTest, BigBoxOnASmallTableNeverTakesAFace) {
+  auto box = PaperObject("cereal_box");
+  ASSERT_TRUE(box.ok());
+  int refused = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SceneOptions so;
+    so.table_radius_m = 0.1;
+    so.seed = seed;
+    auto scene = MakeScene(*box, so);
+    ASSERT_TRUE(scene.ok()) << scene.status().message();
+    auto r = FilterScene(scene->cloud, FilterOptions{});
+    ASSERT_TRUE(r.ok()) << "seed " << seed << ": " << r.status().message();
+    if (r->plane) {
+      EXPECT_LT(AngleDeg(r->plane->normal, scene->table.normal), 2.0) << "seed " << seed;
+      EXPECT_NEAR(r->plane->SignedDistance(Vector3d(-0.3, 0.0, -0.19)), 0.0, 0.005) << "seed " << seed;
+    } else {
+      ++refused;
+      EXPECT_NE(r->plane_note.find("no support plane"), std::string::npos) << r->plane_note;
+      // Every point that reached the plane step is kept but for what the density and outlier
+      // steps drop and, with the table left in, a second cluster.
+      std::size_t reached = 0;
+      for (const auto& step : r->steps)
+        if (step.name == "plane") reached = step.points_in;
+      EXPECT_GT(r->object.size(), 0.6 * reached) << "seed " << seed;
+    }
+  }
+  RecordProperty("refused", refused);
 }
 
 }  // namespace

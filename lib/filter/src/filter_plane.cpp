@@ -130,9 +130,10 @@ struct PlaneFrame {
 };
 
 // Judges one candidate (fills everything but `chosen`). `in_plane[i]` marks the points of every
-// candidate, which are no object.
+// candidate, which make no blob; `not_behind[i]` the points not counted behind it. `*face` says
+// the verdict names an object's face.
 PlaneCandidateReport Judge(const PointCloud& cloud, const Candidate& cand, const std::vector<char>& in_plane,
-                           const FilterOptions& o) {
+                           const std::vector<char>& not_behind, const FilterOptions& o, bool* face) {
   PlaneCandidateReport r;
   r.plane = cand.plane;
   r.inliers = cand.inliers.size();
@@ -160,7 +161,7 @@ PlaneCandidateReport Judge(const PointCloud& cloud, const Candidate& cand, const
   std::unordered_map<Key, double, KeyHash> cell_low;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const double h = cand.plane.SignedDistance(cloud.points[i]);
-    if (h < -o.plane_distance_m && h >= -kReach && !in_plane[i] && footprint.count(frame.Cell2(cloud.points[i])))
+    if (h < -o.plane_distance_m && h >= -kReach && !not_behind[i] && footprint.count(frame.Cell2(cloud.points[i])))
       ++r.below;
     if (in_plane[i] || h <= o.plane_distance_m || h > kReach) continue;
     const Key k = CellOf(cloud.points[i]);
@@ -199,18 +200,21 @@ PlaneCandidateReport Judge(const PointCloud& cloud, const Candidate& cand, const
   }
   // The verdict.
   std::ostringstream why;
+  *face = true;
   if (r.below > kMaxBelowShare * static_cast<double>(r.inliers))
     why << r.below << " points lie behind it (an object's face)";
   else if (r.size_m < kMinTableSize)
     why << "it is a patch of " << r.size_m << " m (an object's face; a table is at least " << kMinTableSize << " m)";
   else if (r.object_points == 0 && r.size_m < kBarePlaneSize)
-    why << "nothing stands on it";
+    why << "nothing stands on it", *face = false;
   else if (r.size_m < kSizeOverObject * r.largest_object_m)
     why << "it is smaller than what stands on it (" << r.size_m << " m vs " << r.largest_object_m
         << " m: an object's face)";
   else if (o.up.squaredNorm() == 0.0 && o.table_side == TableSide::kViewpoint &&
            cand.plane.SignedDistance(o.viewpoint) <= 0.0)
-    why << "the sensor is behind it";
+    why << "the sensor is behind it", *face = false;
+  else
+    *face = false;
   r.support = why.str().empty();
   r.verdict = r.support ? "support" : why.str();
   return r;
@@ -230,13 +234,28 @@ Expected<PlaneDetection> DetectSupportPlane(const PointCloud& cloud, const Filte
                       " points within " + std::to_string(o.plane_distance_m) + " m (best: " +
                       std::to_string(best_rejected) + " points)" + where);
 
+  // Two judgements. The first counts no candidate's points behind another. A candidate judged an
+  // object's face is part of an object, so the second counts its points behind the others: the
+  // largest plane of a big box on a small table is the box's face, and the box's other visible
+  // faces, candidates too, only show up behind it the second time. (Not as blobs standing on the
+  // others: a box's other faces would stand on its largest face, 1302 points on an 18 cm face.)
   std::vector<char> in_plane(cloud.size(), 0);
   for (const auto& c : candidates)
     for (auto i : c.inliers) in_plane[i] = 1;
+  std::vector<char> not_behind = in_plane;
+  for (const auto& c : candidates) {
+    bool is_face = false;
+    Judge(cloud, c, in_plane, in_plane, o, &is_face);
+    if (is_face)
+      for (auto i : c.inliers) not_behind[i] = 0;
+  }
   PlaneDetection out;
   int best = -1;
   for (std::size_t k = 0; k < candidates.size(); ++k) {
-    out.candidates.push_back(Judge(cloud, candidates[k], in_plane, o));
+    bool is_face = false;
+    std::vector<char> own = not_behind;  // a candidate's own points are never behind it
+    for (auto i : candidates[k].inliers) own[i] = 1;
+    out.candidates.push_back(Judge(cloud, candidates[k], in_plane, own, o, &is_face));
     const auto& r = out.candidates.back();
     if (!r.support) continue;
     // The most object points standing on it; then the most inliers.
