@@ -22,7 +22,7 @@ TEST(SqEvalTool, UsageAndExitCodes) {
   const auto unknown = Sh(kEval + " frobnicate");
   EXPECT_EQ(unknown.exit_code, 2);
   EXPECT_NE(unknown.err.find("unknown subcommand"), std::string::npos);
-  for (const char* sub : {"scene", "score", "aggregate", "render"}) {
+  for (const char* sub : {"scene", "score", "check", "aggregate", "render"}) {
     const auto help = Sh(kEval + " " + sub + " --help");
     EXPECT_EQ(help.exit_code, 0) << sub;
     EXPECT_NE(help.out.find("--"), std::string::npos) << sub;
@@ -153,6 +153,60 @@ TEST(SqEvalTool, BatchShardsEqualTheWholeRun) {
   ASSERT_EQ(agg.exit_code, 0) << agg.err;
   const std::string csv = test::ReadText(d + "/r.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 4);
+}
+
+}  // namespace
+}  // namespace sq
+
+namespace sq {
+namespace {
+
+// sq-eval check on a scene's cloud: the true shape as the fit is plausible, a model 1.5 times too
+// big is not (exit 0 both times: the fit was judged); bad usage and bad input write nothing.
+TEST(SqEvalTool, CheckJudgesAFitWithoutTruth) {
+  const std::string d = test::ScratchDir();
+  ASSERT_EQ(Sh(kEval + " scene --object ball --seed 2 -o " + d + "/c.pcd --truth " + d + "/t.json --table " + d +
+               "/table.json").exit_code, 0);
+  const auto truth = nlohmann::json::parse(test::ReadText(d + "/t.json"));
+  nlohmann::json fit = {{"superquadric", truth["truth"]["superquadric"]}};
+  test::WriteText(d + "/fit.json", fit.dump());
+  auto r = Sh(kEval + " check --cloud " + d + "/c.pcd --fit " + d + "/fit.json --table " + d + "/table.json -o " + d +
+              "/check.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("plausible:"), std::string::npos) << r.err;
+  auto check = nlohmann::json::parse(test::ReadText(d + "/check.json"));
+  EXPECT_EQ(check["fit"], d + "/fit.json");
+  EXPECT_DOUBLE_EQ(check["rule"]["distance_m"].get<double>(), 0.005);
+  EXPECT_TRUE(check["check"]["plausible"].get<bool>()) << check.dump();
+  EXPECT_GT(check["check"]["near_share"].get<double>(), 0.99);
+  EXPECT_NEAR(check["check"]["lowest_point_height_m"].get<double>(), 0.0, 1e-6);
+  // The camera sees the ball's upper front from above: up to 1.15 times less than its diameter.
+  for (const auto& ratio : check["check"]["best_seen_extent_ratio"]) {
+    EXPECT_GT(ratio.get<double>(), 0.98);
+    EXPECT_LT(ratio.get<double>(), 1.2);
+  }
+
+  for (auto& a : fit["superquadric"]["size"]) a = 1.5 * a.get<double>();
+  test::WriteText(d + "/big.json", fit.dump());
+  r = Sh(kEval + " check --cloud " + d + "/c.pcd --fit " + d + "/big.json --table " + d + "/table.json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("not plausible"), std::string::npos) << r.err;
+  check = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(check["check"]["plausible"].get<bool>());
+  EXPECT_FALSE(check["check"]["near_ok"].get<bool>());
+  EXPECT_FALSE(check["check"]["extent_ok"].get<bool>());
+  EXPECT_FALSE(check["check"]["support_ok"].get<bool>());
+
+  EXPECT_EQ(Sh(kEval + " check --cloud " + d + "/c.pcd -o " + d + "/x.json").exit_code, 2);  // no --fit
+  EXPECT_EQ(Sh(kEval + " check --cloud " + d + "/c.pcd --fit " + d + "/fit.json --min-ratio 2 -o " + d + "/x.json").exit_code,
+            2);  // min above max
+  test::WriteText(d + "/notfit.json", "{\"hello\": 1}");
+  r = Sh(kEval + " check --cloud " + d + "/c.pcd --fit " + d + "/notfit.json -o " + d + "/x.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("notfit.json: superquadric"), std::string::npos) << r.err;
+  r = Sh(kEval + " check --cloud " + d + "/notfit.json --fit " + d + "/fit.json -o " + d + "/x.json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_FALSE(test::FileExists(d + "/x.json"));
 }
 
 }  // namespace

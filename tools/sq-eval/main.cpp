@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "check_command.h"
 #include "compare_command.h"
 #include "sq/eval/scene.h"
 #include "sq/eval/score.h"
@@ -29,6 +30,7 @@ const char* kSubcommands =
     "Subcommands:\n"
     "  scene      make a benchmark scene: a true shape on a table seen by a virtual camera\n"
     "  score      score a fit (and a grasp) against a scene's truth\n"
+    "  check      judge a fit against the cloud it was fitted to, without truth: plausible or not\n"
     "  aggregate  many score files -> CSV, Markdown report, PNG plots (runs sq-eval-report)\n"
     "  render     PNG picture of a cloud, its fitted superquadric and the hand poses (runs sq-eval-report)\n"
     "  batch      many scenes end to end in one program (scene, filter, fit, grasp, score) -> JSON lines (runs sq-eval-batch)\n"
@@ -220,7 +222,7 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[1], "batch") == 0) return ExecSibling("sq-eval-batch", argv);
     if (std::strcmp(argv[1], "simulate") == 0)
       return ExecSibling("sq-eval-sim", argv, " when MuJoCo (libmujoco-dev) is installed");
-    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"compare", RunCompare}}))
+    if (auto code = RunSubcommand(argc, argv, {{"scene", RunScene}, {"score", RunScore}, {"check", RunCheck}, {"compare", RunCompare}}))
       return *code;
     std::cerr << "sq-eval: unknown subcommand '" << argv[1] << "'\n" << kSubcommands;
     return kExitUsage;
