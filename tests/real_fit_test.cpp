@@ -1,0 +1,150 @@
+// Fits of the real clouds of ../shared/data (skipped when it is absent) judged without truth:
+// every cloud through the built sq-filter and sq-fit with default flags (with the filter's table
+// when it finds one), then `sq-eval check` (sq/eval/fit_check.h). The rule for a plausible fit:
+// at least 70 % of the points within 5 mm of the surface, model / visible extent 0.85-1.3 on the
+// two best-seen axes, and with a table the model's lowest point within 5 mm of it. A cloud that
+// meets the rule today asserts it; one that does not asserts its measured level as a floor (a
+// comment gives the measured values and the goal, the rule).
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "sq/io/cloud_io.h"
+#include "sq/io/json_io.h"
+#include "test_support.h"
+
+namespace sq {
+namespace {
+
+std::string Shared(const std::string& rel) { return test::SharedDataDir() + "/" + rel; }
+
+// What a case must reach: the rule's limits, or floors for a cloud that misses the rule today.
+struct Limits {
+  double min_share = 0.7;
+  double min_ratio = 0.85, max_ratio = 1.3;
+  double max_gap_m = 0.005;
+  bool plausible = true;  // the verdict must be "plausible" (the limits are the rule's)
+};
+constexpr Limits kRule{};
+
+void ExpectWithin(const nlohmann::json& check, const Limits& limits, const std::string& what) {
+  SCOPED_TRACE(what + ": " + check.dump());
+  EXPECT_GE(check["near_share"].get<double>(), limits.min_share);
+  for (const auto& r : check["best_seen_extent_ratio"]) {
+    ASSERT_TRUE(r.is_number());
+    EXPECT_GE(r.get<double>(), limits.min_ratio);
+    EXPECT_LE(r.get<double>(), limits.max_ratio);
+  }
+  if (check["lowest_point_height_m"].is_number())
+    EXPECT_LE(std::abs(check["lowest_point_height_m"].get<double>()), limits.max_gap_m);
+  if (limits.plausible) EXPECT_TRUE(check["plausible"].get<bool>());
+}
+
+// sq-fit [--table TABLE] OBJECT, then sq-eval check on the same cloud: the check block.
+nlohmann::json FitAndCheck(const std::string& object, const std::string& table, const std::string& dir) {
+  const std::string fit = dir + "/fit.json", out = dir + "/check.json";
+  const std::string table_args = table.empty() ? "" : " --table " + table;
+  auto r = test::Run(test::ToolPath("sq-fit") + " -q" + table_args + " " + object + " -o " + fit);
+  EXPECT_EQ(r.exit_code, 0) << object << ": " << r.err;
+  r = test::Run(test::ToolPath("sq-eval") + " check --cloud " + object + " --fit " + fit + table_args + " -o " + out);
+  EXPECT_EQ(r.exit_code, 0) << object << ": " << r.err;
+  auto doc = ReadJsonFile(out);
+  EXPECT_TRUE(doc.ok()) << object;
+  return doc.ok() ? (*doc)["check"] : nlohmann::json::object();
+}
+
+struct ObjectCloud {
+  const char* file;
+  Limits limits;
+};
+
+// The object-only clouds (no table in view: sq-filter finds none and keeps the object).
+// Measured: share within 5 mm, the two best-seen extent ratios (sq-eval check, default flags).
+const ObjectCloud kObjectClouds[] = {
+    {"superquadric-lib/example-bottle", kRule},  // 83.4 %, 0.98 / 1.12
+    // 43.6 %, 0.81 / 0.64: one superquadric for a drill (handle and body). Goal: the rule.
+    {"superquadric-lib/example-drill", {0.42, 0.62, 1.3, 0.005, false}},
+    {"pcl/milk.pcd", kRule},                // 90.6 %, 1.04 / 1.12
+    {"find-superquadric/box.txt", kRule},   // 93.6 %, 0.90 / 0.92
+    // 78.5 %, 0.90 / 0.84: the model is short along one seen axis. Goal: the rule.
+    {"find-superquadric/car.txt", {0.7, 0.82, 1.3, 0.005, false}},
+    // 69.9 %, 1.00 / 0.89: the share just misses 70 %. Goal: the rule.
+    {"find-superquadric/cleanser.txt", {0.68, 0.85, 1.3, 0.005, false}},
+    {"find-superquadric/cylinder.txt", kRule},  // 88.2 %, 0.96 / 1.00
+    // 35.9 %, 0.48 / 0.57: the fit covers part of the toy only. Goal: the rule.
+    {"find-superquadric/toy.txt", {0.34, 0.46, 1.3, 0.005, false}},
+};
+
+class RealObjectFitTest : public ::testing::TestWithParam<ObjectCloud> {};
+
+TEST_P(RealObjectFitTest, DefaultChainFitIsPlausible) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::ScratchDir(), object = dir + "/object.pcd";
+  auto r = test::Run(test::ToolPath("sq-filter") + " -q " + Shared(GetParam().file) + " -o " + object);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ExpectWithin(FitAndCheck(object, "", dir), GetParam().limits, GetParam().file);
+}
+
+INSTANTIATE_TEST_SUITE_P(RealFit, RealObjectFitTest, ::testing::ValuesIn(kObjectClouds),
+                         [](const ::testing::TestParamInfo<ObjectCloud>& info) {
+                           std::string name = info.param.file;
+                           name = name.substr(name.find('/') + 1);
+                           std::replace_if(name.begin(), name.end(), [](char c) { return !std::isalnum(c); }, '_');
+                           return name;
+                         });
+
+// The PCL mug scene with default flags: the filter's table and mug, fitted above the table.
+// Measured 82.4 %, extent ratios 0.68 / 0.91, lowest point +3.8 mm: the handle widens the visible
+// extent past the body the superquadric models. Goal: the rule.
+TEST(RealFitSceneTest, MugSceneMug) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::ScratchDir(), table = dir + "/table.json", mug = dir + "/mug.pcd";
+  auto r = test::Run(test::ToolPath("sq-filter") + " -q " + Shared("pcl/table_scene_mug_stereo_textured.pcd") +
+                     " --table " + table + " -o " + mug);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ExpectWithin(FitAndCheck(mug, table, dir), {0.7, 0.65, 1.3, 0.005, false}, "mug");
+}
+
+// The PCL milk scene (sq-filter --all): the cluster of each object found by its pixel box in the
+// 640 x 480 Kinect image (f = 525), as in filter_real_data_test.cpp, fitted above the table.
+struct MilkObject {
+  const char* name;
+  int u0, v0, u1, v1;
+  Limits limits;
+};
+const MilkObject kMilkObjects[] = {
+    {"carton", 235, 75, 325, 220, kRule},  // 87.2 %, 0.92 / 1.07, +0.0 mm
+    {"bleach", 405, 90, 495, 250, kRule},  // 77.9 %, 1.01 / 0.86, +0.0 mm
+    // 74.4 %, 0.90 / 0.84, +5.2 mm: short along one seen axis and just off the table. Goal: the rule.
+    {"detergent", 90, 150, 190, 290, {0.7, 0.82, 1.3, 0.007, false}},
+};
+
+TEST(RealFitSceneTest, MilkSceneThreeObjects) {
+  SQ_REQUIRE_SHARED_DATA();
+  const std::string dir = test::ScratchDir(), table = dir + "/table.json";
+  auto r = test::Run(test::ToolPath("sq-filter") + " -q " + Shared("pcl/milk_cartoon_all_small_clorox.pcd") +
+                     " --all --table " + table + " -o " + dir + "/cluster.pcd");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const auto& object : kMilkObjects) {
+    std::string owner;
+    std::size_t best = 0;
+    for (int k = 0;; ++k) {
+      const std::string path = dir + "/cluster_" + std::to_string(k) + ".pcd";
+      if (!test::FileExists(path)) break;
+      auto c = ReadCloud(path);
+      ASSERT_TRUE(c.ok());
+      std::size_t inside = 0;
+      for (const auto& p : c->cloud.points) {
+        const double u = 525.0 * p.x() / p.z() + 319.5, v = 525.0 * p.y() / p.z() + 239.5;
+        inside += u >= object.u0 && u <= object.u1 && v >= object.v0 && v <= object.v1;
+      }
+      if (inside > best) best = inside, owner = path;
+    }
+    ASSERT_FALSE(owner.empty()) << object.name;
+    ExpectWithin(FitAndCheck(owner, table, dir), object.limits, object.name);
+  }
+}
+
+}  // namespace
+}  // namespace sq
