@@ -32,7 +32,8 @@
 #   eval      eval_bench; sq-eval batch: 1,000 random scenes, 60 paper-object scenes with
 #             the table and both solvers                                               ~2-4.5 min
 #   sim       sim_bench: CPU per simulated grasp-and-lift trial (MuJoCo; skipped when not built) ~0.2 min
-#   real      sq-fit on the real clouds of ../shared/data, both solvers                 ~0.1 min
+#   real      sq-fit on the real clouds of ../shared/data, both solvers; each real cloud
+#             through sq-filter, sq-fit and sq-eval check with default flags          ~0.3 min
 # Only with --full (16 minutes more at load 6-8; 9.8 minutes of CPU):
 #   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~12 min
 #   bigcloud  scripts/big_cloud.sh (10^7 points; about 1 GB of memory, 360 MB in /tmp)    ~1 min
@@ -278,6 +279,66 @@ run_real() {
       run "real_$(printf %02d $k)" "$f" -q --solver "$solver" "$shared/$file" -o "$logs/real_$(printf %02d $k).json"
       echo "$file" > "$logs/real_$(printf %02d $k).file"
     done
+  done
+  check_real
+}
+
+# The pixel boxes of the milk scene's objects in its 640 x 480 Kinect image (f = 525), as in
+# tests/real_fit_test.cpp: the cluster whose centroid projects into a box is that object.
+milk_cluster() {  # REPORT NAME -> the cluster index, or nothing
+  python3 - "$1" "$2" <<'PY'
+import json, sys
+boxes = {"carton": (235, 75, 325, 220), "bleach": (405, 90, 495, 250), "detergent": (90, 150, 190, 290)}
+u0, v0, u1, v1 = boxes[sys.argv[2]]
+for k, c in enumerate(json.load(open(sys.argv[1])).get("clusters", [])):
+    x, y, z = c["centroid"]
+    if z > 0 and u0 <= 525 * x / z + 319.5 <= u1 and v0 <= 525 * y / z + 239.5 <= v1:
+        print(k)
+        break
+PY
+}
+
+# realchk_NN: sq-fit (with the filter's table when there is one) and sq-eval check on OBJECT.
+check_fit() {  # ID NAME OBJECT [TABLE]
+  local id=$1 name=$2 object=$3 table=${4:-}
+  local targs=()
+  [ -n "$table" ] && targs=(--table "$table")
+  run "${id}_fit" "$f" -q ${targs[@]+"${targs[@]}"} "$object" -o "$logs/${id}_fit.json"
+  run "${id}_check" "$e" check --cloud "$object" --fit "$logs/${id}_fit.json" ${targs[@]+"${targs[@]}"} \
+    -o "$logs/${id}_check.json"
+  echo "$name" > "$logs/$id.file"
+}
+
+# Every real cloud through the chain with default flags, judged without truth (sq-eval check):
+# the object-only clouds (no table: none is asked for), the mug scene's mug and the milk scene's
+# three objects (sq-filter --all), each fitted above the table the filter found.
+check_real() {
+  local e filter file id k=0 name c
+  e=$(tool sq-eval) filter=$(tool sq-filter)
+  need "$filter" "$e" || return 0
+  for file in superquadric-lib/example-bottle superquadric-lib/example-drill pcl/milk.pcd find-superquadric/box.txt \
+    find-superquadric/car.txt find-superquadric/cleanser.txt find-superquadric/cylinder.txt find-superquadric/toy.txt; do
+    [ -e "$shared/$file" ] || { note "skip_part real ../shared/data/$file is absent"; continue; }
+    k=$((k + 1)) id=realchk_$(printf %02d $k)
+    run "${id}_filter" "$filter" -q "$shared/$file" --report "$logs/${id}_report.json" -o "$logs/$id.pcd"
+    check_fit "$id" "$file" "$logs/$id.pcd"
+  done
+  file=pcl/table_scene_mug_stereo_textured.pcd
+  if have_shared "$file"; then
+    k=$((k + 1)) id=realchk_$(printf %02d $k)
+    run "${id}_filter" "$filter" -q "$shared/$file" --table "$logs/${id}_table.json" --report "$logs/${id}_report.json" \
+      -o "$logs/$id.pcd"
+    check_fit "$id" "$file: mug" "$logs/$id.pcd" "$logs/${id}_table.json"
+  fi
+  file=pcl/milk_cartoon_all_small_clorox.pcd
+  have_shared "$file" || return 0
+  k=$((k + 1)) id=realchk_$(printf %02d $k)
+  run "${id}_filter" "$filter" -q "$shared/$file" --all --table "$logs/${id}_table.json" \
+    --report "$logs/${id}_report.json" -o "$logs/${id}_cluster.pcd"
+  for name in carton bleach detergent; do
+    c=$(milk_cluster "$logs/${id}_report.json" "$name" 2>/dev/null || true)
+    [ -n "$c" ] || { note "skip_part real no cluster of the milk scene's $name"; continue; }
+    check_fit "${id}_$name" "$file: $name (cluster $c)" "$logs/${id}_cluster_$c.pcd" "$logs/${id}_table.json"
   done
 }
 
@@ -1023,6 +1084,53 @@ if "real" in sections_run:
               f"{q['epsilon'][0]:.2f} / {q['epsilon'][1]:.2f} | {fit.get('inlier_share', 0):.2f} | "
               f"{1e3 * fit.get('rms_distance_m', 0):.1f} | {fit.get('sparse_dropped', 0)} | {fit.get('iterations', 0)} | "
               f"{fit.get('time_ms', 0):.0f} |")
+        w("")
+
+    checks = [l[1][: -len("_check")] for l in manifest if l[0] == "run" and l[1].startswith("realchk_") and
+              l[1].endswith("_check")]
+    if checks:
+        w("Every real cloud through the chain with default flags (the object-only clouds without a table; the")
+        w("mug scene's mug and the milk scene's three objects above the table sq-filter found, the milk scene's")
+        w("objects picked by their pixel boxes as in `tests/real_fit_test.cpp`), judged against the cloud the fit")
+        w("was fitted to by `sq-eval check` (docs/sq-eval.md). The commands:")
+        w("")
+        shown = set()
+        for cid in checks:
+            for step in (cid[:10] + "_filter", cid + "_fit", cid + "_check"):
+                if step in ran and step not in shown:
+                    shown.add(step)
+                    w("    " + (read(step + ".cmd", "") or "").strip())
+        w("")
+        w("Points in: the file's finite points; kept: the points sq-filter writes (the object, voxel-downsampled:")
+        w("what the fit and the check see). Within 5 mm: share of the kept points within 5 mm of the model's surface, true Euclidean")
+        w("distance (radial distance, the fit's cost, in brackets). Ratios: model / visible extent on the two")
+        w("best-seen axes. Lowest point: the model's lowest point above the table, when there is one. The rule")
+        w("for `plausible`: at least 70 % within 5 mm, both ratios 0.85-1.3, the lowest point within 5 mm.")
+        w("")
+        w("| cloud | points in | kept | within 5 mm % | ratios | lowest point mm | verdict |")
+        w("|---|---|---|---|---|---|---|")
+        plausible = 0
+        for cid in checks:
+            name = (read(cid + ".file", "?") or "?").strip()
+            try:
+                doc = json.loads(read(cid + "_check.json", "") or "null")
+                rep = json.loads(read(cid[:10] + "_report.json", "") or "null")
+            except json.JSONDecodeError:
+                doc, rep = None, None
+            points_in = rep["steps"][0]["points_in"] if rep and rep.get("steps") else None
+            if not doc or "check" not in doc:
+                rc = (read(cid + "_fit.rc", "?") or "?").strip() + " / " + (read(cid + "_check.rc", "?") or "?").strip()
+                w(f"| `{name}` | {points_in or '-'} | | | | | failed: exit (fit / check) {rc} |")
+                continue
+            c = doc["check"]
+            plausible += bool(c["plausible"])
+            low = c.get("lowest_point_height_m")
+            ratios = " / ".join(f2(r) for r in c["best_seen_extent_ratio"])
+            verdict = "plausible" if c["plausible"] else "not plausible: " + "; ".join(c["failed"]).replace("|", "\\|")
+            w(f"| `{name}` | {points_in or '-'} | {c['points']} | {100 * c['near_share']:.1f} ({100 * c['near_share_radial']:.1f}) | "
+              f"{ratios} | {'-' if low is None else f'{1e3 * low:+.1f}'} | {verdict} |")
+        w("")
+        w(f"Plausible: {plausible} of {len(checks)} real objects.")
         w("")
 
 # ---------------------------------------------------------------- full-only sections
