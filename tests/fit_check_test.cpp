@@ -183,6 +183,14 @@ TEST(FitCheck, BadInputsAreRefused) {
   const Superquadric ball = Sphere(0.04, Vector3d::Zero());
   EXPECT_EQ(CheckFit(ball, {}, std::nullopt).status().code(), StatusCode::kInvalidInput);
   EXPECT_EQ(CheckFit(ball, {Vector3d(NAN, 0, 0)}, std::nullopt).status().code(), StatusCode::kInvalidInput);
+  EXPECT_TRUE(ValidateFitCheckOptions({}).ok());
+  for (auto bad : {+[](FitCheckOptions* x) { x->min_near_share = 1.5; }, +[](FitCheckOptions* x) { x->min_extent_ratio = 0.0; },
+                   +[](FitCheckOptions* x) { x->max_support_gap_m = -0.001; }, +[](FitCheckOptions* x) { x->extent_trim = 0.3; },
+                   +[](FitCheckOptions* x) { x->distance_m = NAN; }}) {
+    FitCheckOptions x;
+    bad(&x);
+    EXPECT_EQ(ValidateFitCheckOptions(x).code(), StatusCode::kInvalidArgument);
+  }
   FitCheckOptions o;
   o.distance_m = 0.0;
   EXPECT_EQ(CheckFit(ball, {Vector3d::Zero()}, std::nullopt, o).status().code(), StatusCode::kInvalidArgument);

@@ -7,6 +7,7 @@
 // comment gives the measured values and the goal, the rule).
 #include <algorithm>
 #include <cmath>
+#include <ostream>
 
 #include <gtest/gtest.h>
 
@@ -75,6 +76,8 @@ const ObjectCloud kObjectClouds[] = {
     // 35.9 %, 0.48 / 0.57: the fit covers part of the toy only. Goal: the rule.
     {"find-superquadric/toy.txt", {0.34, 0.46, 1.3, 0.005, false}},
 };
+
+void PrintTo(const ObjectCloud& c, std::ostream* os) { *os << c.file; }
 
 class RealObjectFitTest : public ::testing::TestWithParam<ObjectCloud> {};
 
