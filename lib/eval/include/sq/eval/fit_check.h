@@ -71,7 +71,7 @@ Expected<FitCheck> CheckFit(const Superquadric& model, const std::vector<Vector3
 // rays through it, refined by a pattern search over the ray's angles down to 1e-7 rad (a face
 // whose start is two grid cells farther than the best result is skipped); the
 // nearest of the three. Every candidate is a surface point, so the magnitude is never below the
-// true distance; against exact cases it is within 1e-6 m, against 400,000 surface samples never
+// true distance; within 1e-7 m of the exact distance to a sphere, against 400,000 surface samples never
 // farther than the nearest sample (tests/fit_check_test.cpp).
 double SurfaceDistance(const Superquadric& model, const Vector3d& p_world);
 
