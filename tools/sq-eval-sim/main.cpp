@@ -95,8 +95,11 @@ int RunSimulate(int argc, char** argv) {
   t.String("grasp", 0, "FILE", "sq-grasp result (required)", &grasp_path);
   t.String("robot", 0, "FILE", "robot file with a hand_model for the candidate's hand (required)", &robot_path);
   t.String("candidate", 0, "best|N", "the candidate: the document's best, or its index", &candidate);
-  t.Double("density", 0, "KG_M3", "object density (mass = volume x density)", &o.density_kg_m3, 1.0, 100000.0);
-  t.Double("friction", 0, "MU", "sliding friction of every contact", &o.friction, 0.0, 10.0);
+  double mass = 0.0;
+  t.Double("mass", 0, "KG", "object mass (0: the truth's object's known mass, else --density)", &mass, 0.0, 1000.0);
+  t.Double("density", 0, "KG_M3", "density of an object without a known mass (mass = volume x density)", &o.density_kg_m3,
+           1.0, 100000.0);
+  t.Double("friction", 0, "MU", "sliding friction of the hand's contacts", &o.friction, 0.0, 10.0);
   t.Double("lift", 0, "M", "how far the hand lifts", &o.lift_height_m, 0.0, 1.0);
   t.Double("hold", 0, "S", "how long the lifted hand holds", &o.hold_time_s, 0.0, 60.0);
   t.Double("max-slip", 0, "M", "largest motion of the object in the hand frame for a success", &o.max_slip_m, 0.0, 1.0);
@@ -114,6 +117,8 @@ int RunSimulate(int argc, char** argv) {
     return Fail(InvalidArgument("--truth, --grasp and --robot are required"));
   auto scene = SimSceneFromTruthFile(truth_path, slabs);
   if (!scene.ok()) return Fail(scene.status());
+  if (mass > 0) scene->object.mass_kg = mass, scene->object.density_kg_m3 = 0.0, scene->object.mass_source = "--mass";
+  if (scene->object.mass_source.empty()) scene->object.mass_source = "--density";
   auto doc = ReadJsonFile(grasp_path);
   if (!doc.ok()) return Fail(doc.status());
   const std::string gname = DisplayName(grasp_path);
@@ -138,8 +143,9 @@ int RunSimulate(int argc, char** argv) {
   sim["object"] = scene->object.name;
   sim["decomposition"] = scene->object.decomposition;
   sim["pieces"] = scene->object.pieces.size();
-  sim["density_kg_m3"] = o.density_kg_m3;
+  sim["mass_source"] = scene->object.mass_source;
   sim["friction"] = o.friction;
+  sim["table_friction"] = o.table_friction;
   const nlohmann::json out = {{"truth", DisplayName(truth_path)}, {"grasp", gname}, {"robot", DisplayName(robot_path)},
                               {"simulation", sim}};
   Info(scene->object.name + ": " + hand_name + " hand, candidate " + std::to_string(*index) + ": " + result->outcome +

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <ctime>
 #include <memory>
 #include <sstream>
@@ -146,9 +147,10 @@ std::string GraspTrialMjcf(const SimScene& scene, const HandModel& hand, const I
   x << "<mujoco model=\"sq-sim\"><compiler angle=\"radian\" boundmass=\"0.0001\" boundinertia=\"1e-9\"/>"
     << "<option timestep=\"" << F(o.timestep_s) << "\" cone=\"elliptic\" impratio=\"" << F(o.impratio) << "\" noslip_iterations=\"" << o.noslip_iterations << "\"/>"
     << "<size njmax=\"2000\" nconmax=\"500\"/>"
-    << "<default><geom friction=\"" << F(o.friction) << " " << F(o.torsional_friction) << " " << F(o.rolling_friction)
+    << "<default><geom friction=\"" << F(o.table_friction) << " " << F(o.torsional_friction) << " " << F(o.rolling_friction)
     << "\" solref=\"" << F(o.solref_timeconst_s) << " " << F(o.solref_damping) << "\" condim=\"4\"/>"
-    << "<default class=\"hand\"><geom solref=\"" << F(o.hand_solref_timeconst_s) << " 1\" solmix=\"1000\"/></default>"
+    << "<default class=\"hand\"><geom friction=\"" << F(o.friction) << " " << F(o.torsional_friction) << " "
+    << F(o.rolling_friction) << "\" priority=\"1\" solref=\"" << F(o.hand_solref_timeconst_s) << " 1\" solmix=\"1000\"/></default>"
     << "</default><asset>";
   const Vector3d origin = ObjectOrigin(scene.object);
   for (std::size_t i = 0; i < scene.object.pieces.size(); ++i) {
@@ -161,8 +163,9 @@ std::string GraspTrialMjcf(const SimScene& scene, const HandModel& hand, const I
   x << "<geom name=\"table\" type=\"plane\" size=\"2 2 0.1\" pos=\"" << V(-scene.table.offset * scene.table.normal)
     << "\" zaxis=\"" << V(scene.table.normal) << "\" " << kWorldGeom << "/>";
   x << "<body name=\"object\" pos=\"" << V(origin) << "\"><freejoint name=\"object\"/>";
+  const double density = scene.object.density_kg_m3 > 0 ? scene.object.density_kg_m3 : o.density_kg_m3;
   for (std::size_t i = 0; i < scene.object.pieces.size(); ++i)
-    x << "<geom name=\"piece" << i << "\" type=\"mesh\" mesh=\"piece" << i << "\" density=\"" << F(o.density_kg_m3) << "\" "
+    x << "<geom name=\"piece" << i << "\" type=\"mesh\" mesh=\"piece" << i << "\" density=\"" << F(density) << "\" "
       << kWorldGeom << "/>";
   x << "</body>";
   const std::string pose = "pos=\"" + V(root_from_pregrasp.translation()) + "\" quat=\"" + Q(root_from_pregrasp.linear()) + "\"";
@@ -283,6 +286,18 @@ Expected<GraspTrialResult> RunTrial(const SimScene& scene, const HandModel& hand
   const double cpu0 = CpuMs();
   Sim sim;
   SQ_RETURN_IF_ERROR(LoadModel(GraspTrialMjcf(scene, hand, root_from_pregrasp, o), &sim));
+  if (scene.object.mass_kg > 0) {
+    // A given mass: the density that gives it (the pieces' volume from MuJoCo's first compilation).
+    const double m0 = sim.m->body_mass[mj_name2id(sim.m, mjOBJ_BODY, "object")];
+    SimScene scaled = scene;
+    scaled.object.density_kg_m3 = (scene.object.density_kg_m3 > 0 ? scene.object.density_kg_m3 : o.density_kg_m3) *
+                                  scene.object.mass_kg / std::max(m0, 1e-12);
+    scaled.object.mass_kg = 0.0;
+    Sim again;
+    SQ_RETURN_IF_ERROR(LoadModel(GraspTrialMjcf(scaled, hand, root_from_pregrasp, o), &again));
+    std::swap(sim.m, again.m);
+    std::swap(sim.d, again.d);
+  }
   mjModel* m = sim.m;
   mjData* d = sim.d;
   Roles r;

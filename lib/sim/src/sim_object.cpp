@@ -1,6 +1,7 @@
 // The simulated object: convex pieces of the true shape (grasp_trial.h).
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -94,6 +95,54 @@ Expected<std::vector<TriangleMesh>> ReadObjGroups(const std::string& path) {
   return out;
 }
 
+std::optional<ObjectMass> CatalogueObjectMass(const std::string& name) {
+  // The six catalogue shapes are solids of household-object size (docs/sq-eval.md); their masses are
+  // those of real objects of the kind, or the density of one applied to the shape's volume.
+  struct Row {
+    const char* name;
+    double mass_kg, density_kg_m3;
+    const char* source;
+  };
+  static const Row rows[] = {
+      {"bottle", 0.0, 1000.0, "a filled drink bottle: the density of water"},
+      {"cereal_box", 0.0, 163.0,
+       "the YCB 003 cracker box's bulk density: 0.411 kg over 0.072 x 0.164 x 0.214 m (Calli et al., The YCB object "
+       "and model set, IEEE RAM 2015)"},
+      {"ball", 0.058, 0.0, "a tennis ball, 56.0-59.4 g at 6.54-6.86 cm (ITF Rules of Tennis, Appendix I)"},
+      {"mug", 0.118, 0.0, "the YCB 025 mug (Calli et al., IEEE RAM 2015)"},
+      {"sponge", 0.0, 54.0,
+       "the YCB 026 sponge's bulk density: 6.2 g over 0.072 x 0.114 x 0.014 m (Calli et al., IEEE RAM 2015)"},
+      {"toy_car", 0.0, 300.0, "a hollow plastic toy: assumed, not measured"},
+  };
+  for (const Row& r : rows)
+    if (name == r.name) return ObjectMass{r.mass_kg, r.density_kg_m3, r.source};
+  return std::nullopt;
+}
+
+std::optional<ObjectMass> UrdfObjectMass(const std::string& urdf_path) {
+  std::ifstream in(urdf_path);
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string s = text.str();
+  const std::size_t tag = s.find("<mass");
+  if (tag == std::string::npos) return std::nullopt;
+  const std::size_t value = s.find("value=", tag);
+  if (value == std::string::npos || value + 7 >= s.size()) return std::nullopt;
+  const double kg = std::atof(s.c_str() + value + 7);  // past value="
+  if (!(kg > 0.0) || !std::isfinite(kg)) return std::nullopt;
+  return ObjectMass{kg, 0.0, DisplayName(urdf_path) + " (YCB's published mass, Calli et al., IEEE RAM 2015)"};
+}
+
+namespace {
+void SetMass(const std::optional<ObjectMass>& mass, SimObject* o) {
+  if (!mass) return;
+  o->mass_kg = mass->mass_kg;
+  o->density_kg_m3 = mass->density_kg_m3;
+  o->mass_source = mass->source;
+}
+}  // namespace
+
 Expected<SimScene> SimSceneFromTruthFile(const std::string& truth_path, int slabs) {
   auto truth = ReadSceneTruth(truth_path);
   if (!truth.ok()) return truth.status();
@@ -102,6 +151,7 @@ Expected<SimScene> SimSceneFromTruthFile(const std::string& truth_path, int slab
   const TrueShape& shape = truth->truth;
   if (shape.kind() == TrueShape::Kind::kSuperquadric) {
     scene.object = SimObjectFromSuperquadric(shape.superquadric(), shape.name());
+    SetMass(CatalogueObjectMass(shape.name()), &scene.object);
     return scene;
   }
   // A mesh: its recorded path (relative to the truth file's folder), then collision_vhacd.obj beside it.
@@ -113,8 +163,9 @@ Expected<SimScene> SimSceneFromTruthFile(const std::string& truth_path, int slab
   if (!mesh_path.empty() && mesh_path[0] != '/' && slash != std::string::npos)
     mesh_path = truth_path.substr(0, slash) + "/" + mesh_path;
   const auto mslash = mesh_path.find_last_of('/');
-  const std::string vhacd = (mslash == std::string::npos ? std::string() : mesh_path.substr(0, mslash + 1)) +
-                            "collision_vhacd.obj";
+  const std::string folder = mslash == std::string::npos ? std::string() : mesh_path.substr(0, mslash + 1);
+  const std::string vhacd = folder + "collision_vhacd.obj";
+  const std::optional<ObjectMass> mass = UrdfObjectMass(folder + "model.urdf");
   if (std::ifstream(vhacd).good()) {
     auto pieces = ReadObjGroups(vhacd);
     if (!pieces.ok()) return pieces.status();
@@ -128,12 +179,14 @@ Expected<SimScene> SimSceneFromTruthFile(const std::string& truth_path, int slab
     scene.object.name = shape.name();
     scene.object.pieces = std::move(*pieces);
     scene.object.decomposition = "vhacd";
+    SetMass(mass, &scene.object);
     return scene;
   }
   // No convex decomposition beside the mesh: slabs across the canonical box's longest axis.
   Eigen::Index longest;
   shape.box_size().maxCoeff(&longest);
   scene.object = SimObjectFromMeshSlabs(shape.surface(), shape.box_rotation().col(longest), slabs, shape.name());
+  SetMass(mass, &scene.object);
   return scene;
 }
 

@@ -25,7 +25,25 @@ struct SimObject {
   std::string name;
   std::vector<TriangleMesh> pieces;  // world frame; each piece is collided as its convex hull
   std::string decomposition;         // "superquadric", "vhacd", "slabs"
+  // The object's mass: mass_kg when > 0 (the pieces' density scaled to it), else density_kg_m3 when
+  // > 0, else GraspTrialOptions::density_kg_m3; mass_source says where the number comes from.
+  double mass_kg = 0.0;
+  double density_kg_m3 = 0.0;
+  std::string mass_source;
 };
+
+// The physical mass of a known object (ObjectMass): the catalogue of `sq-eval scene --object` by name,
+// or the YCB model.urdf beside a mesh. Every entry names its source.
+struct ObjectMass {
+  double mass_kg = 0.0;        // > 0: this mass
+  double density_kg_m3 = 0.0;  // > 0: this density (mass = the pieces' volume x density)
+  std::string source;
+};
+// The catalogue objects' masses (bottle, cereal_box, ball, mug, sponge, toy_car); nullopt for another name.
+std::optional<ObjectMass> CatalogueObjectMass(const std::string& name);
+// `<mass value="...">` of the URDF at `urdf_path` (YCB's model.urdf); nullopt when the file is absent
+// or has no mass.
+std::optional<ObjectMass> UrdfObjectMass(const std::string& urdf_path);
 
 // A superquadric with exponents in (0, 2) is convex: one piece, meshed with grid_per_face.
 SimObject SimObjectFromSuperquadric(const Superquadric& sq, const std::string& name, int grid_per_face = 10);
@@ -33,7 +51,8 @@ SimObject SimObjectFromSuperquadric(const Superquadric& sq, const std::string& n
 SimObject SimObjectFromMeshSlabs(const TriangleMesh& mesh_world, const Vector3d& axis_world, int slabs,
                                  const std::string& name);
 // The truth file of `sq-eval scene`: a superquadric, or a mesh with `collision_vhacd.obj` beside it
-// (its objects are the pieces) or else cut into slabs. Also returns the table plane.
+// (its objects are the pieces) or else cut into slabs. Also returns the table plane. The mass: a
+// catalogue object's by its name (CatalogueObjectMass), a mesh's from model.urdf beside it.
 struct SimScene {
   SimObject object;
   Plane table;
@@ -43,8 +62,15 @@ Expected<SimScene> SimSceneFromTruthFile(const std::string& truth_path, int slab
 Expected<std::vector<TriangleMesh>> ReadObjGroups(const std::string& path);
 
 struct GraspTrialOptions {
-  double density_kg_m3 = 1000.0;   // MuJoCo's default geom density (water; MuJoCo XML reference, geom/density)
-  double friction = 1.0;           // MuJoCo's default sliding friction (XML reference, geom/friction)
+  // An object without a known mass (SimObject::mass_kg, density_kg_m3): MuJoCo's default geom density
+  // (water; MuJoCo XML reference, geom/density).
+  double density_kg_m3 = 1000.0;
+  // Sliding friction of the hand's contacts: a rubber-like fingertip on cardboard or plastic, 0.5-0.8
+  // (Engineering ToolBox, "Friction and Friction Coefficients", rubber on cardboard): the midpoint.
+  double friction = 0.65;
+  // Sliding friction of the object on the table (cardboard or plastic on a wooden table top): assumed,
+  // not measured. The hand's geoms have priority 1, so its contacts take `friction` whatever this is.
+  double table_friction = 0.5;
   double torsional_friction = 0.005;  // MuJoCo's default (XML reference, geom/friction)
   double rolling_friction = 0.0001;   // MuJoCo's default (XML reference, geom/friction)
   double solref_timeconst_s = 0.02;   // MuJoCo's default solref 0.02 1 (XML reference, geom/solref)
