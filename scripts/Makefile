@@ -12,8 +12,8 @@
 #   make -C scripts parts -j2                 # multi-superquadric vs single fit on four YCB meshes
 #   make -C scripts parts-batch               # the same in one program (sq-eval batch --parts)
 #   make -C scripts results                   # docs/results.md from the benchmarks (scripts/results.sh)
-#   make -C scripts sim -j2                   # the paper's 6 objects x 10 trials through the chain, each best
-#                                             # grasp simulated (sq-eval simulate): $(OUT)/sim.md
+#   make -C scripts sim -j2                   # the paper's 6 objects and 8 YCB meshes x 10 trials through the
+#                                             # chain, each best grasp simulated (sq-eval simulate): $(OUT)/sim.md
 #
 # Every step is a file target, so -j runs scenes in parallel and a rerun redoes only what changed
 # (a rebuilt tool reruns its step and what follows). All outputs are written atomically by the tools.
@@ -156,9 +156,11 @@ report:
 
 # The physics judge: the best grasp of every scene of SIM_OBJECTS simulated on the true object
 # (sq-eval simulate, MuJoCo), the success rate per object beside the geometric checks and the
-# trials where they disagree, in $(OUT)/sim.md. A grasp document without a candidate (exit 4) is
-# recorded as "no_candidate", a failure.
-SIM_OBJECTS ?= $(PAPER_OBJECTS)
+# trials where they disagree, in $(OUT)/sim.md (sq-eval aggregate of $(OUT)/sim.jsonl, the score
+# files with their simulation blocks). A grasp document without a candidate (exit 4) is recorded as
+# "no_candidate", a failure. The YCB set is YCB_OBJECTS: eight of the nine meshes, not YcbScissors
+# (0.02 m thick and flat on the table: the batch's object list leaves it to `make parts`).
+SIM_OBJECTS ?= $(PAPER_OBJECTS) $(YCB_OBJECTS)
 SIM_SOLVER ?= ceres
 SIM_ARGS ?=
 sims := $(foreach o,$(SIM_OBJECTS),$(foreach t,$(trials),$(OUT)/scenes/$(o)/$(t)/sim-$(SIM_SOLVER).json))
@@ -168,8 +170,9 @@ $(OUT)/scenes/%/sim-$(SIM_SOLVER).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes
 	  || { rc=$$?; [ $$rc -eq 4 ] || exit $$rc; echo '{"simulation": {"success": false, "outcome": "no_candidate"}}' > $@; }
 	@$(progress) "simulate $* $$(grep -o '"outcome": "[a-z_]*"' $@)"
 sim: $(sims)
-	@python3 $(ROOT)/scripts/sim_report.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim.md
-	@cat $(OUT)/sim.md
+	@python3 $(ROOT)/scripts/sim_report.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim.jsonl
+	@$(EVAL) aggregate -q $(OUT)/sim.jsonl --title "sq-eval simulate: the chosen grasps lifted in MuJoCo" -o $(OUT)/sim.md
+	@sed -n '/^## Simulated/,$$p' $(OUT)/sim.md
 
 # Multi-superquadric models against the single fit: four YCB meshes, both models fitted
 # to the same scenes with the table plane, grasped and scored; the report in $(PARTS_OUT)/report.md.

@@ -30,6 +30,28 @@ TEST(Aggregate, QuantilesInterpolate) {
   EXPECT_TRUE(std::isnan(Quantile({}, 0.5)));
 }
 
+TEST(Aggregate, SimulationBlockBesideTheChecks) {
+  std::vector<EvalRow> rows;
+  nlohmann::json a = ScoreDoc("ball", "ceres", 0.001, 5, true), b = ScoreDoc("ball", "ceres", 0.001, 5, true),
+                 c = ScoreDoc("box", "ceres", 0.001, 5, false, "width"), d = ScoreDoc("box", "ceres", 0.001, 5, true);
+  a["simulation"] = {{"success", true}, {"outcome", "lifted"}, {"lift_m", 0.1}, {"slip_m", 0.001}};
+  b["simulation"] = {{"success", false}, {"outcome", "slipped"}, {"lift_m", 0.095}, {"slip_m", 0.0123}};
+  c["simulation"] = {{"success", true}, {"outcome", "lifted"}, {"lift_m", 0.101}, {"slip_m", 0.002}};
+  c["scene"] = "box/1";
+  for (const auto& doc : {a, b, c, d}) rows.push_back(*EvalRowFromJson(doc, "s.json"));
+  EXPECT_TRUE(rows[1].has_simulation);
+  EXPECT_EQ(rows[1].sim_outcome, "slipped");
+  EXPECT_FALSE(rows[3].has_simulation);
+  const std::string md = SimulationReport(rows);
+  EXPECT_NE(md.find("| ball | ceres | 2 | 1 (50 %) | 2 (100 %) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| box | ceres | 1 | 1 (100 %) | 0 (0 %) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| all | ceres | 3 | 2 (67 %) | 2 (67 %) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| ball/0 | ceres | no | yes | slipped | 95.0 | 12.3 | - |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| box/1 | ceres | yes | no | lifted | 101.0 | 2.0 | width |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| ball/0 | ceres | yes"), std::string::npos) << md;  // agreeing rows are not listed
+  EXPECT_EQ(SimulationReport({rows[3]}), "");
+}
+
 TEST(Aggregate, RowsSummariesCsvAndReport) {
   std::vector<EvalRow> rows;
   const nlohmann::json docs[] = {ScoreDoc("ball", "ipopt", 0.001, 5, true), ScoreDoc("ball", "ipopt", 0.003, 7, false, "centred"),

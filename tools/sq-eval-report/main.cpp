@@ -75,6 +75,7 @@ int RunAggregate(int argc, char** argv) {
   const auto groups = Summarise(rows);
   ReportOptions ro;
   ro.title = title;
+  ro.sections = SimulationReport(rows);
   if (!preamble_path.empty()) {
     auto text = ReadFileBytes(preamble_path);
     if (!text.ok()) return Fail(text.status());

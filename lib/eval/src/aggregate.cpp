@@ -1,6 +1,7 @@
 #include "sq/eval/aggregate.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -92,6 +93,14 @@ Expected<EvalRow> EvalRowFromJsonUnchecked(const nlohmann::json& j, const std::s
         r.reasons.push_back("no_candidate");
       }
     }
+  }
+  if (j.contains("simulation") && j["simulation"].is_object()) {
+    const auto& sim = j["simulation"];
+    r.has_simulation = true;
+    r.sim_success = sim.value("success", false);
+    r.sim_outcome = sim.value("outcome", std::string());
+    r.sim_lift_m = Num(sim, "lift_m");
+    r.sim_slip_m = Num(sim, "slip_m");
   }
   return r;
 }
@@ -223,7 +232,48 @@ std::string MarkdownReport(const std::vector<GroupSummary>& groups, const Report
         << (g.grasps ? Fmt(100.0 * g.grasps_passed / g.grasps, 0) + " %" : std::string("-")) << " (85-100 %) |\n";
     }
   }
+  m << o.sections;
   for (const auto& [path, caption] : o.images) m << "\n![" << caption << "](" << path << ")\n\n*" << caption << "*\n";
+  return m.str();
+}
+
+std::string SimulationReport(const std::vector<EvalRow>& rows) {
+  std::map<std::pair<std::string, std::string>, std::array<int, 3>> counts;  // trials, lifted, checks passed
+  std::vector<const EvalRow*> disagree;
+  for (const auto& r : rows) {
+    if (!r.has_simulation) continue;
+    for (const std::string& object : {r.object, std::string("all")}) {
+      auto& c = counts[{object == "all" ? "~all" : object, r.solver}];
+      ++c[0];
+      c[1] += r.sim_success ? 1 : 0;
+      c[2] += r.grasp_passed ? 1 : 0;
+    }
+    if (r.sim_success != r.grasp_passed) disagree.push_back(&r);
+  }
+  if (counts.empty()) return std::string();
+  std::ostringstream m;
+  const auto pct = [](int k, int n) { return std::to_string(k) + " (" + Fmt(100.0 * k / std::max(1, n), 0) + " %)"; };
+  m << "\n## Simulated grasp and lift (sq-eval simulate)\n\n"
+       "The chosen grasp of each scene in MuJoCo on the true object: lifted 10 cm and held 2 s with at most 1 cm of "
+       "slip, beside the geometric checks above.\n\n"
+       "| object | solver | trials | lifted | geometric checks passed |\n|---|---|---|---|---|\n";
+  for (const auto& [key, c] : counts)
+    m << "| " << (key.first == "~all" ? std::string("all") : key.first) << " | " << key.second << " | " << c[0] << " | "
+      << pct(c[1], c[0]) << " | " << pct(c[2], c[0]) << " |\n";
+  m << "\n### Where the simulation and the geometric checks disagree\n\n";
+  if (disagree.empty()) {
+    m << "Nowhere.\n";
+    return m.str();
+  }
+  m << "| scene | solver | lifted | checks passed | outcome | lift [mm] | slip [mm] | failed checks |\n"
+       "|---|---|---|---|---|---|---|---|\n";
+  for (const EvalRow* r : disagree) {
+    std::string failed;
+    for (const auto& s : r->reasons) failed += (failed.empty() ? "" : ", ") + s;
+    m << "| " << r->scene << " | " << r->solver << " | " << (r->sim_success ? "yes" : "no") << " | "
+      << (r->grasp_passed ? "yes" : "no") << " | " << r->sim_outcome << " | " << Fmt(r->sim_lift_m * 1e3, 1) << " | "
+      << Fmt(r->sim_slip_m * 1e3, 1) << " | " << (failed.empty() ? "-" : failed) << " |\n";
+  }
   return m.str();
 }
 

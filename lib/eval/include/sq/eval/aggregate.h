@@ -26,6 +26,11 @@ struct EvalRow {
   int candidates = 0, candidates_passed = 0;
   double offset_m = 0.0, clearance_m = 0.0, width_m = 0.0;
   std::vector<std::string> reasons;  // failed checks of the chosen candidate ("centred", ...)
+  // The line's `simulation` block (sq-eval simulate, batch --simulate): the chosen grasp's trial.
+  bool has_simulation = false;
+  bool sim_success = false;
+  std::string sim_outcome;
+  double sim_lift_m = 0.0, sim_slip_m = 0.0;
 };
 
 Expected<EvalRow> EvalRowFromJson(const nlohmann::json& score, const std::string& context);
@@ -59,7 +64,13 @@ struct ReportOptions {
   // Free text placed under the title (how it was produced).
   std::string preamble;
   bool paper_comparison = true;  // add the Tables II/III comparison
+  std::string sections;          // Markdown placed after the tables, before the images (SimulationReport)
 };
 std::string MarkdownReport(const std::vector<GroupSummary>& groups, const ReportOptions& options);
+
+// The physics judge beside the geometric checks, from the rows with a `simulation` block: per object
+// and solver the trials, the share lifted and the share passing the checks, then every row where the
+// two disagree. Empty when no row has a simulation.
+std::string SimulationReport(const std::vector<EvalRow>& rows);
 
 }  // namespace sq
