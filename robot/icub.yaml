@@ -32,6 +32,11 @@ hands:
       - {axis: x, direction: [-0.8, -0.7, -0.5], half_angle_deg: 60}
       - {axis: z, direction: [0, -1, 0], half_angle_deg: 85}
     pregrasp_offset: [-0.075, 0, -0.015]   # hand frame: back along x, away from the palm
+    # The open digits' tips (hand_model below: base + direction x the phalanges' length) stay
+    # table.margin_m above the table like H: not only H, since the straight digits reach 0.06 m beyond
+    # the palm and, on grasps with the fingers pointing down, went 13-60 mm through the table
+    # (make -C scripts sim: every ball and toy_car grasp that did failed, every other one lifted).
+    table_points: [[0.1, 0.016, 0.007], [0.104, 0, 0.007], [0.094, -0.016, 0.007], [-0.1, 0, 0.007]]
     # The simulated hand of `sq-eval simulate` (lib/sim, docs/method.md "Simulated grasp and lift"),
     # in the palm frame: x towards the fingers, z the palm normal (the left hand uses the same model
     # turned half a turn about x). Sizes: the iCub hand is about the size of a 3.5-year-old child's
@@ -80,6 +85,7 @@ hands:
       - {axis: x, direction: [-0.8, 0.7, -0.5], half_angle_deg: 60}
       - {axis: -z, direction: [0, 1, 0], half_angle_deg: 85}
     pregrasp_offset: [-0.075, 0, 0.015]
+    table_points: [[0.1, -0.016, -0.007], [0.104, 0, -0.007], [0.094, 0.016, -0.007], [-0.1, 0, -0.007]]   # the right's, mirrored
     hand_model: *icub_hand_model   # the right hand's, in the palm frame (z = this hand's palm normal)
     arm:                         # iKin iCubArm v2, standard DH: Rz(q + offset) Tz(d) Tx(a) Rx(alpha)
       # Torso limited as is usual when grasping (hardware: pitch -22..84, roll -39..39 degrees).

@@ -57,7 +57,8 @@ TEST(GraspProblem, AnalyticDerivativesMatchFiniteDifferences) {
     x << -0.29, 0.16, -0.08, 0.2, -0.1, 0.3;
     auto ev = EvaluateGraspProblem(obj, table, robot, *robot.FindHand("right"), o, r0, x);
     ASSERT_TRUE(ev.ok());
-    ASSERT_EQ(ev->constraints.size(), 1 + (o.table.exact_constraint ? 1 : 32) + 2 + 1 + 33);
+    // palm, table (H, then the hand's 4 table_points), 2 cones, centring, the obstacle
+    ASSERT_EQ(ev->constraints.size(), 1 + (o.table.exact_constraint ? 1 : 32) + 4 + 2 + 1 + 33);
     for (int i = 0; i < 6; ++i) {
       const double h = 1e-6;
       Eigen::Matrix<double, 6, 1> xp = x, xm = x;
@@ -375,9 +376,12 @@ TEST(Grasp, SuperquadricWidthIsTwiceTheSupportFunction) {
 
 // A cereal box (4 x 19 x 12 cm) standing on the table: only its 4 cm side fits the hand, and the
 // chosen grasp closes across it (the palm normal along the thin axis), measured on the model's
-// surface, whichever way the box is turned.
+// surface, whichever way the box is turned. H alone (no table_points): across the thin side of a
+// 12 cm high box the hand's 0.2 m span of open digits would point at the table
+// (Grasp.TablePointsStayAboveTheTable).
 TEST(Grasp, ClosesAcrossAWidthWithinTheAperture) {
-  const RobotDescription robot = Icub();
+  RobotDescription robot = Icub();
+  for (auto& h : robot.hands) h.table_points_hand.clear();
   for (double yaw : {0.0, 0.6, -0.5, 1.57}) {
     Superquadric box;
     box.size = Vector3d(0.02, 0.095, 0.06);
@@ -394,6 +398,30 @@ TEST(Grasp, ClosesAcrossAWidthWithinTheAperture) {
     EXPECT_LE(hi - lo, 0.09) << yaw;
     EXPECT_NEAR(g.width_m, hi - lo, 0.003) << yaw;
   }
+}
+
+// The robot file's table_points (the open digits' tips) stay table.margin_m above the table on the
+// chosen grasps of a low box and a ball, each hand.
+TEST(Grasp, TablePointsStayAboveTheTable) {
+  const RobotDescription robot = Icub();
+  ASSERT_EQ(robot.FindHand("right")->table_points_hand.size(), 4u);
+  Superquadric box;
+  box.size = Vector3d(0.02, 0.095, 0.06);
+  box.epsilon = Eigen::Vector2d(0.1, 0.1);
+  box.rotation = RotationFromRpy(Vector3d(0.0, 0.0, 0.6));
+  box.center = Vector3d(-0.3, 0.05, -0.19 + 0.06);
+  Superquadric ball;
+  ball.size = Vector3d(0.035, 0.035, 0.035);
+  ball.center = Vector3d(-0.31, -0.01, -0.19 + 0.035);
+  for (const Superquadric& object : {box, ball})
+    for (const char* hand : {"right", "left"}) {
+      const GraspResult r = ComputeGrasps(object, IcubTable(), robot, {hand}, GraspOptions{});
+      ASSERT_GE(r.best, 0) << hand << ": " << r.message;
+      const GraspCandidate& g = r.grasps[r.best];
+      ASSERT_TRUE(g.feasible) << hand;
+      for (const Vector3d& p : robot.FindHand(hand)->table_points_hand)
+        EXPECT_GE(IcubTable().SignedDistance(g.root_from_hand * p), robot.table_margin_m - 1e-5) << hand;
+    }
 }
 
 TEST(Grasp, TiltedTableIsClearedAtEverySampledPoint) {

@@ -110,6 +110,7 @@ struct HandProblem {
   std::vector<Vector3d> points_hand;  // h_i, hand frame
   std::optional<Plane> table;
   double table_margin_m = 0.0;
+  std::vector<Vector3d> table_points_hand;  // HandDescription::table_points_hand: one row each
   // The table as one exact constraint on H's palm-side half (HalfEllipsoidLowestTerm) when H is an
   // ellipsoid (exponents 1, 1); otherwise one row per sampled point. H's semi-axes (stretched),
   // hand_from_ellipsoid and the hemisphere's axis towards the palm in H's frame.
@@ -134,10 +135,12 @@ struct HandProblem {
 
   int NumConstraints() const {
     const int l = static_cast<int>(points_hand.size());
-    return 1 + (table ? (table_exact ? 1 : l) : 0) + static_cast<int>(cones.size()) + (centring_bound > 0.0 ? 1 : 0) +
+    return 1 + TableRows() + static_cast<int>(cones.size()) + (centring_bound > 0.0 ? 1 : 0) +
            static_cast<int>(obstacles.size()) * (l + 1);
   }
-  int TableRows() const { return table ? (table_exact ? 1 : static_cast<int>(points_hand.size())) : 0; }
+  int TableRows() const {
+    return table ? (table_exact ? 1 : static_cast<int>(points_hand.size())) + static_cast<int>(table_points_hand.size()) : 0;
+  }
   // Height of H's palm-side half above the table at (t, R), exactly (table_exact) or the min over
   // the sampled points; the gradients when both pointers are given (jr: J_r(w)).
   double TableClearance(const Vector3d& t, const Matrix3d& r) const {
@@ -249,6 +252,9 @@ struct HandProblem {
         put(table->SignedDistance(p), table->normal, (table->normal.transpose() * d_rot(h)).transpose());
       }
     }
+    if (table)
+      for (const Vector3d& h : table_points_hand)
+        put(table->SignedDistance(t + r * h), table->normal, (table->normal.transpose() * d_rot(h)).transpose());
     for (const auto& c : cones) {
       // (R a) . d >= cos(half angle).
       put((r * c.axis_hand).dot(c.direction_root), Vector3d::Zero(),
@@ -563,6 +569,7 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   for (const Vector3d& q : PalmSidePoints(h_size, towards_palm, l)) p.points_hand.push_back(c_hand + e * q);
   p.table = table;
   p.table_margin_m = o.table.margin_m >= 0.0 ? o.table.margin_m : robot.table_margin_m;
+  p.table_points_hand = hand.table_points_hand;
   p.table_exact = o.table.exact_constraint && hand.ellipsoid_epsilon.isApprox(Eigen::Vector2d(1.0, 1.0), 1e-12);
   p.h_size = h_size;
   p.hand_from_ellipsoid = e;

@@ -186,6 +186,14 @@ Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* 
   }
   if (n["pregrasp_offset"])
     SQ_ASSIGN_OR_RETURN(hand->pregrasp_offset_hand, Numbers(n["pregrasp_offset"], 3, Join(path, "pregrasp_offset")));
+  if (const YAML::Node tp = n["table_points"]) {
+    if (!tp.IsSequence()) return InvalidInput(Join(path, "table_points") + ": expected a list of [x, y, z]");
+    for (std::size_t i = 0; i < tp.size(); ++i) {
+      Vector3d v;
+      SQ_ASSIGN_OR_RETURN(v, Numbers(tp[i], 3, Join(path, "table_points") + "[" + std::to_string(i) + "]"));
+      hand->table_points_hand.push_back(v);
+    }
+  }
   SQ_RETURN_IF_ERROR(ParseChain(n["arm"], Join(path, "arm"), &hand->arm));
   return Status::Ok();
 }

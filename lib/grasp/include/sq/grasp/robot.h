@@ -47,6 +47,9 @@ struct HandDescription {
   Vector3d workspace_max_root{1, 1, 1};
   std::vector<ApproachCone> cones;
   Vector3d pregrasp_offset_hand = Vector3d::Zero();  // pre-grasp position = grasp + R * offset [m]
+  // Further hand-frame points [m] that stay table.margin_m above the table, like H's palm-side half:
+  // the open digits' tips, which reach beyond H (robot file: table_points).
+  std::vector<Vector3d> table_points_hand;
   DhChain arm;  // root_from_hand(q)
 };
 
