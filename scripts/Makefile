@@ -157,7 +157,8 @@ report:
 # The physics judge: the best grasp of every scene of SIM_OBJECTS simulated on the true object
 # (sq-eval simulate, MuJoCo), the success rate per object beside the geometric checks and the
 # trials where they disagree, in $(OUT)/sim.md (sq-eval aggregate of $(OUT)/sim.jsonl, the score
-# files with their simulation blocks). A grasp document without a candidate (exit 4) is recorded as
+# files with their simulation blocks); every failed trial with its cause in $(OUT)/sim_failures.md
+# (scripts/sim_diagnose.py). A grasp document without a candidate (exit 4) is recorded as
 # "no_candidate", a failure. The YCB set is YCB_OBJECTS: eight of the nine meshes, not YcbScissors
 # (0.02 m thick and flat on the table: the batch's object list leaves it to `make parts`).
 SIM_OBJECTS ?= $(PAPER_OBJECTS) $(YCB_OBJECTS)
@@ -172,7 +173,8 @@ $(OUT)/scenes/%/sim-$(SIM_SOLVER).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes
 sim: $(sims)
 	@python3 $(ROOT)/scripts/sim_report.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim.jsonl
 	@$(EVAL) aggregate -q $(OUT)/sim.jsonl --title "sq-eval simulate: the chosen grasps lifted in MuJoCo" -o $(OUT)/sim.md
-	@sed -n '/^## Simulated/,$$p' $(OUT)/sim.md
+	@python3 $(ROOT)/scripts/sim_diagnose.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim_failures.md
+	@sed -n '/^## Simulated/,$$p' $(OUT)/sim.md; echo; cat $(OUT)/sim_failures.md
 
 # Multi-superquadric models against the single fit: four YCB meshes, both models fitted
 # to the same scenes with the table plane, grasped and scored; the report in $(PARTS_OUT)/report.md.

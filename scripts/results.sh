@@ -31,7 +31,8 @@
 #             --no-fill); --calibrate on the OpenCV chessboards                         ~0.5 min
 #   eval      eval_bench; sq-eval batch: 1,000 random scenes, 60 paper-object scenes with
 #             the table and both solvers                                               ~2-4.5 min
-#   sim       sim_bench: CPU per simulated grasp-and-lift trial (MuJoCo; skipped when not built) ~0.2 min
+#   sim       sim_bench: CPU per simulated grasp-and-lift trial (MuJoCo; skipped when not built);
+#             make -C scripts sim: the paper's six objects and eight YCB meshes x 10 trials   ~4 min
 #   real      sq-fit on the real clouds of ../shared/data, both solvers                 ~0.1 min
 # Only with --full (16 minutes more at load 6-8; 9.8 minutes of CPU):
 #   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~12 min
@@ -263,6 +264,8 @@ run_sim() {
   b=$(bench sim_bench)
   need "$b" || return 0
   run_gb sim_bench "$b"
+  need "$(tool sq-eval-sim)" "$(tool sq-grasp)" "$(tool sq-filter)" || return 0
+  run simchain make -C scripts sim -j2 BUILD="$build" OUT="$logs/simchain" SOLVERS=ceres TRIALS=10
 }
 
 run_real() {
@@ -980,7 +983,7 @@ if "startup" in sections_run:
             w("")
 
 if "sim" in sections_run:
-    section_head("sim", "Physics judge: CPU per simulated trial")
+    section_head("sim", "Physics judge: CPU per simulated trial; the chain's grasps lifted")
     if "sim_bench" in ran:
         command("sim_bench")
         w("`sq-eval simulate`'s trial (pregrasp, approach, close, lift 10 cm, hold 2 s) in MuJoCo; CPU time per")
@@ -991,6 +994,26 @@ if "sim" in sections_run:
         for name, b in gbench("sim_bench.json").items():
             w(f"| `{name}` | {f2(ms(b), 0)} | {'yes' if b.get('success', 0) >= 0.5 else 'no'} | {b.get('lift_mm', 0):.1f} | "
               f"{b.get('slip_mm', 0):.1f} | {b.get('steps', 0):.0f} |")
+        w("")
+    if "simchain" in ran:
+        command("simchain")
+        w("Each scene through the chain (sq-eval scene with 2 mm noise and the table, sq-filter, sq-fit --solver")
+        w("ceres, sq-grasp --hand both), its chosen grasp simulated on the true object (`sq-eval simulate`, masses")
+        w("and friction as docs/sq-eval.md states them); `LOGS/simchain/sim.md` (sq-eval aggregate) and")
+        w("`sim_failures.md` (scripts/sim_diagnose.py).")
+        text = read("simchain/sim.md", "") or ""
+        keep = False
+        for line in text.splitlines():
+            if line.startswith("## Simulated"):
+                keep = True
+                continue
+            if keep:
+                w(line.replace("### ", "#### "))
+        w("")
+        w("#### Every failed trial and its cause")
+        w("")
+        for line in (read("simchain/sim_failures.md", "") or "").splitlines():
+            w(line)
         w("")
 
 if "real" in sections_run:

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Why each simulated grasp of `make -C scripts sim` failed: one Markdown row per failed trial with
+the trial's outcome, lift, slip and contacts, where the true centroid sits in the palm frame, the
+true object's extent (its canonical box) along the hand's closing axis (x: fingers against thumb)
+and along the palm normal, the open fingertips' height above the table, and a cause by these rules:
+
+- start_penetrates_*: the start pose already penetrates (the open digits at the pregrasp lie over an
+  object longer than the hand along x, or the palm is beyond the true centroid: a fit error);
+- the object longer than 0.12 m along x: the digits close on its faces, not around it, and push it;
+- the palm beyond the true centroid along the normal: the fit put the surface too deep;
+- else: closed on the object, did not hold.
+
+    scripts/sim_diagnose.py OUT SOLVER OBJECT... > failures.md"""
+import json
+import os
+import sys
+
+HAND_SPAN_M = 0.12  # palm (0.074 m) and the curled digits' reach: what the hand closes around along x
+TIP_M = 0.1         # open fingertip along x from the palm (robot/icub.yaml table_points)
+
+
+def load(path):
+    try:
+        with open(path) as f:
+            return json.load(f)
+    except (OSError, ValueError):
+        return None
+
+
+def col(r, j):
+    return [r[i][j] for i in range(3)]
+
+
+def dot(a, b):
+    return sum(x * y for x, y in zip(a, b))
+
+
+def main():
+    if len(sys.argv) < 4:
+        sys.exit(__doc__)
+    out, solver, objects = sys.argv[1], sys.argv[2], sys.argv[3:]
+    print("| scene | hand | outcome | lift mm | slip mm | contacts closed | centroid in palm frame mm (x, y, normal) "
+          "| extent along x / normal mm | fingertip above table mm | cause |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    for obj in objects:
+        folder = os.path.join(out, "scenes", obj)
+        for t in sorted(os.listdir(folder)) if os.path.isdir(folder) else []:
+            sim = (load(os.path.join(folder, t, "sim-%s.json" % solver)) or {}).get("simulation")
+            grasp = load(os.path.join(folder, t, "grasp-%s.json" % solver))
+            truth = load(os.path.join(folder, t, "truth.json"))
+            if not sim or sim.get("success") or not grasp or not truth:
+                continue
+            scene = "%s/%s" % (obj, t)
+            if grasp.get("best", -1) < 0:
+                print("| %s | - | %s | | | | | | | no candidate |" % (scene, sim.get("outcome")))
+                continue
+            g = grasp["grasps"][grasp["best"]]
+            r, p = g["rotation"], g["position"]
+            sign = 1 if g.get("hand") == "right" else -1
+            x, y, n = col(r, 0), [sign * v for v in col(r, 1)], [sign * v for v in col(r, 2)]
+            c = truth["truth"]["centroid"]
+            d = [c[i] - p[i] for i in range(3)]
+            local = [dot(x, d), dot(y, d), dot(n, d)]
+            box = truth["truth"]["box"]
+            axes = [col(box["rotation"], j) for j in range(3)]
+            extent = lambda u: 2 * sum(abs(dot(u, a)) * s for a, s in zip(axes, box["size"]))
+            plane = truth["table"]["plane"]
+            tip = dot(plane[:3], [p[i] + TIP_M * x[i] for i in range(3)]) + plane[3]
+            ex, en = extent(x), extent(n)
+            outcome = sim.get("outcome", "?")
+            if outcome.startswith("start_penetrates"):
+                cause = ("start pose penetrates: the palm is beyond the true centroid (fit error)" if local[2] < 0 else
+                         "start pose penetrates: the open digits at the pregrasp lie over the object, %.0f mm along x"
+                         % (1e3 * ex))
+            elif ex > HAND_SPAN_M:
+                cause = "longer than the hand along its closing axis x (%.0f mm): the digits push it" % (1e3 * ex)
+            elif local[2] < 0:
+                cause = "palm beyond the true centroid (fit error)"
+            else:
+                cause = "closed on the object, did not hold"
+            print("| %s | %s | %s | %.0f | %.0f | %s | %.0f, %.0f, %.0f | %.0f / %.0f | %.0f | %s |" % (
+                scene, g.get("hand"), outcome, 1e3 * sim.get("lift_m", 0), 1e3 * sim.get("slip_m", 0),
+                sim.get("contacts_closed", "-"), 1e3 * local[0], 1e3 * local[1], 1e3 * local[2], 1e3 * ex, 1e3 * en,
+                1e3 * tip, cause))
+
+
+if __name__ == "__main__":
+    main()
