@@ -10,7 +10,7 @@
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
 // Usage: fit_accuracy_bench [seeds=tune|report|N|N-M,...] [points=200,1000,5000] [solver=ceres|ipopt]
-//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [candidate_points=200] [start_e1=1] [start_e2=1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
+//        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [estimate=1|0] [depth_bound=1|0] [touch=1|0] [candidate_points=200] [start_e1=1] [start_e2=1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
@@ -140,6 +140,9 @@ int main(int argc, char** argv) {
   if (args.count("coverage_dead_zone")) options.coverage.dead_zone = std::atof(args["coverage_dead_zone"].c_str());
   if (args.count("coverage_cap")) options.coverage.cap = std::atof(args["coverage_cap"].c_str());
   if (args.count("clamp")) options.solve.clamp_factor = std::atof(args["clamp"].c_str());
+  if (args.count("estimate")) options.coverage.estimate = args["estimate"] == "1";
+  if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";
+  if (args.count("touch")) options.support.touch = args["touch"] == "1";
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views); a list pools several draws.
   std::vector<std::uint64_t> seeds;

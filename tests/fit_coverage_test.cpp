@@ -127,6 +127,7 @@ TEST(FitCoverage, ViewpointRescuesNoisyViews) {
     FitOptions o;
     o.denoise.neighbours = 0;    // the viewpoint alone: denoising rescues two of them too (fit_denoise_test.cpp)
     o.solve.clamp_factor = 0.0;  // and the cut-back start another (the next tests)
+    o.coverage.estimate = false;  // no camera at all: the estimated one rescues them too (fit_generators_bench)
     auto plain = FitSuperquadric(cloud, o);
     o.coverage.viewpoint = scenes[k].camera;
     o.solve.clamp_factor = FitOptions().solve.clamp_factor;
@@ -214,6 +215,7 @@ TEST(FitCoverage, HiddenDepthIsCutBackWithoutACameraToo) {
   const AccuracyScene& scene = scenes[5];
   ASSERT_EQ(scene.name, "cylinder_1");
   FitOptions o;
+  o.coverage.estimate = false;  // no camera at all (the estimated one and its depth bound hold it too)
   auto cut = FitSuperquadric(AccuracyBenchView(scene, 1000, 0.002).cloud, o);
   o.solve.clamp_factor = 0.0;
   auto grown = FitSuperquadric(AccuracyBenchView(scene, 1000, 0.002).cloud, o);
@@ -340,21 +342,43 @@ TEST(SqFitViewpoint, ParsesTheOptionAndUsesThePcdViewpoint) {
   ASSERT_TRUE(ja["fit"].contains("viewpoint")) << ja.dump();
   EXPECT_NEAR(ja["fit"]["viewpoint"][1].get<double>(), -0.2, 1e-12);
 
-  // Default (auto): a PCD VIEWPOINT away from the origin is used; a zero one, a text cloud and
-  // --viewpoint none give no camera.
+  // Default (auto): a PCD VIEWPOINT away from the origin is used ("pcd"); a text cloud gets an
+  // estimated camera on the right side; --viewpoint none gives no camera.
   const auto c = test::Run(fit + " " + Quote(dir + "/view.pcd") + " -o " + Quote(dir + "/c.json"));
   ASSERT_EQ(c.exit_code, 0) << c.err;
   auto jc = nlohmann::json::parse(test::ReadText(dir + "/c.json"));
   EXPECT_EQ(jc["superquadric"], ja["superquadric"]);
   EXPECT_EQ(jc["fit"]["viewpoint"], ja["fit"]["viewpoint"]);
-  pv.cloud.sensor_origin = Vector3d::Zero();
-  ASSERT_TRUE(WriteCloud(pv.cloud, dir + "/zero.pcd").ok());
-  for (const std::string& args : {Quote(dir + "/view.pcd") + " --viewpoint none", Quote(dir + "/zero.pcd"),
-                                  Quote(dir + "/view.txt")}) {
-    const auto r = test::Run(fit + " " + args + " -o " + Quote(dir + "/d.json"));
-    ASSERT_EQ(r.exit_code, 0) << args << ": " << r.err;
-    EXPECT_FALSE(nlohmann::json::parse(test::ReadText(dir + "/d.json"))["fit"].contains("viewpoint")) << args;
-  }
+  EXPECT_EQ(jc["fit"]["viewpoint_source"], "pcd");
+  EXPECT_EQ(jb["fit"]["viewpoint_source"], "given");
+  const auto n = test::Run(fit + " " + Quote(dir + "/view.pcd") + " --viewpoint none -o " + Quote(dir + "/d.json"));
+  ASSERT_EQ(n.exit_code, 0) << n.err;
+  EXPECT_FALSE(nlohmann::json::parse(test::ReadText(dir + "/d.json"))["fit"].contains("viewpoint"));
+  const auto t = test::Run(fit + " " + Quote(dir + "/view.txt") + " -o " + Quote(dir + "/t.json"));
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  auto jt = nlohmann::json::parse(test::ReadText(dir + "/t.json"));
+  ASSERT_TRUE(jt["fit"].contains("viewpoint")) << jt.dump();
+  EXPECT_EQ(jt["fit"]["viewpoint_source"], "estimated");
+  Vector3d centroid = Vector3d::Zero();
+  for (const Vector3d& p : pv.cloud.points) centroid += p;
+  centroid /= static_cast<double>(pv.cloud.size());
+  const Vector3d estimated(jt["fit"]["viewpoint"][0].get<double>(), jt["fit"]["viewpoint"][1].get<double>(),
+                           jt["fit"]["viewpoint"][2].get<double>());
+  EXPECT_GT((estimated - centroid).normalized().dot((view.camera_position - centroid).normalized()), std::cos(M_PI / 4));
+  // A camera-frame cloud (camera at the origin) with a zero VIEWPOINT: the origin is on the
+  // estimated side, so it is the camera ("pcd"), and the model is the given camera's, moved.
+  PointCloud camera_frame = pv.cloud;
+  for (Vector3d& p : camera_frame.points) p -= view.camera_position;
+  camera_frame.sensor_origin = Vector3d::Zero();
+  ASSERT_TRUE(WriteCloud(camera_frame, dir + "/zero.pcd").ok());
+  const auto z = test::Run(fit + " " + Quote(dir + "/zero.pcd") + " -o " + Quote(dir + "/z.json"));
+  ASSERT_EQ(z.exit_code, 0) << z.err;
+  auto jz = nlohmann::json::parse(test::ReadText(dir + "/z.json"));
+  EXPECT_EQ(jz["fit"]["viewpoint_source"], "pcd");
+  EXPECT_NEAR(jz["fit"]["viewpoint"][2].get<double>(), 0.0, 1e-12);
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(jz["superquadric"]["center"][k].get<double>() + view.camera_position[k],
+                ja["superquadric"]["center"][k].get<double>(), 1e-3);
 }
 
 }  // namespace

@@ -88,6 +88,7 @@ TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
     const PointCloud cloud = AccuracyBenchView(scenes[k], 1000, 0.002).cloud;
     FitOptions o;
     o.solve.clamp_factor = 0.0;  // the denoising alone: the cut-back start rescues another (fit_coverage_test.cpp)
+    o.coverage.estimate = false;  // and no camera: the estimated one rescues them too (fit_generators_bench)
     auto denoised = FitSuperquadric(cloud, o);
     o.denoise.neighbours = 0;
     auto raw = FitSuperquadric(cloud, o);

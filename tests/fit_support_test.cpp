@@ -104,6 +104,7 @@ TEST(FitSupportPlane, KeepsTheModelAboveTheTable) {
     o.solve.solver = solver;
     o.size_prior.weight = 0.0;
     o.denoise.neighbours = 0;  // denoised, this free fit stays above the table on its own
+    o.coverage.estimate = false;  // so does it with the estimated camera's depth bound
     auto free_fit = FitSuperquadric(scene.cloud, o);
     ASSERT_TRUE(free_fit.ok()) << free_fit.status().message();
     // Without the plane the hidden bottom grows through the table (the test can fail).

@@ -86,8 +86,9 @@ void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
   t.String("viewpoint", 0, "auto|X,Y,Z|pcd|none",
            "camera centre in the cloud's frame and units: the model's surface facing it must be covered by "
            "points. 'pcd': the input PCD's VIEWPOINT translation (required); 'auto': that translation when the "
-           "input is a PCD whose VIEWPOINT is not at the origin (a zero VIEWPOINT is what tools write that do "
-           "not know the sensor; for a cloud in the camera frame give 0,0,0); 'none': no camera",
+           "input is a PCD whose VIEWPOINT is not at the origin, a zero VIEWPOINT when the viewing side "
+           "estimated from the points agrees (a camera-frame cloud), else the estimated side; 'none': no "
+           "camera and no estimate",
            &a.viewpoint);
   t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support.weight, 1e-6, 1e12);
 }
@@ -155,6 +156,10 @@ Status ViewpointFromCloud(const std::string& keyword, const PointCloud& cloud, c
     o->coverage.viewpoint = *cloud.sensor_origin;
   } else if (keyword == "auto" && cloud.sensor_origin.has_value() && !cloud.sensor_origin->isZero()) {
     o->coverage.viewpoint = *cloud.sensor_origin;
+  } else if (keyword == "auto" && cloud.sensor_origin.has_value()) {
+    o->coverage.suggested_viewpoint = *cloud.sensor_origin;  // a zero VIEWPOINT: used if the estimate agrees
+  } else if (keyword == "none") {
+    o->coverage.estimate = false;
   }
   return Status::Ok();
 }
@@ -209,8 +214,15 @@ int Run(int argc, char** argv) {
             " used), " + FitSolverName(r.solver) + " " + r.status + ", " + std::to_string(r.iterations) +
             " iterations, " + std::to_string(r.restarts) + " candidates, " + std::to_string(r.time_ms) + " ms");
   nlohmann::json doc = r.ToJson();
+  // fit.viewpoint_source: "pcd" when the camera came from the input's VIEWPOINT line.
+  const bool from_pcd = camera->keyword == "pcd" || (camera->keyword == "auto" && cloud->sensor_origin.has_value() &&
+                                                      r.viewpoint_source != "estimated");
+  if (r.viewpoint.has_value() && from_pcd) doc["fit"]["viewpoint_source"] = "pcd";
   std::vector<Superquadric> meshed = {r.superquadric};  // what --mesh writes
   if (a.parts) {
+    // The parts are fitted without an estimated camera: a part of a cloud is not a cap facing the
+    // sensor (an L-shaped pair of boxes sampled all round: centre 4.5 mm off with it).
+    a.fit.coverage.estimate = false;
     if (const Status s = AddParts(*cloud, input, a, r, &doc, &meshed); !s.ok()) return cli::Fail(s);
   }
   if (!a.mesh_path.empty()) {

@@ -130,6 +130,8 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("support.plane: expected a unit normal and a finite offset");
   if (coverage.viewpoint.has_value() && !coverage.viewpoint->allFinite())
     return InvalidArgument("coverage.viewpoint: expected a finite point");
+  if (coverage.suggested_viewpoint.has_value() && !coverage.suggested_viewpoint->allFinite())
+    return InvalidArgument("coverage.suggested_viewpoint: expected a finite point");
   if (!(o.size_prior.viewpoint_weight >= 0.0)) return InvalidArgument("size_prior.viewpoint_weight: expected >= 0");
   if (!(coverage.weight > 0.0)) return InvalidArgument("coverage.weight: expected > 0");
   if (!(solve.clamp_factor == 0.0 || solve.clamp_factor > 1.0))
@@ -396,7 +398,8 @@ struct CandidateRanking {
 // and extra terms) and the solves of steps 3 and 4 on it.
 class NormalisedFit {
  public:
-  NormalisedFit(const FitOptions& o, const NormalisedPoints& n);
+  // `camera`: the camera in the normalised frame (given or estimated), unset = none.
+  NormalisedFit(const FitOptions& o, const NormalisedPoints& n, const std::optional<Vector3d>& camera);
 
   // Step 3: the candidate initial guesses, solved on a small subset and ranked.
   CandidateRanking RankCandidates(FitResult* result);
@@ -424,6 +427,8 @@ class NormalisedFit {
   FitVector MixtureRounds(const FitVector& start, internal::MixtureState* state, double* log_likelihood);
   // The size prior's lambda (FitOptions::size_prior) from the spread of the points around `best`.
   void SetSizePrior(const FitVector& best, const internal::MixtureState& mixture);
+  // The hidden-depth bound (FitOptions::solve.depth_bound) towards `camera`.
+  void SetDepthBound(const Vector3d& camera);
   // The final solve's alternatives: the runner-up candidate on a near tie
   // (FitOptions::candidates.tie) and the cut-back start (FitOptions::solve.clamp_factor).
   internal::SolveOutcome TryAlternatives(internal::SolveOutcome final_solve, const std::vector<Candidate>& ranked,
@@ -439,7 +444,8 @@ class NormalisedFit {
   internal::MixtureState mixture_;  // the outlier model's final state (FitOptions::robust)
 };
 
-NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n) : o_(o), n_(n) {
+NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n, const std::optional<Vector3d>& camera)
+    : o_(o), n_(n) {
   const PrincipalAxes& pa = n.frame;
   problem_.cost = o.solve.cost;
   problem_.loss = o.loss.kind;
@@ -456,9 +462,14 @@ NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n) : o
   // The candidates are solved without the coverage term (from the crude starts, frozen visible
   // samples lead them into worse basins) but ranked with it; the final solve has it.
   const FitOptions::Coverage& c = o.coverage;
-  if (c.viewpoint.has_value())
-    coverage_ = std::make_unique<internal::CoverageTerm>(
-        n.q, pa.axes.transpose() * (*c.viewpoint - pa.centroid) / n.scale, c.samples, c.dead_zone, c.cap, c.weight);
+  if (camera.has_value()) {
+    coverage_ = std::make_unique<internal::CoverageTerm>(n.q, *camera, c.samples, c.dead_zone, c.cap, c.weight);
+    // An estimated direction is off by 10-25 degrees (fit_generators_bench): only the surface
+    // facing it within 75 degrees counts. Not 0: a rounded box's clean view 1.64 mm against 0.68
+    // (fit_test.cpp); not 0.42 or 0.6: 2 mm noise p90 3.3 -> 5.5 and 13.4 mm (tuning generators).
+    if (!c.viewpoint.has_value()) coverage_->set_min_facing(0.25);
+    if (o.solve.depth_bound) SetDepthBound(*camera);
+  }
   Eigen::Vector2d eps_lo = Eigen::Vector2d::Zero(), eps_hi = Eigen::Vector2d::Zero();
   EpsilonBounds(o.exponents, &eps_lo, &eps_hi);
   // Bounds (method.md section 2): sizes up to 2x the largest half-extent, the centre within 2x of
@@ -469,6 +480,37 @@ NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n) : o
       Eigen::Vector2d(o.candidates.start_epsilon1, o.candidates.start_epsilon2).cwiseMax(eps_lo).cwiseMin(eps_hi);
   // Partial views see only a shell: a zero extent along the view direction is no size guess.
   size_start_ = n.half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
+}
+
+// The rule of FitOptions::solve.depth_bound: with v the unit direction from the points' centroid
+// (the normalised origin) to the camera, the centre's height v . t along it is at least the lower
+// of (a) the least height of the points (2 % quantile; with a plane, of the points and their feet
+// on it) less the perspective gap r^2 / D (symmetry: the hidden half no deeper than the visible
+// one), and (b) the front (98 % quantile) less r, r the points' largest distance across v (the
+// silhouette: a box seen face-on shows no depth at all, and is allowed to be as deep as it is
+// wide). The model's front is held at the visible surface by the data, so every semi-axis that
+// reaches along the view is bounded by the visible depth or the visible width.
+void NormalisedFit::SetDepthBound(const Vector3d& camera) {
+  const double distance = camera.norm();
+  if (!(distance > 0.0)) return;
+  const Vector3d v = camera / distance;
+  std::vector<double> height, across;
+  height.reserve(2 * n_.q.size());
+  across.reserve(n_.q.size());
+  for (const Vector3d& p : n_.q) {
+    const double h = v.dot(p);
+    height.push_back(h);
+    across.push_back((p - h * v).norm());
+    if (problem_.plane.has_value()) {
+      const Plane& plane = *problem_.plane;
+      height.push_back(v.dot(p - plane.SignedDistance(p) * plane.normal));
+    }
+  }
+  const double r = Quantile(across, 0.98);
+  problem_.depth_direction = v;
+  const double deepest = Quantile(height, 0.02), front = Quantile(height, 0.98);
+  problem_.depth_floor = std::min(deepest - r * r / distance, front - r);
+  problem_.depth_weight = o_.support.weight;
 }
 
 internal::SolveOutcome NormalisedFit::Solve(const FitVector& start, int rounds) {
@@ -624,7 +666,7 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
 }
 
 void NormalisedFit::SetSizePrior(const FitVector& best, const internal::MixtureState& mixture) {
-  const double weight = o_.coverage.viewpoint.has_value() ? o_.size_prior.viewpoint_weight : o_.size_prior.weight;
+  const double weight = coverage_ != nullptr ? o_.size_prior.viewpoint_weight : o_.size_prior.weight;
   if (weight > 0.0 && o_.robust.enabled) {
     problem_.size_penalty = weight * mixture.sigma * mixture.sigma;
   } else if (weight > 0.0) {
@@ -640,6 +682,9 @@ void NormalisedFit::SetSizePrior(const FitVector& best, const internal::MixtureS
 
 internal::SolveOutcome NormalisedFit::SolveFinal(const CandidateRanking& candidates, FitResult* result) {
   problem_.points = &n_.q;
+  // The two-sided plane penalty in the final solve only: on the candidates' crude starts it pulls
+  // them into worse basins (two ray-cast table-top views, fit_coverage_test.cpp).
+  problem_.plane_touch = problem_.plane.has_value() && o_.support.touch;
   problem_.coverage = coverage_.get();
   FitVector best = candidates.best;
   if (o_.robust.enabled) best = FitMixture(best, candidates.ranked, result);
@@ -677,6 +722,32 @@ internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome fin
     }
   }
   return final_solve;
+}
+
+// The camera of the fit in the normalised frame, q = A^T (p - c0) / s: the given one, else the
+// suggested one when it lies on the estimated side, else the estimate (FitOptions::coverage);
+// sets result->viewpoint (cloud frame) and result->viewpoint_source.
+std::optional<Vector3d> CameraInNormalisedFrame(const FitOptions& o, const NormalisedPoints& n, FitResult* result) {
+  const PrincipalAxes& pa = n.frame;
+  auto to_normalised = [&](const Vector3d& p) -> Vector3d { return pa.axes.transpose() * (p - pa.centroid) / n.scale; };
+  std::optional<Vector3d> camera;
+  if (o.coverage.viewpoint.has_value()) {
+    camera = to_normalised(*o.coverage.viewpoint);
+    result->viewpoint_source = "given";
+  } else if (o.coverage.estimate) {
+    const internal::ViewEstimate view = internal::EstimateViewDirection(n.q_init);
+    camera = view.direction * kEstimatedCameraDistance;
+    result->viewpoint_source = "estimated";
+    if (o.coverage.suggested_viewpoint.has_value()) {
+      const Vector3d suggested = to_normalised(*o.coverage.suggested_viewpoint);
+      if (suggested.norm() > 0.0 && suggested.normalized().dot(view.direction) > 0.5) {
+        camera = suggested;
+        result->viewpoint_source = "suggested";
+      }
+    }
+  }
+  if (camera.has_value()) result->viewpoint = pa.centroid + pa.axes * (*camera * n.scale);
+  return camera;
 }
 
 // Step 5: the normalised solution x back in the cloud's frame and units, p = c0 + A (s q).
@@ -717,13 +788,13 @@ Expected<FitResult> FitSuperquadric(const PointCloud& cloud, const FitOptions& o
   result.outlier_model = FitLossName(o.loss.kind);
   result.cost_form = o.solve.cost;
   result.points_in = cloud.size();
-  result.viewpoint = o.coverage.viewpoint;
 
   const FitPoints points = SelectPoints(cloud, o, &result);
   const Expected<NormalisedPoints> normalised = Normalise(points);
   if (!normalised.ok()) return normalised.status();
   result.scale_m = normalised->scale;
-  NormalisedFit fit(o, *normalised);
+  const std::optional<Vector3d> camera = CameraInNormalisedFrame(o, *normalised, &result);
+  NormalisedFit fit(o, *normalised, camera);
   const CandidateRanking candidates = fit.RankCandidates(&result);
   const internal::SolveOutcome final_solve = fit.SolveFinal(candidates, &result);
   result.status = final_solve.status;
@@ -766,7 +837,10 @@ nlohmann::json FitResult::ToJson() const {
       {"inlier_share", inlier_share},
       {"outlier_model", outlier_model},
   };
-  if (viewpoint.has_value()) fit["viewpoint"] = {viewpoint->x(), viewpoint->y(), viewpoint->z()};
+  if (viewpoint.has_value()) {
+    fit["viewpoint"] = {viewpoint->x(), viewpoint->y(), viewpoint->z()};
+    fit["viewpoint_source"] = viewpoint_source;
+  }
   if (outlier_model == "mixture") {
     fit["inlier_weight_share"] = inlier_weight_share;
     fit["inlier_weight_count"] = inlier_weight_count;

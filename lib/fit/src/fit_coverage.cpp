@@ -139,7 +139,7 @@ void CoverageTerm::Refresh(const FitVector& x) {
     const Vector3d normal = frame.rotation * SurfaceNormal(frame.size, frame.epsilon, x_obj);
     const Vector3d to_camera = camera_ - p;
     const double facing = normal.dot(to_camera) / (normal.norm() * to_camera.norm());
-    if (!(facing > 0.0)) continue;
+    if (!(facing > min_facing_)) continue;
     // The cell's area: the cross product of its two spans on the surface.
     const Vector3d s0 = CoverageSample(frame, u + tangents_[j].col(0), nullptr) -
                         CoverageSample(frame, u - tangents_[j].col(0), nullptr);

@@ -69,6 +69,10 @@ class CoverageTerm {
   // The nearest target of a normalised-frame point.
   const Vector3d& Nearest(const Vector3d& p) const;
   double dead_zone() const { return dead_zone_; }
+  // Only samples whose normal makes a cosine above this with the ray to the camera count (0: all
+  // that face it). An estimated camera's direction is uncertain: the surface it sees at a grazing
+  // angle may have been hidden.
+  void set_min_facing(double cosine) { min_facing_ = cosine; }
 
  private:
   struct Tree;
@@ -77,7 +81,7 @@ class CoverageTerm {
   Vector3d camera_;
   std::vector<Vector3d> directions_;  // unit-cube cell centres
   std::vector<Eigen::Matrix<double, 3, 2>> tangents_;  // half-cell steps along the face
-  double dead_zone_ = 0.0, cap_ = 0.0, weight_ = 0.0;
+  double dead_zone_ = 0.0, cap_ = 0.0, weight_ = 0.0, min_facing_ = 0.0;
   std::vector<int> active_;
   std::vector<double> share_;  // w A_j / A of the active samples
 };

@@ -8,7 +8,7 @@
 namespace sq::internal {
 
 Eigen::Index FitResidualCount(const FitProblem& problem) {
-  return static_cast<Eigen::Index>(problem.points->size()) + 2 +
+  return static_cast<Eigen::Index>(problem.points->size()) + 3 +
          (problem.coverage != nullptr ? static_cast<Eigen::Index>(problem.coverage->active_count()) : 0);
 }
 
@@ -53,7 +53,7 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   if (problem.plane.has_value()) {
     const double g = LowestPointHeight(x, *problem.plane, jacobian != nullptr ? &plane_row : nullptr);
     const double root_mu = std::sqrt(problem.plane_weight);
-    if (g < 0.0) {
+    if (g < 0.0 || problem.plane_touch) {
       plane_r = root_mu * g;
       plane_row *= root_mu;
     } else {
@@ -63,7 +63,21 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
   sum += plane_r * plane_r;
   if (residuals != nullptr) (*residuals)[n + 1] = plane_r;
   if (jacobian != nullptr) jacobian->row(n + 1) = plane_row;
-  if (problem.coverage != nullptr) sum += problem.coverage->Evaluate(frame, n + 2, residuals, jacobian);
+  // The hidden-depth bound: a one-sided penalty mu min(0, v . t - h0)^2 on the centre t.
+  double depth_r = 0.0;
+  FitJacobianRow depth_row = FitJacobianRow::Zero();
+  if (problem.depth_weight > 0.0) {
+    const double g = problem.depth_direction.dot(x.segment<3>(kFitCenter)) - problem.depth_floor;
+    if (g < 0.0) {
+      const double root_mu = std::sqrt(problem.depth_weight);
+      depth_r = root_mu * g;
+      depth_row.segment<3>(kFitCenter) = root_mu * problem.depth_direction.transpose();
+    }
+  }
+  sum += depth_r * depth_r;
+  if (residuals != nullptr) (*residuals)[n + 2] = depth_r;
+  if (jacobian != nullptr) jacobian->row(n + 2) = depth_row;
+  if (problem.coverage != nullptr) sum += problem.coverage->Evaluate(frame, n + 3, residuals, jacobian);
   return sum;
 }
 

@@ -37,6 +37,14 @@ struct FitProblem {
   // (sq/fit/fit_support.h); zero when there is no plane.
   std::optional<Plane> plane;
   double plane_weight = 0.0;
+  // The plane's penalty on both sides, sqrt(mu) g: the object stands on the plane and touches it.
+  bool plane_touch = false;
+  // The hidden-depth bound (FitOptions::solve.depth_bound): unit direction v towards the camera and
+  // the least height h0 along it the centre may have; one extra residual sqrt(mu) min(0, v . t - h0)
+  // with mu = depth_weight, after the plane's. Zero weight = no bound.
+  Vector3d depth_direction = Vector3d::UnitZ();
+  double depth_floor = 0.0;
+  double depth_weight = 0.0;
   // The visible-coverage term of FitOptions::coverage.viewpoint (fit_coverage.h): one extra residual per
   // active sample after the plane's; null = none.
   const CoverageTerm* coverage = nullptr;
@@ -56,7 +64,8 @@ struct SolveOutcome {
   std::string status;
 };
 
-// Rows of the residual vector: the points, the size prior, the plane, the coverage samples.
+// Rows of the residual vector: the points, the size prior, the plane, the depth bound, the coverage
+// samples.
 Eigen::Index FitResidualCount(const FitProblem& problem);
 
 // The objective at x; fills the robustified residuals r~_i / sqrt(N) (so that their squared sum
@@ -80,6 +89,17 @@ struct DenoisedPoints {
   bool applied = false;      // the points were moved
 };
 DenoisedPoints DenoisePoints(const std::vector<Vector3d>& points, int k, double min_noise_ratio);
+
+// The viewing side of a single view from its points (fit_viewpoint.cpp), `q` centred in their
+// principal frame (z the axis of least spread): the unit direction from the points towards the
+// sensor, and the height field's curvature a + c whose sign chose the side (near 0: a guess).
+// `margin`: the 10 % quantile of n_i . direction over the outward normals.
+struct ViewEstimate {
+  Vector3d direction = Vector3d::UnitZ();
+  double curvature = 0.0;
+  double margin = 1.0;
+};
+ViewEstimate EstimateViewDirection(const std::vector<Vector3d>& q);
 
 SolveOutcome SolveWithIpopt(const FitProblem& problem);
 SolveOutcome SolveWithCeres(const FitProblem& problem);

@@ -67,6 +67,10 @@ Expected<FitHessian> ParseFitHessian(const std::string& name);
 // The options of FitSuperquadric, grouped by the stage they steer. Sizes and distances given
 // "in units of the object scale" are shares of the largest robust half-extent of the cloud along
 // its principal axes (step 2 above), so that they do not depend on the cloud's units.
+// The distance of an estimated camera from the points' centroid, in object scales (the largest
+// robust half-extent): 3-12 cm objects seen from 0.3-0.5 m are 2.5-17 scales away.
+inline constexpr double kEstimatedCameraDistance = 6.0;
+
 struct FitOptions {
   // Every solve: the optimiser, the residual and the final solve's stopping rules.
   struct Solve {
@@ -101,6 +105,17 @@ struct FitOptions {
     // (ratio 2); without a viewpoint it takes the 2 mm noise p90 Chamfer from 17.8 to 7.2 mm (tune
     // seeds).
     double clamp_factor = 2.5;
+    // The hidden-depth bound (docs/method.md section 2), with a viewpoint (given or estimated):
+    // the model's centre lies no farther from the camera than the deepest observed point (with a
+    // support plane: than the deepest observed point or its foot on the plane), or than the
+    // visible front less the visible half-width across the view, whichever is deeper. A
+    // superquadric is convex and centrally symmetric, so the boundary of what a camera sees of it
+    // passes on both sides of its centre, and the hidden half is no deeper than the visible one;
+    // perspective sees less than that half (the floor is lowered by r^2 / D, r the points' largest
+    // distance across the view direction, D the camera's distance: the gap for a sphere), and a
+    // flat face seen head-on shows no depth at all (the half-width r then bounds it). A one-sided
+    // penalty of weight support.weight.
+    bool depth_bound = true;
   };
   Solve solve;
 
@@ -241,6 +256,9 @@ struct FitOptions {
     // mu of the penalty, against a data term of order sigma^2; > 0. 1e4 leaves violations well
     // below 1 mm on 5 cm objects (fit_support_test.cpp).
     double weight = 1e4;
+    // The object stands on the plane: the penalty is two-sided, mu g^2, so that the model touches
+    // the plane rather than floating above it (true), or only keeps it above (false).
+    bool touch = true;
   };
   Support support;
 
@@ -253,6 +271,16 @@ struct FitOptions {
     // The camera centre (sensor origin), in the cloud's frame and units (finite); unset = no
     // coverage term (the other fields here are then unused).
     std::optional<Vector3d> viewpoint;
+    // Without `viewpoint`: estimate the viewing side from the points (fit_viewpoint.cpp: the
+    // direction of the mean local normal, the side towards which the points' cap bulges) and put
+    // the camera that way at kEstimatedCameraDistance object scales from the points' centroid;
+    // false = no coverage term and no depth bound without a viewpoint.
+    bool estimate = true;
+    // A camera position the input suggests without certainty (a zero PCD VIEWPOINT, which tools
+    // write that do not know the sensor, but also what a camera-frame cloud has): used instead of
+    // the estimate when it lies on the estimated side (within 60 degrees of the estimated
+    // direction, seen from the points' centroid). Unused with `viewpoint`.
+    std::optional<Vector3d> suggested_viewpoint;
     // Weight w, against the data term's mean robust loss: the term is w times the area-weighted
     // mean, over the visible surface, of the bounded per-sample loss; > 0. 1 (3 measured the same).
     double weight = 1.0;
@@ -307,7 +335,11 @@ struct FitResult {
   std::size_t point_evaluations = 0;
   int best_candidate = 0;       // index of the candidate that won
   double scale_m = 1.0;         // the normalisation scale, in the cloud's units
-  std::optional<Vector3d> viewpoint;  // FitOptions::coverage.viewpoint, when the fit had one
+  // The camera the coverage term and the depth bound used (cloud frame and units), and how it was
+  // obtained: "given" (FitOptions::coverage.viewpoint), "suggested" (coverage.suggested_viewpoint,
+  // on the estimated side), "estimated" (from the points); empty = none.
+  std::optional<Vector3d> viewpoint;
+  std::string viewpoint_source;
   double rms_distance = 0.0;    // RMS radial distance of the used points to the surface, cloud units
   double inlier_share = 0.0;    // share of used points within 3 loss scales of the surface
   // "cauchy" (or the loss's name) by default; "mixture" with FitOptions::robust.enabled, which also

@@ -1,0 +1,295 @@
+// sq-fit on scene generators split into a tuning set and a held-out set (docs/results.md, "sq-fit
+// on held-out generators"): the defaults are tuned on the tuning generators only, and the
+// held-out ones report what a user's data would see. Default options, the camera not given
+// unless viewpoint=1; scored by the symmetric Chamfer distance between the full closed fitted and
+// true surfaces (SuperquadricChamfer, 4,000 / 20,000 samples).
+//
+// Scene generators (shape family x view family), each `views` scenes drawn from its own seed:
+//   tuning:   random  the accuracy bench's 24 shapes in random poses, random view 0.3-0.5 m
+//             table   the same shapes upright on the table z = 0, seen 60 degrees from above
+//   held-out: flat    boxes and rounded boxes 4-7.5 mm thick, 20-60 mm wide, random poses and views
+//             thin    cylinders and ellipsoids 8-15 mm across, 60-120 mm long, random poses and views
+//             pinched exponents 1.2-1.8 (pinched, star-like sections), random sizes, poses and views
+//             grazing random shapes upright on the table seen 8-20 degrees above it
+//             topdown random shapes upright on the table seen 70-88 degrees from above (the sides
+//                     barely, the bottom never)
+// Conditions (corruption generators):
+//   tuning:   clean, noise1 / noise2 (1, 2 mm isotropic Gaussian), bbox10 (10 % outliers uniform
+//             in the visible points' box grown by 25 %), shell10 (10 % outliers 3-15 mm off the
+//             whole true surface, hidden side included)
+//   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
+//             as stereo gives), bbox20 (20 %), clusters10 (10 % outliers in 5 blobs of 4 mm
+//             spread, uniform in the box)
+// Usage: fit_generators_bench [generators=random,table,flat,thin,pinched,grazing,topdown]
+//        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1] [plane=0|1]
+//        [estimate=1|0] [depth_bound=1|0] [touch=1|0] [robust=0|1] [seed=1] [verbose=0|1]
+// plane=1 gives the table generators' fits the table (FitOptions::support.plane).
+// Prints per (generator, condition): median / p90 / max Chamfer [mm], median fit time [ms], and
+// the share of views whose estimated (or suggested) camera direction is more than 45 degrees from
+// the true one (wrong_view), with the median Chamfer of those views.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "sq/core/plane.h"
+#include "sq/eval/accuracy_scenes.h"
+#include "sq/eval/synthetic_view.h"
+#include "sq/fit/fit.h"
+#include "sq/fit/metrics.h"
+
+namespace {
+
+using sq::Vector3d;
+
+std::vector<std::string> Split(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, ',')) out.push_back(item);
+  return out;
+}
+
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(pos);
+  const double f = pos - i;
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v.back();
+}
+
+struct Scene {
+  sq::Superquadric truth;
+  Vector3d camera;
+  bool on_table = false;
+  std::uint64_t view_seed = 0;
+};
+
+Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss;
+  const double w = gauss(rng), x = gauss(rng), y = gauss(rng), z = gauss(rng);
+  return Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+}
+
+Vector3d RandomDirection(std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss;
+  const double x = gauss(rng), y = gauss(rng), z = gauss(rng);
+  return Vector3d(x, y, z).normalized();
+}
+
+// A shape of family `family` on the table z = 0 seen from `elevation` degrees (uniform in
+// [lo, hi]) above it, from a random azimuth.
+void PutOnTable(Scene* sc, std::mt19937_64& rng, double lo_deg, double hi_deg) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double yaw = 2.0 * M_PI * unit(rng), azimuth = 2.0 * M_PI * unit(rng);
+  const double elevation = (lo_deg + (hi_deg - lo_deg) * unit(rng)) * M_PI / 180.0;
+  sc->truth.rotation = Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
+  sc->truth.center = Vector3d(0.2 * (unit(rng) - 0.5), 0.2 * (unit(rng) - 0.5), sc->truth.size.z());
+  const Vector3d dir(std::cos(elevation) * std::cos(azimuth), std::cos(elevation) * std::sin(azimuth),
+                     std::sin(elevation));
+  sc->camera = sc->truth.center + dir * (0.3 + 0.2 * unit(rng));
+  sc->on_table = true;
+}
+
+// `views` scenes of generator `name` (false: unknown name).
+bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vector<Scene>* out) {
+  if (name == "random" || name == "table") {
+    // Seeds 2000 + (tuning): neither the accuracy bench's tune (1) nor report (1000) draw.
+    for (std::uint64_t s = 2000 + seed; static_cast<int>(out->size()) < views; ++s) {
+      const auto scenes = name == "table" ? sq::AccuracyBenchTableScenes(s) : sq::AccuracyBenchScenes(s);
+      for (const sq::AccuracyScene& a : scenes) {
+        if (static_cast<int>(out->size()) == views) break;
+        out->push_back({a.truth, a.camera, name == "table", a.view_seed});
+      }
+    }
+    return true;
+  }
+  std::uint64_t family_seed = 0;
+  for (char c : name) family_seed = family_seed * 131 + static_cast<unsigned char>(c);
+  std::mt19937_64 rng(family_seed * 7919 + seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  for (int k = 0; k < views; ++k) {
+    Scene sc;
+    sq::Superquadric& t = sc.truth;
+    if (name == "flat") {
+      t.size = Vector3d(uniform(0.02, 0.06), uniform(0.02, 0.06), uniform(0.004, 0.0075));
+      const double e = k % 2 == 0 ? 0.1 : 0.4;
+      t.epsilon = Eigen::Vector2d(e, e);
+    } else if (name == "thin") {
+      const double r = uniform(0.004, 0.0075);
+      t.size = Vector3d(r, r * uniform(0.8, 1.0), uniform(0.03, 0.06));
+      t.epsilon = Eigen::Vector2d(k % 2 == 0 ? 0.1 : 1.0, 1.0);
+    } else if (name == "pinched") {
+      t.size = Vector3d(uniform(0.02, 0.06), uniform(0.02, 0.06), uniform(0.02, 0.06));
+      t.epsilon = Eigen::Vector2d(uniform(0.2, 1.8), uniform(1.2, 1.8));
+      if (k % 2 == 1) std::swap(t.epsilon[0], t.epsilon[1]);
+    } else if (name == "grazing" || name == "topdown") {
+      t.size = Vector3d(uniform(0.02, 0.06), uniform(0.02, 0.06), uniform(0.02, 0.08));
+      t.epsilon = Eigen::Vector2d(uniform(0.1, 1.0), uniform(0.1, 1.0));
+    } else {
+      return false;
+    }
+    if (name == "grazing" || name == "topdown") {
+      PutOnTable(&sc, rng, name == "grazing" ? 8.0 : 70.0, name == "grazing" ? 20.0 : 88.0);
+    } else {
+      t.rotation = RandomRotation(rng);
+      t.center = Vector3d(uniform(-0.1, 0.1), uniform(-0.1, 0.1), uniform(-0.1, 0.1));
+      sc.camera = t.center + RandomDirection(rng) * uniform(0.3, 0.5);
+    }
+    sc.view_seed = family_seed * 1000 + seed * 100 + k;
+    out->push_back(sc);
+  }
+  return true;
+}
+
+// The view of `sc` under condition `cond` (false: unknown condition).
+bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::PointCloud* cloud) {
+  sq::PartialViewOptions view;
+  view.camera_position = sc.camera;
+  view.num_points = points;
+  view.seed = sc.view_seed;
+  if (cond == "noise1") view.noise_sigma_m = 0.001;
+  else if (cond == "noise2") view.noise_sigma_m = 0.002;
+  else if (cond == "noise3") view.noise_sigma_m = 0.003;
+  else if (cond == "bbox10") view.outlier_fraction = 0.1;
+  else if (cond == "bbox20") view.outlier_fraction = 0.2;
+  else if (cond != "clean" && cond != "depthnoise" && cond != "shell10" && cond != "clusters10") return false;
+  sq::PartialView pv = sq::MakePartialView(sc.truth, view);
+  std::mt19937_64 rng(sc.view_seed * 31 + 5);
+  std::normal_distribution<double> gauss;
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<Vector3d>& p = pv.cloud.points;
+  if (cond == "depthnoise") {
+    for (Vector3d& q : p) {
+      const Vector3d ray = q - sc.camera;
+      const double z = ray.norm();
+      q += ray / z * (gauss(rng) * 0.0025 * (z / 0.4) * (z / 0.4));
+    }
+  }
+  const std::size_t n_out = cond == "shell10" || cond == "clusters10" ? p.size() / 10 : 0;
+  if (cond == "shell10") {
+    const std::vector<Vector3d> surface = sq::SampleSurfaceUniform(sc.truth, n_out, sc.view_seed + 3);
+    for (std::size_t i = 0; i < n_out; ++i) {
+      const Vector3d r = surface[i] - sc.truth.center;
+      p[i * 10] = sc.truth.center + r * (1.0 + (0.003 + 0.012 * unit(rng)) / r.norm());
+    }
+  } else if (cond == "clusters10") {
+    Vector3d lo = p.front(), hi = p.front();
+    for (const Vector3d& q : p) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+    const Vector3d pad = Vector3d::Constant(0.25 * (hi - lo).maxCoeff());
+    Vector3d centres[5];
+    for (Vector3d& c : centres) {
+      const double x = unit(rng), y = unit(rng), z = unit(rng);
+      c = (lo - pad) + (Vector3d(x, y, z).array() * (hi - lo + 2 * pad).array()).matrix();
+    }
+    for (std::size_t i = 0; i < n_out; ++i) {
+      const double x = gauss(rng), y = gauss(rng), z = gauss(rng);
+      p[i * 10] = centres[i % 5] + 0.004 * Vector3d(x, y, z);
+    }
+  }
+  *cloud = pv.cloud;
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> args = {
+      {"generators", "random,table,flat,thin,pinched,grazing,topdown"},
+      {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,shell10,clusters10"},
+      {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const auto eq = a.find('=');
+    if (eq == std::string::npos) {
+      std::fprintf(stderr, "expected key=value, got %s\n", a.c_str());
+      return 2;
+    }
+    args[a.substr(0, eq)] = a.substr(eq + 1);
+  }
+  sq::FitOptions options;
+  if (args.count("estimate")) options.coverage.estimate = args["estimate"] == "1";
+  if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";
+  if (args.count("touch")) options.support.touch = args["touch"] == "1";
+  if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
+  const bool given = args["viewpoint"] == "1", verbose = args["verbose"] == "1";
+  const int views = std::atoi(args["views"].c_str());
+  const std::size_t points = std::strtoul(args["points"].c_str(), nullptr, 10);
+  const std::uint64_t seed = std::strtoull(args["seed"].c_str(), nullptr, 10);
+  std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%d plane=%s seed=%llu\n", views, points,
+              given ? 1 : 0, args["plane"].c_str(), static_cast<unsigned long long>(seed));
+  std::printf("%-8s %-10s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm", "med_ms",
+              "wrong_view", "wrong_mm");
+  for (const std::string& gen : Split(args["generators"])) {
+    std::vector<Scene> scenes;
+    if (!MakeScenes(gen, views, seed, &scenes)) {
+      std::fprintf(stderr, "unknown generator '%s'\n", gen.c_str());
+      return 2;
+    }
+    for (const std::string& cond : Split(args["conditions"])) {
+      std::vector<double> chamfer, ms, wrong_mm;
+      int wrong = 0, with_view = 0;
+      for (std::size_t k = 0; k < scenes.size(); ++k) {
+        const Scene& sc = scenes[k];
+        sq::PointCloud cloud;
+        if (!MakeView(sc, cond, points, &cloud)) {
+          std::fprintf(stderr, "unknown condition '%s'\n", cond.c_str());
+          return 2;
+        }
+        sq::FitOptions o = options;
+        if (given) o.coverage.viewpoint = sc.camera;
+        if (args["plane"] == "1" && sc.on_table) o.support.plane = sq::Plane{};
+        const auto fit = sq::FitSuperquadric(cloud, o);
+        if (!fit.ok()) {
+          chamfer.push_back(1e3);
+          if (verbose) std::printf("  %s %zu: %s\n", gen.c_str(), k, fit.status().message().c_str());
+          continue;
+        }
+        const double c = 1e3 * sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric;
+        chamfer.push_back(c);
+        ms.push_back(fit->time_ms);
+        bool is_wrong = false;
+        double view_cosine = 1.0;
+        if (fit->viewpoint.has_value()) {
+          Vector3d centroid = Vector3d::Zero();
+          for (const Vector3d& p : cloud.points) centroid += p;
+          centroid /= static_cast<double>(cloud.size());
+          const double cosine = (*fit->viewpoint - centroid).normalized().dot((sc.camera - centroid).normalized());
+          ++with_view;
+          view_cosine = cosine;
+          if (cosine < std::cos(M_PI / 4.0)) {
+            ++wrong;
+            is_wrong = true;
+            wrong_mm.push_back(c);
+          }
+        }
+        if (verbose) {
+          const sq::Superquadric& m = fit->superquadric;
+          std::printf("  %s %zu %s: %.2f mm  truth %.1f %.1f %.1f e %.2f %.2f  fit %.1f %.1f %.1f e %.2f %.2f %s%s cos %.2f\n",
+                      gen.c_str(), k, cond.c_str(), c, 1e3 * sc.truth.size.x(), 1e3 * sc.truth.size.y(),
+                      1e3 * sc.truth.size.z(), sc.truth.epsilon[0], sc.truth.epsilon[1], 1e3 * m.size.x(),
+                      1e3 * m.size.y(), 1e3 * m.size.z(), m.epsilon[0], m.epsilon[1], fit->viewpoint_source.c_str(),
+                      is_wrong ? " WRONG-VIEW" : "", view_cosine);
+        }
+      }
+      std::printf("%-8s %-10s %8.2f %8.2f %8.2f %8.2f %9.0f%% %9.2f\n", gen.c_str(), cond.c_str(),
+                  Percentile(chamfer, 0.5), Percentile(chamfer, 0.9),
+                  *std::max_element(chamfer.begin(), chamfer.end()), Percentile(ms, 0.5),
+                  with_view > 0 ? 100.0 * wrong / with_view : 0.0, Percentile(wrong_mm, 0.5));
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
