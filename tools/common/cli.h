@@ -120,6 +120,20 @@ using SubcommandBody = int (*)(int argc, char** argv);
 std::optional<int> RunSubcommand(int argc, char** argv,
                                  const std::vector<std::pair<const char*, SubcommandBody>>& subcommands);
 
+// The program `name` in this executable's own directory (sq-eval's siblings are installed and
+// built beside it); `name` itself when /proc/self/exe cannot be read.
+std::string SiblingPath(const std::string& name);
+
+// Runs the sibling program args[0] (SiblingPath) with the arguments args[1..] as a child process
+// and waits for it: its exit code, -1 when a signal ended it (127 when it could not be started).
+Expected<int> RunSibling(const std::vector<std::string>& args);
+
+// Replaces this process with the program `name` from this executable's own directory (sq-eval's
+// siblings: sq-eval-report, sq-eval-batch), passing argv unchanged. Returns only when that fails,
+// with the internal-error exit code and a message naming the program (and `built_when`, the
+// condition under which it is built, if any).
+int ExecSibling(const char* name, char** argv, const std::string& built_when = "");
+
 // Runs a tool's body: ignores SIGPIPE (so a closed pipe is a write error, not a silent death),
 // sets the program name for messages, and turns an escaped exception into exit 1 with a message.
 int RunTool(const char* name, const std::function<int()>& body);
