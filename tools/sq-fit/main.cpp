@@ -220,9 +220,6 @@ int Run(int argc, char** argv) {
   if (r.viewpoint.has_value() && from_pcd) doc["fit"]["viewpoint_source"] = "pcd";
   std::vector<Superquadric> meshed = {r.superquadric};  // what --mesh writes
   if (a.parts) {
-    // The parts are fitted without an estimated camera: a part of a cloud is not a cap facing the
-    // sensor (an L-shaped pair of boxes sampled all round: centre 4.5 mm off with it).
-    a.fit.coverage.estimate = false;
     if (const Status s = AddParts(*cloud, input, a, r, &doc, &meshed); !s.ok()) return cli::Fail(s);
   }
   if (!a.mesh_path.empty()) {

@@ -195,7 +195,14 @@ Expected<PartsResult> FitParts(const PointCloud& cloud, const PartFitter& fitter
   return result;
 }
 
-PartFitter PartFitterFor(const FitOptions& options) {
+PartFitter PartFitterFor(const FitOptions& whole) {
+  // A part is not the whole object: its points are no cap facing the sensor (an L-shaped pair of
+  // boxes sampled all round: centre 4.5 mm off with the estimate), and it need not reach the table
+  // the object stands on (YCB scissors with the two-sided plane penalty: their parts merge into one,
+  // 8.7 mm, against 3 parts at 4.0 mm with the one-sided penalty; eval_batch_parts_test.cpp).
+  FitOptions options = whole;
+  options.coverage.estimate = false;
+  options.support.touch = false;
   return [options](const PointCloud& cloud) -> Expected<Superquadric> {
     auto fit = FitSuperquadric(cloud, options);
     if (!fit.ok()) return fit.status();

@@ -23,7 +23,9 @@ struct FitOptions;  // sq/fit/fit.h; declared only, so that FitParts stays indep
 using PartFitter = std::function<Expected<Superquadric>(const PointCloud& cloud)>;
 
 // The fitter of sq-fit --parts and of the evaluation pipeline's parts line: FitSuperquadric with
-// `options` on each part, returning its superquadric or the fit's failure status. The options are
+// `options` on each part (without the viewing-side estimate and with the one-sided support
+// penalty: a part is no cap facing the sensor and need not touch the table), returning its
+// superquadric or the fit's failure status. The options are
 // copied into the fitter, which may therefore outlive the caller's object.
 PartFitter PartFitterFor(const FitOptions& options);
 
