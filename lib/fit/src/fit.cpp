@@ -144,6 +144,10 @@ Status ValidateFitOptions(const FitOptions& o) {
 
 namespace {
 
+// The share by which the fit with the hidden depth freed must lower the cost of the bounded one to
+// replace it (NormalisedFit::FreeDepthIfEvident).
+constexpr double kDepthEvidence = 0.1;
+
 struct PrincipalAxes {
   Vector3d centroid;
   Matrix3d axes;         // columns: principal directions, decreasing variance, det +1
@@ -433,6 +437,9 @@ class NormalisedFit {
   // (FitOptions::candidates.tie) and the cut-back start (FitOptions::solve.clamp_factor).
   internal::SolveOutcome TryAlternatives(internal::SolveOutcome final_solve, const std::vector<Candidate>& ranked,
                                          FitResult* result);
+  // The final solve again without the hidden-depth bound, kept when the points show the depth
+  // (FreeDepthIfEvident in fit.cpp).
+  internal::SolveOutcome FreeDepthIfEvident(const internal::SolveOutcome& bounded);
 
   const FitOptions& o_;
   const NormalisedPoints& n_;
@@ -721,7 +728,30 @@ internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome fin
       if (alternative.usable && alternative.cost < final_solve.cost) final_solve = alternative;
     }
   }
+  if (final_solve.usable) final_solve = FreeDepthIfEvident(final_solve);
   return final_solve;
+}
+
+// The hidden-depth bound is a prior for what the view does not show; where the points do show a
+// deeper body (an end-on cylinder's rim and side wall, a tall object seen from above), the fit with
+// the depth freed explains them clearly better and wins: tried when the bound holds the centre at
+// its floor, kept when it lowers the data-plus-coverage cost by more than kDepthEvidence (10 %).
+// The report seeds' end-on cylinder_3 (60 x 30 x 90 mm, clean, camera given): 11.1 mm of Chamfer
+// held at 51.5 mm deep, 0.39 mm freed (fit_accuracy_bench seeds=report only=cylinder_3). The
+// candidates keep the bound: solved without it, the real find-superquadric cylinder ran away to
+// a 166 mm semi-axis (sq_fit_tool_test.cpp).
+internal::SolveOutcome NormalisedFit::FreeDepthIfEvident(const internal::SolveOutcome& bounded) {
+  const double g = problem_.depth_direction.dot(bounded.x.segment<3>(kFitCenter)) - problem_.depth_floor;
+  if (!(problem_.depth_weight > 0.0)) return bounded;
+  if (g > 1e-3) return bounded;  // the centre clear of the floor (at it, the solves end within 1e-4)
+  const double weight = problem_.depth_weight;
+  problem_.depth_weight = 0.0;
+  const internal::SolveOutcome free = Solve(bounded.x, o_.solve.euclidean_rounds);
+  if (problem_.coverage != nullptr) coverage_->Refresh(bounded.x);
+  const double bounded_cost = internal::EvaluateFit(problem_, bounded.x, nullptr, nullptr);
+  problem_.depth_weight = weight;
+  if (free.usable && free.cost < (1.0 - kDepthEvidence) * bounded_cost) return free;
+  return bounded;
 }
 
 // The camera of the fit in the normalised frame, q = A^T (p - c0) / s: the given one, else the

@@ -114,7 +114,8 @@ struct FitOptions {
     // perspective sees less than that half (the floor is lowered by r^2 / D, r the points' largest
     // distance across the view direction, D the camera's distance: the gap for a sphere), and a
     // flat face seen head-on shows no depth at all (the half-width r then bounds it). A one-sided
-    // penalty of weight support.weight.
+    // penalty of weight support.weight in the final solve; a prior that gives way where the points
+    // show a deeper body: the solve repeated without it wins when it lowers the cost by 10 %.
     bool depth_bound = true;
   };
   Solve solve;
