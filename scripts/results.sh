@@ -37,6 +37,8 @@
 #   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~12 min
 #   bigcloud  scripts/big_cloud.sh (10^7 points; about 1 GB of memory, 360 MB in /tmp)    ~1 min
 #   makeeval  make -C scripts eval: the paper's six objects x 10 trials, both solvers      ~3 min
+#   generators fit_generators_bench: tuning and held-out scene generators x corruptions,
+#             24 views each, with / without camera, side by side                       ~25 min
 # Google Benchmark programs run three repetitions and the document gives their medians.
 set -euo pipefail
 
@@ -62,10 +64,10 @@ out=${out:-$root/docs/results.md}
 case $out in /*) ;; *) out=$PWD/$out ;; esac
 shared=$(cd "$root/.." && pwd)/shared/data
 all_sections="startup fitspeed accuracy grasp filter stereo eval sim real"
-[ "$full" = 1 ] && all_sections="$all_sections heldout bigcloud makeeval"
+[ "$full" = 1 ] && all_sections="$all_sections heldout bigcloud makeeval generators"
 [ -n "$sections" ] && all_sections=${sections//,/ }
 for section in $all_sections; do
-  case " startup accuracy fitspeed grasp filter stereo eval sim real heldout bigcloud makeeval " in
+  case " startup accuracy fitspeed grasp filter stereo eval sim real heldout bigcloud makeeval generators " in
     *" $section "*) ;;
     *) echo "results.sh: unknown section $section" >&2; exit 2 ;;
   esac
@@ -288,6 +290,17 @@ run_heldout() {
   together heldout_v1 heldout_v0
   for cam in 1 0; do
     run "heldout_v$cam" "$b" seeds=2-21 points=1000 conditions=noise shapes=1 viewpoint=$cam &
+  done
+  wait
+}
+
+run_generators() {
+  local b
+  b=$(bench fit_generators_bench)
+  need "$b" || return 0
+  together generators_v1 generators_v0
+  for cam in 1 0; do
+    run "generators_v$cam" "$b" views=24 viewpoint=$cam &
   done
   wait
 }
@@ -1070,6 +1083,35 @@ if "makeeval" in sections_run:
             c, i = cells["ceres"], cells["ipopt"]
             w(f"| {o} | {c[0]} / {i[0]} | {f2(c[1], 0)} / {f2(i[1], 0)} | {f2(c[2], 0)} / {f2(i[2], 0)} % | "
               f"{f2(c[3])} / {f2(i[3])} |")
+        w("")
+
+if "generators" in sections_run:
+    section_head("generators", "sq-fit on held-out generators (`--full`)")
+    if "generators_v1" in ran or "generators_v0" in ran:
+        for rid in ("generators_v1", "generators_v0"):
+            if rid in ran:
+                command(rid)
+        w("Scene generators split into a tuning set (random, table; clean, noise1, noise2, bbox10, shell10), on which")
+        w("the defaults were chosen, and a held-out set nobody tuned on (flat, thin, pinched, grazing, topdown;")
+        w("noise3, depthnoise, bbox20, clusters10); the generators are listed in `bench/fit_generators_bench.cpp`.")
+        w("1,000 points, default flags, the table not given. Median / p90 / max full-surface Chamfer [mm] with the")
+        w("camera given and without it (estimated from the points); wrong view: the share of views whose estimated")
+        w("direction is more than 45 degrees off, with their median Chamfer.")
+        w("")
+        rows = {}
+        for cam in ("1", "0"):
+            for line in (read(f"generators_v{cam}.out", "") or "").splitlines():
+                f = line.split()
+                if len(f) == 8 and not line.startswith(("#", "gen ")):
+                    rows.setdefault((f[0], f[1]), {})[cam] = f
+        tuning_gen, tuning_cond = ("random", "table"), ("clean", "noise1", "noise2", "bbox10", "shell10")
+        w("| generator | condition | set | camera given: med / p90 / max mm | not given: med / p90 / max mm | wrong view |")
+        w("|---|---|---|---|---|---|")
+        for (g, c), v in rows.items():
+            tag = "tuning" if g in tuning_gen and c in tuning_cond else "held-out"
+            cell = lambda f: f"{f[2]} / {f[3]} / {f[4]}" if f else "-"
+            wrong = f"{v['0'][6]} ({v['0'][7]} mm)" if "0" in v else "-"
+            w(f"| {g} | {c} | {tag} | {cell(v.get('1'))} | {cell(v.get('0'))} | {wrong} |")
         w("")
 
 DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "sim", "real"]
