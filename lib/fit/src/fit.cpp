@@ -145,8 +145,10 @@ Status ValidateFitOptions(const FitOptions& o) {
 namespace {
 
 // The share by which the fit with the hidden depth freed must lower the cost of the bounded one to
-// replace it (NormalisedFit::FreeDepthIfEvident).
-constexpr double kDepthEvidence = 0.1;
+// replace it (NormalisedFit::FreeDepthIfEvident). Not 0.1: at 2 mm noise the freed depth grows with
+// the noise (fit_accuracy_bench seeds=report, noise p90 3.28 -> 3.90 mm with the camera, 5.52 mm
+// without); clean views the bound cuts lower it by a factor 5 or more.
+constexpr double kDepthEvidence = 0.5;
 
 struct PrincipalAxes {
   Vector3d centroid;
@@ -735,7 +737,7 @@ internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome fin
 // The hidden-depth bound is a prior for what the view does not show; where the points do show a
 // deeper body (an end-on cylinder's rim and side wall, a tall object seen from above), the fit with
 // the depth freed explains them clearly better and wins: tried when the bound holds the centre at
-// its floor, kept when it lowers the data-plus-coverage cost by more than kDepthEvidence (10 %).
+// its floor, kept when it lowers the data-plus-coverage cost by more than kDepthEvidence (half).
 // The report seeds' end-on cylinder_3 (60 x 30 x 90 mm, clean, camera given): 11.1 mm of Chamfer
 // held at 51.5 mm deep, 0.39 mm freed (fit_accuracy_bench seeds=report only=cylinder_3). The
 // candidates keep the bound: solved without it, the real find-superquadric cylinder ran away to

@@ -115,7 +115,7 @@ struct FitOptions {
     // distance across the view direction, D the camera's distance: the gap for a sphere), and a
     // flat face seen head-on shows no depth at all (the half-width r then bounds it). A one-sided
     // penalty of weight support.weight in the final solve; a prior that gives way where the points
-    // show a deeper body: the solve repeated without it wins when it lowers the cost by 10 %.
+    // show a deeper body: the solve repeated without it wins when it halves the cost.
     bool depth_bound = true;
   };
   Solve solve;
