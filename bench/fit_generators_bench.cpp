@@ -16,15 +16,20 @@
 // Conditions (corruption generators):
 //   tuning:   clean, noise1 / noise2 (1, 2 mm isotropic Gaussian), bbox10 (10 % outliers uniform
 //             in the visible points' box grown by 25 %), shell10 (10 % outliers 3-15 mm off the
-//             whole true surface, hidden side included)
+//             whole true surface, hidden side included), sphere20 (20 % outliers uniform in the
+//             ball around the visible points' centroid of 1.25 x their largest distance from it)
 //   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
-//             as stereo gives), bbox20 (20 %), clusters10 (10 % outliers in 5 blobs of 4 mm
-//             spread, uniform in the box)
+//             as stereo gives), bbox20 / bbox40 (20 / 40 %), clusters10 (10 % outliers in 5 blobs
+//             of 4 mm spread, uniform in the box)
 // Usage: fit_generators_bench [generators=random,table,flat,thin,pinched,grazing,topdown]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1] [plane=0|1]
-//        [estimate=1|0] [depth_bound=1|0] [touch=1|0] [robust=0|1] [seed=1] [verbose=0|1]
+//        [estimate=1|0] [depth_bound=1|0] [touch=1|0] [robust=0|1] [diamond=E2] [sparse_factor=F] [components=S]
+//        [seed=1]
+//        [verbose=0|1]
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane).
-// Prints per (generator, condition): median / p90 / max Chamfer [mm], median fit time [ms], and
+// Prints per (generator, condition): median / p90 / max Chamfer [mm], median fit time [ms], the
+// median work (FitResult::point_evaluations, thousands: a speed measure the machine's load does not
+// change), and
 // the share of views whose estimated (or suggested) camera direction is more than 45 degrees from
 // the true one (wrong_view), with the median Chamfer of those views.
 #include <algorithm>
@@ -162,7 +167,10 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
   else if (cond == "noise3") view.noise_sigma_m = 0.003;
   else if (cond == "bbox10") view.outlier_fraction = 0.1;
   else if (cond == "bbox20") view.outlier_fraction = 0.2;
-  else if (cond != "clean" && cond != "depthnoise" && cond != "shell10" && cond != "clusters10") return false;
+  else if (cond == "bbox40") view.outlier_fraction = 0.4;
+  else if (cond != "clean" && cond != "depthnoise" && cond != "shell10" && cond != "clusters10" &&
+           cond != "sphere20")
+    return false;
   sq::PartialView pv = sq::MakePartialView(sc.truth, view);
   std::mt19937_64 rng(sc.view_seed * 31 + 5);
   std::normal_distribution<double> gauss;
@@ -181,6 +189,17 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
     for (std::size_t i = 0; i < n_out; ++i) {
       const Vector3d r = surface[i] - sc.truth.center;
       p[i * 10] = sc.truth.center + r * (1.0 + (0.003 + 0.012 * unit(rng)) / r.norm());
+    }
+  } else if (cond == "sphere20") {
+    Vector3d centroid = Vector3d::Zero();
+    for (const Vector3d& q : p) centroid += q;
+    centroid /= static_cast<double>(p.size());
+    double radius = 0.0;
+    for (const Vector3d& q : p) radius = std::max(radius, (q - centroid).norm());
+    radius *= 1.25;
+    for (std::size_t i = 0; i < p.size() / 5; ++i) {
+      const double x = gauss(rng), y = gauss(rng), z = gauss(rng);
+      p[i * 5] = centroid + Vector3d(x, y, z).normalized() * (radius * std::cbrt(unit(rng)));
     }
   } else if (cond == "clusters10") {
     Vector3d lo = p.front(), hi = p.front();
@@ -208,7 +227,7 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {
       {"generators", "random,table,flat,thin,pinched,grazing,topdown"},
-      {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,shell10,clusters10"},
+      {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
       {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -224,14 +243,17 @@ int main(int argc, char** argv) {
   if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";
   if (args.count("touch")) options.support.touch = args["touch"] == "1";
   if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
+  if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
+  if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
+  if (args.count("components")) options.sparse.min_component_share = std::atof(args["components"].c_str());
   const bool given = args["viewpoint"] == "1", verbose = args["verbose"] == "1";
   const int views = std::atoi(args["views"].c_str());
   const std::size_t points = std::strtoul(args["points"].c_str(), nullptr, 10);
   const std::uint64_t seed = std::strtoull(args["seed"].c_str(), nullptr, 10);
   std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%d plane=%s seed=%llu\n", views, points,
               given ? 1 : 0, args["plane"].c_str(), static_cast<unsigned long long>(seed));
-  std::printf("%-8s %-10s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm", "med_ms",
-              "wrong_view", "wrong_mm");
+  std::printf("%-8s %-10s %8s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm",
+              "med_ms", "med_kev", "wrong_view", "wrong_mm");
   for (const std::string& gen : Split(args["generators"])) {
     std::vector<Scene> scenes;
     if (!MakeScenes(gen, views, seed, &scenes)) {
@@ -239,7 +261,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     for (const std::string& cond : Split(args["conditions"])) {
-      std::vector<double> chamfer, ms, wrong_mm;
+      std::vector<double> chamfer, ms, work, wrong_mm;
       int wrong = 0, with_view = 0;
       for (std::size_t k = 0; k < scenes.size(); ++k) {
         const Scene& sc = scenes[k];
@@ -260,6 +282,7 @@ int main(int argc, char** argv) {
         const double c = 1e3 * sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric;
         chamfer.push_back(c);
         ms.push_back(fit->time_ms);
+        work.push_back(1e-3 * static_cast<double>(fit->point_evaluations));
         bool is_wrong = false;
         double view_cosine = 1.0;
         if (fit->viewpoint.has_value()) {
@@ -284,9 +307,9 @@ int main(int argc, char** argv) {
                       is_wrong ? " WRONG-VIEW" : "", view_cosine);
         }
       }
-      std::printf("%-8s %-10s %8.2f %8.2f %8.2f %8.2f %9.0f%% %9.2f\n", gen.c_str(), cond.c_str(),
+      std::printf("%-8s %-10s %8.2f %8.2f %8.2f %8.2f %8.0f %9.0f%% %9.2f\n", gen.c_str(), cond.c_str(),
                   Percentile(chamfer, 0.5), Percentile(chamfer, 0.9),
-                  *std::max_element(chamfer.begin(), chamfer.end()), Percentile(ms, 0.5),
+                  *std::max_element(chamfer.begin(), chamfer.end()), Percentile(ms, 0.5), Percentile(work, 0.5),
                   with_view > 0 ? 100.0 * wrong / with_view : 0.0, Percentile(wrong_mm, 0.5));
       std::fflush(stdout);
     }

@@ -101,10 +101,14 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("candidates.start_epsilon1, candidates.start_epsilon2: expected values in (0, 2)");
   if (o.sparse.neighbours < 0) return InvalidArgument("sparse.neighbours: expected >= 0");
   if (!(o.sparse.factor > 1.0)) return InvalidArgument("sparse.factor: expected > 1");
+  if (!(o.sparse.min_component_share >= 0.0 && o.sparse.min_component_share < 1.0))
+    return InvalidArgument("sparse.min_component_share: expected a value in [0, 1)");
   if (!(o.denoise.neighbours == 0 || o.denoise.neighbours >= 6))
     return InvalidArgument("denoise.neighbours: expected 0 (off) or >= 6");
   if (!(o.denoise.min_noise >= 0.0)) return InvalidArgument("denoise.min_noise: expected >= 0");
   if (!(candidates.tie >= 0.0)) return InvalidArgument("candidates.tie: expected >= 0");
+  if (!(candidates.diamond_epsilon2 > 1.0 && candidates.diamond_epsilon2 <= 2.0))
+    return InvalidArgument("candidates.diamond_epsilon2: expected a value in (1, 2]");
   if (!(o.size_prior.weight >= 0.0)) return InvalidArgument("size_prior.weight: expected >= 0");
   if (solve.euclidean_rounds < 1) return InvalidArgument("solve.euclidean_rounds: expected >= 1");
   if (candidates.iterations < 1) return InvalidArgument("candidates.iterations: expected >= 1");
@@ -309,7 +313,8 @@ std::vector<Vector3d> SubsetWithoutSparsePoints(const PointCloud& cloud, const F
   used.reserve(n_use);
   for (std::size_t i : RandomSubset(cloud.size(), n_use, o.sampling.seed)) used.push_back(cloud.points[i]);
   if (o.sparse.neighbours > 0) {
-    const std::vector<bool> sparse = internal::SparsePoints(used, o.sparse.neighbours, o.sparse.factor);
+    const std::vector<bool> sparse =
+        internal::OutlierPoints(used, o.sparse.neighbours, o.sparse.factor, o.sparse.min_component_share);
     std::vector<Vector3d> dense;
     dense.reserve(used.size());
     for (std::size_t i = 0; i < used.size(); ++i)
@@ -713,6 +718,17 @@ internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome fin
     if (alternative.usable && alternative.cost < (1.0 - 1e-6) * final_solve.cost) {
       final_solve = alternative;
       result->best_candidate = ranked[1].index;
+    }
+  }
+  // The diamond (FitOptions::candidates.diamond_epsilon2): a final e2 near 2 gets the final solve
+  // from its 45 degree turned alternative too, and the cheaper wins.
+  const double diamond = o_.candidates.diamond_epsilon2;
+  if (final_solve.usable && o_.candidates.restarts && o_.exponents.prior != FitPrior::kSphere && diamond < 2.0 &&
+      final_solve.x[kFitEpsilon + 1] > diamond) {
+    if (const auto turned = TurnedCandidate(final_solve.x)) {
+      const internal::SolveOutcome alternative = Solve(*turned, rounds);
+      result->diamond_solved = true;
+      if (alternative.usable && alternative.cost < (1.0 - 1e-6) * final_solve.cost) final_solve = alternative;
     }
   }
   if (final_solve.usable && o_.solve.clamp_factor > 0.0) {

@@ -76,6 +76,10 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
 // Points whose distance to their k-th nearest neighbour exceeds `factor` x the median of that
 // distance (k >= 1; none marked when there are too few points).
 std::vector<bool> SparsePoints(const std::vector<Vector3d>& points, int k, double factor);
+// SparsePoints, and the points of every connected component with less than `min_share` of the
+// points when each point is linked to its k nearest neighbours within the same threshold
+// (fit_components.cpp; min_share 0 = SparsePoints alone).
+std::vector<bool> OutlierPoints(const std::vector<Vector3d>& points, int k, double factor, double min_share);
 // The points SparsePoints does not mark, in their order.
 std::vector<Vector3d> DenseCore(const std::vector<Vector3d>& points, int k, double factor);
 

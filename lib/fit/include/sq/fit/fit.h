@@ -149,6 +149,11 @@ struct FitOptions {
   struct SparseRejection {
     int neighbours = 8;   // k; >= 0, 0 = off
     double factor = 3.0;  // > 1
+    // Outlier clusters (fit_components.cpp): each point is linked to those of its k nearest
+    // neighbours within the same threshold, and a connected component with less than this share
+    // of the points is dropped (a view of one object is one connected sample; a sparse point is a
+    // component of one). [0, 1), 0 = the sparse test alone.
+    double min_component_share = 0.05;
   };
   SparseRejection sparse;
 
@@ -223,6 +228,12 @@ struct FitOptions {
     // never. Off: at 0.05 it adds a final solve to about a third of noisy fits (+15-25 % work) for
     // little gain (300 table-top scenes at 1 mm: median Chamfer 1.26 -> 1.24 mm).
     double tie = 0.0;
+    // The "diamond": a final model with e2 above this (a section with concave sides and corners on
+    // its x and y axes, which can imitate a box turned 45 degrees about z) is solved again from
+    // its turned alternative (the 45 degree rotation about z with e2 -> 2 - e2, as among the
+    // candidates), and the cheaper final solve wins; a genuinely pinched shape keeps its e2.
+    // (1, 2], 2 = never.
+    double diamond_epsilon2 = 1.5;
     // Convergence tolerance of the candidate solves; > 0. Not 1e-3: it cut the work of noisy views
     // by a third but picked a worse candidate for clean table-top views (fit_coverage_test.cpp).
     double tolerance = 1e-4;
@@ -329,6 +340,7 @@ struct FitResult {
   double noise_sigma = 0.0;
   bool denoised = false;
   bool tie_solved = false;  // the runner-up candidate also got the final solve (candidates.tie)
+  bool diamond_solved = false;  // the turned alternative also got the final solve (candidates.diamond_epsilon2)
   int restarts = 0;         // candidate initial guesses tried (1 without candidates.restarts)
   // Residual evaluations summed over points, candidates and final solve: the fit's work, a
   // measure of speed that does not depend on the machine's load.
