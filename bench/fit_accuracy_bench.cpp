@@ -14,7 +14,7 @@
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
-//        [screen=12] [keep=1] [denoise_k=30] [denoise_min=0.1] [tie=0.05] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
+//        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
 // seeds: tune (seed 1, what the defaults were tuned on), report (seed 1000, held out from tuning),
 // or a comma-separated list of seeds and ranges (seeds=2-6: five more draws of the 24 shapes, 120
 // views, tuned on by nobody); the rows pool every view of every seed.
@@ -115,7 +115,7 @@ int main(int argc, char** argv) {
     options.size_prior.viewpoint_weight = std::atof(args["viewpoint_size_penalty"].c_str());
   if (args.count("denoise_k")) options.denoise.neighbours = std::atoi(args["denoise_k"].c_str());
   if (args.count("denoise_min")) options.denoise.min_noise = std::atof(args["denoise_min"].c_str());
-  if (args.count("tie")) options.candidates.tie = std::atof(args["tie"].c_str());
+  if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
   if (args.count("sparse_k")) options.sparse.neighbours = std::atoi(args["sparse_k"].c_str());
   if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("rounds")) options.solve.euclidean_rounds = std::atoi(args["rounds"].c_str());
@@ -123,7 +123,6 @@ int main(int argc, char** argv) {
   if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
   if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
   if (args.count("candidate_tolerance")) options.candidates.tolerance = std::atof(args["candidate_tolerance"].c_str());
-  if (args.count("screen")) options.candidates.screen_iterations = std::atoi(args["screen"].c_str());
   if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
   if (args.count("robust_rounds")) options.robust.rounds = std::atoi(args["robust_rounds"].c_str());
   if (args.count("robust_iterations")) options.robust.iterations = std::atoi(args["robust_iterations"].c_str());
@@ -132,7 +131,6 @@ int main(int argc, char** argv) {
   if (args.count("core_min")) options.robust.core_min_share = std::atof(args["core_min"].c_str());
   if (args.count("keep_loss")) options.robust.keep_loss = args["keep_loss"] == "1";
   if (args.count("switch")) options.robust.switch_candidates = std::atoi(args["switch"].c_str());
-  if (args.count("keep")) options.candidates.keep = std::atoi(args["keep"].c_str());
   // viewpoint=1 (default): every fit gets its scene's camera (FitOptions::coverage.viewpoint).
   const bool use_viewpoint = !args.count("viewpoint") || args["viewpoint"] == "1";
   if (args.count("coverage_weight")) options.coverage.weight = std::atof(args["coverage_weight"].c_str());

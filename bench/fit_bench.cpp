@@ -106,7 +106,7 @@ void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCere
 
 BENCHMARK(BM_FitIpopt)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeres)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_FitCeresRobust)->Arg(1000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitCeresRobust)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresViewpoint)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitIpoptNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresNoRestarts)->Arg(1000)->Unit(benchmark::kMillisecond);

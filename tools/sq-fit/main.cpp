@@ -66,12 +66,6 @@ void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
             "exponents every candidate starts from, each in (0, 2) (default 1,1; 0.5,1 finds more cylinders seen "
             "from the side but is worse on some other views, docs/sq-fit.md)",
             2, &a.start_epsilon);
-  t.Int("candidate-screen", 0, "N",
-        "iterations every candidate gets before only the cheapest continue (0 = all run to the end)",
-        &o.candidates.screen_iterations, 0, 100000);
-  t.Double("candidate-tie", 0, "T",
-           "also give the runner-up candidate a final solve when its cost is within (1 + T) of the best's (0 = never)",
-           &o.candidates.tie, 0.0, 1e6);
   t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.solve.max_iterations, 1, 100000);
   t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.solve.tolerance, 1e-14, 1.0);
   t.Double("noise-tolerance", 0, "K",

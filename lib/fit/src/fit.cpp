@@ -106,14 +106,11 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (!(o.denoise.neighbours == 0 || o.denoise.neighbours >= 6))
     return InvalidArgument("denoise.neighbours: expected 0 (off) or >= 6");
   if (!(o.denoise.min_noise >= 0.0)) return InvalidArgument("denoise.min_noise: expected >= 0");
-  if (!(candidates.tie >= 0.0)) return InvalidArgument("candidates.tie: expected >= 0");
   if (!(candidates.diamond_epsilon2 > 1.0 && candidates.diamond_epsilon2 <= 2.0))
     return InvalidArgument("candidates.diamond_epsilon2: expected a value in (1, 2]");
   if (!(o.size_prior.weight >= 0.0)) return InvalidArgument("size_prior.weight: expected >= 0");
   if (solve.euclidean_rounds < 1) return InvalidArgument("solve.euclidean_rounds: expected >= 1");
   if (candidates.iterations < 1) return InvalidArgument("candidates.iterations: expected >= 1");
-  if (candidates.screen_iterations < 0) return InvalidArgument("candidates.screen_iterations: expected >= 0");
-  if (candidates.keep < 1) return InvalidArgument("candidates.keep: expected >= 1");
   if (!(candidates.tolerance > 0.0)) return InvalidArgument("candidates.tolerance: expected > 0");
   if (robust.enabled && solve.cost == FitCost::kEuclidean)
     return InvalidArgument("robust.enabled: not available with the euclidean cost (both weight the residuals)");
@@ -418,9 +415,6 @@ class NormalisedFit {
   internal::SolveOutcome Solve(const FitVector& start, int rounds);
   // The principal-axis guess with axis `k` as the object's z.
   FitVector StartForAxis(int k) const;
-  // The candidates' screening and continuation (FitOptions::candidates.screen_iterations), on
-  // `ranked` sorted by cost.
-  void ContinueScreened(std::vector<Candidate>* ranked);
   // With a viewpoint: the candidates ranked again by data plus coverage, each with its own
   // visible samples.
   void RankWithCoverage(std::vector<Candidate>* ranked);
@@ -434,8 +428,8 @@ class NormalisedFit {
   void SetSizePrior(const FitVector& best, const internal::MixtureState& mixture);
   // The hidden-depth bound (FitOptions::solve.depth_bound) towards `camera`.
   void SetDepthBound(const Vector3d& camera);
-  // The final solve's alternatives: the runner-up candidate on a near tie
-  // (FitOptions::candidates.tie) and the cut-back start (FitOptions::solve.clamp_factor).
+  // The final solve's alternatives: the turned start of a diamond
+  // (FitOptions::candidates.diamond_epsilon2) and the cut-back start (FitOptions::solve.clamp_factor).
   internal::SolveOutcome TryAlternatives(internal::SolveOutcome final_solve, const std::vector<Candidate>& ranked,
                                          FitResult* result);
 
@@ -562,7 +556,7 @@ CandidateRanking NormalisedFit::RankCandidates(FitResult* result) {
     q_small.push_back(n_.q_init[i]);
   problem_.points = &q_small;
   problem_.tolerance = co.tolerance;
-  problem_.max_iterations = co.screen_iterations > 0 ? co.screen_iterations : co.iterations;
+  problem_.max_iterations = co.iterations;
   std::vector<Candidate>& ranked = out.ranked;
   auto consider = [&](const FitVector& start) {
     Candidate c{Solve(start, 1), result->restarts++};
@@ -576,28 +570,12 @@ CandidateRanking NormalisedFit::RankCandidates(FitResult* result) {
   }
   // Stable order by cost (ties by index) so that the choice is deterministic.
   std::stable_sort(ranked.begin(), ranked.end(), CheaperCandidate);
-  if (co.screen_iterations > 0 && !ranked.empty()) ContinueScreened(&ranked);
   if (coverage_ != nullptr) RankWithCoverage(&ranked);
   if (!ranked.empty()) {
     out.best = ranked.front().outcome.x;
     result->best_candidate = ranked.front().index;
   }
   return out;
-}
-
-// Successive halving: a basin that is clearly worse after a few steps rarely wins, and most of the
-// candidates' time goes into converging losers; only the `keep` cheapest continue.
-void NormalisedFit::ContinueScreened(std::vector<Candidate>* ranked) {
-  const FitOptions::Candidates& co = o_.candidates;
-  problem_.max_iterations = std::max(1, co.iterations - co.screen_iterations);
-  const std::size_t n_keep = std::min<std::size_t>(std::max(co.keep, 1), ranked->size());
-  for (std::size_t i = 0; i < n_keep; ++i) {
-    Candidate& c = (*ranked)[i];
-    if (c.outcome.converged) continue;
-    const internal::SolveOutcome s = Solve(c.outcome.x, 1);
-    if (s.usable) c.outcome = s;
-  }
-  std::stable_sort(ranked->begin(), ranked->begin() + static_cast<std::ptrdiff_t>(n_keep), CheaperCandidate);
 }
 
 void NormalisedFit::RankWithCoverage(std::vector<Candidate>* ranked) {
@@ -706,20 +684,6 @@ internal::SolveOutcome NormalisedFit::SolveFinal(const CandidateRanking& candida
 internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome final_solve,
                                                       const std::vector<Candidate>& ranked, FitResult* result) {
   const int rounds = o_.solve.euclidean_rounds;
-  // A runner-up within the tie share gets its own final solve. Not with the outlier model, whose
-  // candidate switching already polishes the runner-up.
-  const double tie = o_.candidates.tie;
-  if (!o_.robust.enabled && tie > 0.0 && ranked.size() > 1 && final_solve.usable &&
-      ranked[1].outcome.cost < (1.0 + tie) * ranked[0].outcome.cost) {
-    const internal::SolveOutcome alternative = Solve(ranked[1].outcome.x, rounds);
-    result->tie_solved = true;
-    // The margin keeps the choice stable when both land on the same solid (an axis permutation
-    // of it, equal cost to rounding), so that a cloud in millimetres gives the same parameters.
-    if (alternative.usable && alternative.cost < (1.0 - 1e-6) * final_solve.cost) {
-      final_solve = alternative;
-      result->best_candidate = ranked[1].index;
-    }
-  }
   // The diamond (FitOptions::candidates.diamond_epsilon2): a final e2 near 2 gets the final solve
   // from its 45 degree turned alternative too, and the cheaper wins.
   const double diamond = o_.candidates.diamond_epsilon2;
@@ -845,7 +809,7 @@ nlohmann::json FitResult::ToJson() const {
       {"sparse_dropped", sparse_dropped},
       {"noise_sigma_m", noise_sigma},
       {"denoised", denoised},
-      {"tie_solved", tie_solved},
+      {"diamond_solved", diamond_solved},
       {"restarts", restarts},
       {"best_candidate", best_candidate},
       {"scale_m", scale_m},

@@ -82,7 +82,7 @@ struct FitOptions {
     // Solves of the kEuclidean fixed-point iteration in the final solve (the candidates get 1);
     // >= 1.
     int euclidean_rounds = 3;
-    // Iteration limit of the final solve (and of its tie and cut-back solves); >= 1.
+    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1.
     int max_iterations = 200;
     // Convergence tolerance of the final solve: Ipopt "tol", Ceres function and parameter
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
@@ -207,7 +207,12 @@ struct FitOptions {
   Robust robust;
 
   // The candidate initial guesses (step 3 above), solved on a small subset and ranked; only the
-  // best (and a near tie) gets the final solve.
+  // best gets the final solve (and its turned alternative, see diamond_epsilon2). Not a screening
+  // of the candidates (successive halving: at 12 or 20 iterations it saved under 10 % of the work
+  // but picked a worse basin for a box with 10 % outliers, 12.6 instead of 1.8 mm, report seeds)
+  // nor a final solve for a runner-up within a cost share (at 0.05 +15-25 % work for 300
+  // table-top scenes at 1 mm, median Chamfer 1.26 -> 1.24 mm): the diamond second start is the
+  // case those near ties were.
   struct Candidates {
     // Try the symmetric candidates (axis permutations, the 45 degree rotation with e2 -> 2 - e2)
     // (true), or solve the principal-axis guess alone (false).
@@ -216,18 +221,6 @@ struct FitOptions {
     // Iteration limit of each candidate solve; >= 1. The candidates only rank the basins, the
     // final solve converges.
     int iterations = 50;
-    // Screening (successive halving): every candidate first gets this many iterations, then only
-    // the `keep` cheapest continue to `iterations`. >= 0, 0 = no screening. Off: at 12 or 20 it
-    // saves under 10 % of the work but picks a worse basin for one box with 10 % outliers (12.6
-    // instead of 1.8 mm, report seeds) and for the real bottle.
-    int screen_iterations = 0;
-    int keep = 1;  // >= 1
-    // The runner-up also gets the final solve when its ranking cost is within this share of the
-    // best one's, and the cheaper final solve wins: near ties are common between a box and its 45
-    // degree turned "diamond", which 200 points cannot tell apart. Not with `robust`. >= 0, 0 =
-    // never. Off: at 0.05 it adds a final solve to about a third of noisy fits (+15-25 % work) for
-    // little gain (300 table-top scenes at 1 mm: median Chamfer 1.26 -> 1.24 mm).
-    double tie = 0.0;
     // The "diamond": a final model with e2 above this (a section with concave sides and corners on
     // its x and y axes, which can imitate a box turned 45 degrees about z) is solved again from
     // its turned alternative (the 45 degree rotation about z with e2 -> 2 - e2, as among the
@@ -339,7 +332,6 @@ struct FitResult {
   // whether the points were moved (FitOptions::denoise).
   double noise_sigma = 0.0;
   bool denoised = false;
-  bool tie_solved = false;  // the runner-up candidate also got the final solve (candidates.tie)
   bool diamond_solved = false;  // the turned alternative also got the final solve (candidates.diamond_epsilon2)
   int restarts = 0;         // candidate initial guesses tried (1 without candidates.restarts)
   // Residual evaluations summed over points, candidates and final solve: the fit's work, a
