@@ -430,8 +430,7 @@ class NormalisedFit {
   void SetDepthBound(const Vector3d& camera);
   // The final solve's alternatives: the turned start of a diamond
   // (FitOptions::candidates.diamond_epsilon2) and the cut-back start (FitOptions::solve.clamp_factor).
-  internal::SolveOutcome TryAlternatives(internal::SolveOutcome final_solve, const std::vector<Candidate>& ranked,
-                                         FitResult* result);
+  internal::SolveOutcome TryAlternatives(internal::SolveOutcome final_solve, FitResult* result);
 
   const FitOptions& o_;
   const NormalisedPoints& n_;
@@ -676,13 +675,12 @@ internal::SolveOutcome NormalisedFit::SolveFinal(const CandidateRanking& candida
   problem_.tolerance = o_.solve.tolerance;
   problem_.noise_tolerance = o_.robust.enabled ? 0.0 : o_.solve.noise_tolerance;
   internal::SolveOutcome final_solve = Solve(best, o_.solve.euclidean_rounds);
-  final_solve = TryAlternatives(final_solve, candidates.ranked, result);
+  final_solve = TryAlternatives(final_solve, result);
   result->point_evaluations = problem_.point_evaluations;
   return final_solve;
 }
 
-internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome final_solve,
-                                                      const std::vector<Candidate>& ranked, FitResult* result) {
+internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome final_solve, FitResult* result) {
   const int rounds = o_.solve.euclidean_rounds;
   // The diamond (FitOptions::candidates.diamond_epsilon2): a final e2 near 2 gets the final solve
   // from its 45 degree turned alternative too, and the cheaper wins.

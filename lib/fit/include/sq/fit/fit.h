@@ -327,7 +327,7 @@ struct FitResult {
   double time_ms = 0.0;      // wall time of the whole fit, validation to result
   std::size_t points_in = 0;    // cloud size
   std::size_t points_used = 0;  // points in the final solve
-  std::size_t sparse_dropped = 0;  // of the subset, rejected as sparse before the fit
+  std::size_t sparse_dropped = 0;  // of the subset, dropped as sparse or in a small cluster (FitOptions::sparse)
   // The noise sigma measured by the denoising's local fits (cloud units; 0 when it is off), and
   // whether the points were moved (FitOptions::denoise).
   double noise_sigma = 0.0;
