@@ -82,7 +82,7 @@ struct FitOptions {
     // Solves of the kEuclidean fixed-point iteration in the final solve (the candidates get 1);
     // >= 1.
     int euclidean_rounds = 3;
-    // Iteration limit of the final solve (and of its tie and cut-back solves); >= 1.
+    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1.
     int max_iterations = 200;
     // Convergence tolerance of the final solve: Ipopt "tol", Ceres function and parameter
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
@@ -150,6 +150,11 @@ struct FitOptions {
   struct SparseRejection {
     int neighbours = 8;   // k; >= 0, 0 = off
     double factor = 3.0;  // > 1
+    // Outlier clusters (fit_components.cpp): each point is linked to those of its k nearest
+    // neighbours within the same threshold, and a connected component with less than this share
+    // of the points is dropped (a view of one object is one connected sample; a sparse point is a
+    // component of one). [0, 1), 0 = the sparse test alone.
+    double min_component_share = 0.05;
   };
   SparseRejection sparse;
 
@@ -203,7 +208,12 @@ struct FitOptions {
   Robust robust;
 
   // The candidate initial guesses (step 3 above), solved on a small subset and ranked; only the
-  // best (and a near tie) gets the final solve.
+  // best gets the final solve (and its turned alternative, see diamond_epsilon2). Not a screening
+  // of the candidates (successive halving: at 12 or 20 iterations it saved under 10 % of the work
+  // but picked a worse basin for a box with 10 % outliers, 12.6 instead of 1.8 mm, report seeds)
+  // nor a final solve for a runner-up within a cost share (at 0.05 +15-25 % work for 300
+  // table-top scenes at 1 mm, median Chamfer 1.26 -> 1.24 mm): the diamond second start is the
+  // case those near ties were.
   struct Candidates {
     // Try the symmetric candidates (axis permutations, the 45 degree rotation with e2 -> 2 - e2)
     // (true), or solve the principal-axis guess alone (false).
@@ -212,18 +222,12 @@ struct FitOptions {
     // Iteration limit of each candidate solve; >= 1. The candidates only rank the basins, the
     // final solve converges.
     int iterations = 50;
-    // Screening (successive halving): every candidate first gets this many iterations, then only
-    // the `keep` cheapest continue to `iterations`. >= 0, 0 = no screening. Off: at 12 or 20 it
-    // saves under 10 % of the work but picks a worse basin for one box with 10 % outliers (12.6
-    // instead of 1.8 mm, report seeds) and for the real bottle.
-    int screen_iterations = 0;
-    int keep = 1;  // >= 1
-    // The runner-up also gets the final solve when its ranking cost is within this share of the
-    // best one's, and the cheaper final solve wins: near ties are common between a box and its 45
-    // degree turned "diamond", which 200 points cannot tell apart. Not with `robust`. >= 0, 0 =
-    // never. Off: at 0.05 it adds a final solve to about a third of noisy fits (+15-25 % work) for
-    // little gain (300 table-top scenes at 1 mm: median Chamfer 1.26 -> 1.24 mm).
-    double tie = 0.0;
+    // The "diamond": a final model with e2 above this (a section with concave sides and corners on
+    // its x and y axes, which can imitate a box turned 45 degrees about z) is solved again from
+    // its turned alternative (the 45 degree rotation about z with e2 -> 2 - e2, as among the
+    // candidates), and the cheaper final solve wins; a genuinely pinched shape keeps its e2.
+    // (1, 2], 2 = never.
+    double diamond_epsilon2 = 1.5;
     // Convergence tolerance of the candidate solves; > 0. Not 1e-3: it cut the work of noisy views
     // by a third but picked a worse candidate for clean table-top views (fit_coverage_test.cpp).
     double tolerance = 1e-4;
@@ -324,12 +328,12 @@ struct FitResult {
   double time_ms = 0.0;      // wall time of the whole fit, validation to result
   std::size_t points_in = 0;    // cloud size
   std::size_t points_used = 0;  // points in the final solve
-  std::size_t sparse_dropped = 0;  // of the subset, rejected as sparse before the fit
+  std::size_t sparse_dropped = 0;  // of the subset, dropped as sparse or in a small cluster (FitOptions::sparse)
   // The noise sigma measured by the denoising's local fits (cloud units; 0 when it is off), and
   // whether the points were moved (FitOptions::denoise).
   double noise_sigma = 0.0;
   bool denoised = false;
-  bool tie_solved = false;  // the runner-up candidate also got the final solve (candidates.tie)
+  bool diamond_solved = false;  // the turned alternative also got the final solve (candidates.diamond_epsilon2)
   int restarts = 0;         // candidate initial guesses tried (1 without candidates.restarts)
   // Residual evaluations summed over points, candidates and final solve: the fit's work, a
   // measure of speed that does not depend on the machine's load.
