@@ -63,18 +63,17 @@ struct ObjectCloud {
 // The object-only clouds (no table in view: sq-filter finds none and keeps the object).
 // Measured: share within 5 mm, the two best-seen extent ratios (sq-eval check, default flags).
 const ObjectCloud kObjectClouds[] = {
-    {"superquadric-lib/example-bottle", kRule},  // 83.4 %, 0.98 / 1.12
-    // 43.6 %, 0.81 / 0.64: one superquadric for a drill (handle and body). Goal: the rule.
-    {"superquadric-lib/example-drill", {0.42, 0.62, 1.3, 0.005, false}},
-    {"pcl/milk.pcd", kRule},                // 90.6 %, 1.04 / 1.12
-    {"find-superquadric/box.txt", kRule},   // 93.6 %, 0.90 / 0.92
-    // 78.5 %, 0.90 / 0.84: the model is short along one seen axis. Goal: the rule.
-    {"find-superquadric/car.txt", {0.7, 0.82, 1.3, 0.005, false}},
-    // 69.9 %, 1.00 / 0.89: the share just misses 70 %. Goal: the rule.
-    {"find-superquadric/cleanser.txt", {0.68, 0.85, 1.3, 0.005, false}},
-    {"find-superquadric/cylinder.txt", kRule},  // 88.2 %, 0.96 / 1.00
-    // 35.9 %, 0.48 / 0.57: the fit covers part of the toy only. Goal: the rule.
-    {"find-superquadric/toy.txt", {0.34, 0.46, 1.3, 0.005, false}},
+    {"superquadric-lib/example-bottle", kRule},  // 80.0 %, 0.91 / 0.86
+    // 49.3 %, 0.85 / 0.74: one superquadric for a drill (handle and body). Goal: the rule.
+    {"superquadric-lib/example-drill", {0.47, 0.72, 1.3, 0.005, false}},
+    {"pcl/milk.pcd", kRule},                // 88.2 %, 0.97 / 1.11
+    {"find-superquadric/box.txt", kRule},   // 93.8 %, 0.91 / 0.95
+    {"find-superquadric/car.txt", kRule},   // 81.0 %, 0.92 / 0.86
+    // 67.0 %, 0.89 / 0.92: the share misses 70 % (69.9 % with --viewpoint none). Goal: the rule.
+    {"find-superquadric/cleanser.txt", {0.66, 0.85, 1.3, 0.005, false}},
+    {"find-superquadric/cylinder.txt", kRule},  // 88.7 %, 1.02 / 0.97
+    // 44.4 %, 0.84 / 0.63: the fit covers part of the toy only. Goal: the rule.
+    {"find-superquadric/toy.txt", {0.42, 0.60, 1.3, 0.005, false}},
 };
 
 void PrintTo(const ObjectCloud& c, std::ostream* os) { *os << c.file; }
@@ -98,7 +97,7 @@ INSTANTIATE_TEST_SUITE_P(RealFit, RealObjectFitTest, ::testing::ValuesIn(kObject
                          });
 
 // The PCL mug scene with default flags: the filter's table and mug, fitted above the table.
-// Measured 82.4 %, extent ratios 0.68 / 0.91, lowest point +3.8 mm: the handle widens the visible
+// Measured 81.3 %, extent ratios 0.72 / 0.95, lowest point +0.0 mm: the handle widens the visible
 // extent past the body the superquadric models. Goal: the rule.
 TEST(RealFitSceneTest, MugSceneMug) {
   SQ_REQUIRE_SHARED_DATA();
@@ -106,7 +105,7 @@ TEST(RealFitSceneTest, MugSceneMug) {
   auto r = test::Run(test::ToolPath("sq-filter") + " -q " + Shared("pcl/table_scene_mug_stereo_textured.pcd") +
                      " --table " + table + " -o " + mug);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  ExpectWithin(FitAndCheck(mug, table, dir), {0.7, 0.65, 1.3, 0.005, false}, "mug");
+  ExpectWithin(FitAndCheck(mug, table, dir), {0.7, 0.70, 1.3, 0.005, false}, "mug");
 }
 
 // The PCL milk scene (sq-filter --all): the cluster of each object found by its pixel box in the
@@ -117,10 +116,10 @@ struct MilkObject {
   Limits limits;
 };
 const MilkObject kMilkObjects[] = {
-    {"carton", 235, 75, 325, 220, kRule},  // 87.2 %, 0.92 / 1.07, +0.0 mm
-    {"bleach", 405, 90, 495, 250, kRule},  // 77.9 %, 1.01 / 0.86, +0.0 mm
-    // 74.4 %, 0.90 / 0.84, +5.2 mm: short along one seen axis and just off the table. Goal: the rule.
-    {"detergent", 90, 150, 190, 290, {0.7, 0.82, 1.3, 0.007, false}},
+    {"carton", 235, 75, 325, 220, kRule},  // 86.8 %, 0.92 / 1.06, -0.0 mm
+    {"bleach", 405, 90, 495, 250, kRule},  // 90.0 %, 0.92 / 0.94, +0.0 mm
+    // 74.0 %, 0.93 / 0.84, +0.0 mm: short along one seen axis. Goal: the rule.
+    {"detergent", 90, 150, 190, 290, {0.7, 0.82, 1.3, 0.005, false}},
 };
 
 TEST(RealFitSceneTest, MilkSceneThreeObjects) {

@@ -80,8 +80,9 @@ void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
   t.String("viewpoint", 0, "auto|X,Y,Z|pcd|none",
            "camera centre in the cloud's frame and units: the model's surface facing it must be covered by "
            "points. 'pcd': the input PCD's VIEWPOINT translation (required); 'auto': that translation when the "
-           "input is a PCD whose VIEWPOINT is not at the origin, a zero VIEWPOINT when the viewing side "
-           "estimated from the points agrees (a camera-frame cloud), else the estimated side; 'none': no "
+           "input is a PCD whose VIEWPOINT is not at the origin, a zero VIEWPOINT when the points lie in "
+           "front of it (+z) and the viewing side estimated from them agrees (a camera-frame cloud), else "
+           "the estimated side; 'none': no "
            "camera and no estimate",
            &a.viewpoint);
   t.Double("support-weight", 0, "W", "weight of the above-the-table penalty", &o.support.weight, 1e-6, 1e12);
@@ -141,6 +142,18 @@ Expected<cli::PointOrKeyword> ResolveFitOptions(Arguments& a) {
   return camera;
 }
 
+// A zero VIEWPOINT is a camera at the origin only for a camera-frame cloud: the points' centroid
+// within 60 degrees of the optical axis +z (the PCD convention). Not every zero VIEWPOINT: tools
+// that do not know the sensor write one too (sq-filter on a text cloud), and a root-frame cloud's
+// origin is no camera (the iCub's is its waist, 40 degrees off the eyes as seen from the objects).
+bool InFrontOfOrigin(const PointCloud& cloud) {
+  if (cloud.points.empty()) return false;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : cloud.points) centroid += p;
+  centroid /= static_cast<double>(cloud.points.size());
+  return centroid.z() > 0.5 * centroid.norm();
+}
+
 // --viewpoint pcd|auto: the camera from the input PCD's VIEWPOINT line.
 Status ViewpointFromCloud(const std::string& keyword, const PointCloud& cloud, const std::string& input,
                           FitOptions* o) {
@@ -150,7 +163,7 @@ Status ViewpointFromCloud(const std::string& keyword, const PointCloud& cloud, c
     o->coverage.viewpoint = *cloud.sensor_origin;
   } else if (keyword == "auto" && cloud.sensor_origin.has_value() && !cloud.sensor_origin->isZero()) {
     o->coverage.viewpoint = *cloud.sensor_origin;
-  } else if (keyword == "auto" && cloud.sensor_origin.has_value()) {
+  } else if (keyword == "auto" && cloud.sensor_origin.has_value() && InFrontOfOrigin(cloud)) {
     o->coverage.suggested_viewpoint = *cloud.sensor_origin;  // a zero VIEWPOINT: used if the estimate agrees
   } else if (keyword == "none") {
     o->coverage.estimate = false;
