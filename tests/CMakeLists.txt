@@ -8,6 +8,11 @@ if(NOT SQ_HAVE_MUJOCO)
   list(FILTER SQ_TEST_SOURCES EXCLUDE REGEX "/sim_[^/]*_test\\.cpp$")
 endif()
 add_executable(sq_tests ${SQ_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/test_support.cpp)
+# Compiled in batches of 8 files (a unity build): gtest, Eigen and nlohmann-json are parsed and
+# instantiated once per batch, not once per file. Not one object per file: 5 test files took 38.9 s
+# of CPU apart and 19.9 s as one batch (g++ 12 -O3, /usr/bin/time). Each file's helpers live in its
+# own namespace sq::<file stem> so that files can share a batch.
+set_target_properties(sq_tests PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 target_link_libraries(sq_tests PRIVATE sq::sq GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 # The tools' shared option layer (tools/common), for its unit tests (cli_test.cpp).
 target_link_libraries(sq_tests PRIVATE sq_cli)

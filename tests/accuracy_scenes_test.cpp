@@ -9,7 +9,7 @@
 #include "sq/core/plane.h"
 #include "sq/fit/fit_support.h"
 
-namespace sq {
+namespace sq::accuracy_scenes_test {
 namespace {
 
 // The 24 shapes in their documented order, each with a proper rotation, a centre in the 0.2 m cube,
@@ -84,4 +84,4 @@ TEST(AccuracyScenes, ViewIsThePartialViewWithTheSceneSeed) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::accuracy_scenes_test

@@ -14,7 +14,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::bad_input_matrix_test {
 namespace {
 
 using test::Entries;
@@ -327,4 +327,4 @@ TEST_F(BadInputMatrix, StereoCloudRejectsEmptyAndTruncatedImages) {
                  3, "nan.yaml");
 }
 }  // namespace
-}  // namespace sq
+}  // namespace sq::bad_input_matrix_test

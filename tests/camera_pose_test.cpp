@@ -12,7 +12,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::camera_pose_test {
 namespace {
 
 double AngleBetween(const Matrix3d& a, const Matrix3d& b) {
@@ -250,4 +250,4 @@ TEST(CameraPose, RobotFileBlocksAreCheckedByPath) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::camera_pose_test

@@ -7,7 +7,7 @@
 #include "sq/io/file_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::cloud_io_test {
 namespace {
 
 PointCloud MakeCloud(bool colour) {
@@ -107,4 +107,4 @@ TEST(CloudIo, RealIcubAndPclFiles) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::cloud_io_test

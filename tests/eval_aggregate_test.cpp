@@ -5,7 +5,7 @@
 #include "sq/render/plot.h"
 #include "sq/render/render.h"
 
-namespace sq {
+namespace sq::eval_aggregate_test {
 namespace {
 
 nlohmann::json ScoreDoc(const std::string& object, const std::string& solver, double chamfer_m, double time_ms,
@@ -101,4 +101,4 @@ TEST(Render, DrawsWhatItIsGiven) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_aggregate_test

@@ -8,7 +8,7 @@
 
 #include "test_support.h"
 
-namespace sq {
+namespace sq::eval_batch_parts_test {
 namespace {
 
 TEST(EvalBatchParts, ScissorsGetAPartsLineThatBeatsTheSingleFit) {
@@ -52,4 +52,4 @@ TEST(EvalBatchParts, ScissorsGetAPartsLineThatBeatsTheSingleFit) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_batch_parts_test

@@ -10,7 +10,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::eval_compare_test {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -248,4 +248,4 @@ TEST(Compare, ToolExitCodesAndReadableDiff) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_compare_test

@@ -11,7 +11,7 @@
 
 #include "test_support.h"
 
-namespace sq {
+namespace sq::eval_golden_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -92,4 +92,4 @@ TEST(EvalGolden, ScenesScoresAndAggregatesMatchTheCommittedOutputs) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_golden_test

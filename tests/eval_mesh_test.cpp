@@ -8,7 +8,7 @@
 #include "sq/io/mesh_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::eval_mesh_test {
 namespace {
 
 // The box [-1, 1] x [-2, 2] x [-3, 3] as an OBJ with quads, outward counter-clockwise faces.
@@ -110,4 +110,4 @@ TEST(MeshIo, YcbMeshesAreClosedEnough) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_mesh_test

@@ -6,7 +6,7 @@
 #include "sq/eval/raycast.h"
 #include "sq/eval/scene.h"
 
-namespace sq {
+namespace sq::eval_scene_test {
 namespace {
 
 TriangleMesh Box(const Vector3d& lo, const Vector3d& hi) {
@@ -159,4 +159,4 @@ TEST(Scene, TablePointsOutliersAndBadOptions) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_scene_test

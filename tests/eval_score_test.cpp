@@ -3,7 +3,7 @@
 
 #include "sq/eval/score.h"
 
-namespace sq {
+namespace sq::eval_score_test {
 namespace {
 
 Superquadric Make(const Vector3d& size, double e1, double e2, const Vector3d& center = Vector3d::Zero(),
@@ -264,4 +264,4 @@ TEST_F(GraspScoreTest, DocumentsAreReadAsDesignMdSaysAndBadOnesAreErrors) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::eval_score_test

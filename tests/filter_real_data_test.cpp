@@ -14,7 +14,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::filter_real_data_test {
 namespace {
 
 std::string Shared(const std::string& rel) { return test::SharedDataDir() + "/" + rel; }
@@ -256,4 +256,4 @@ INSTANTIATE_TEST_SUITE_P(RealObjects, ObjectOnlyTest,
                                            "superquadric-lib/example-drill", "pcl/milk.pcd"));
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::filter_real_data_test

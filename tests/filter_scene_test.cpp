@@ -9,7 +9,7 @@
 #include "filter_test_scene.h"
 #include "sq/filter/filter.h"
 
-namespace sq {
+namespace sq::filter_scene_test {
 namespace {
 
 using test::AngleDeg;
@@ -240,4 +240,4 @@ TEST(FilterSceneTest, BadInputFailsWithTheStepNamed) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::filter_scene_test

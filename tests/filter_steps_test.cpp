@@ -7,7 +7,7 @@
 
 #include "sq/filter/filter.h"
 
-namespace sq {
+namespace sq::filter_steps_test {
 namespace {
 
 PointCloud FromPoints(const std::vector<Eigen::Vector3d>& points) {
@@ -150,4 +150,4 @@ TEST(FilterStepsTest, ChooseClusterByPointAndBox) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::filter_steps_test

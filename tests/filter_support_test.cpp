@@ -8,7 +8,7 @@
 #include "filter_test_scene.h"
 #include "sq/filter/filter.h"
 
-namespace sq {
+namespace sq::filter_support_test {
 namespace {
 
 using test::AngleDeg;
@@ -152,4 +152,4 @@ TEST(FilterSupportTest, ObjectKeepsItsBottom) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::filter_support_test

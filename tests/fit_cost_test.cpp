@@ -7,7 +7,7 @@
 
 #include "sq/fit/fit_cost.h"
 
-namespace sq {
+namespace sq::fit_cost_test {
 namespace {
 
 FitVector RandomParameters(std::mt19937_64& rng) {
@@ -111,4 +111,4 @@ TEST(FitCost, RightJacobianIsTheDerivativeOfTheExponentialMap) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_cost_test

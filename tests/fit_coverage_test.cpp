@@ -21,7 +21,7 @@
 #include "sq/io/cloud_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::fit_coverage_test {
 namespace {
 
 FitVector SomeParameters() {
@@ -360,4 +360,4 @@ TEST(SqFitViewpoint, ParsesTheOptionAndUsesThePcdViewpoint) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_coverage_test

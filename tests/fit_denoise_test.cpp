@@ -12,7 +12,7 @@
 #include "sq/fit/fit.h"
 #include "sq/metrics/metrics.h"
 
-namespace sq {
+namespace sq::fit_denoise_test {
 namespace {
 
 // RMS radial distance of the points to the true surface [m].
@@ -107,4 +107,4 @@ TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_denoise_test

@@ -10,7 +10,7 @@
 #include "sq/fit/fit.h"
 #include "sq/fit/fit_support.h"
 
-namespace sq {
+namespace sq::fit_support_test {
 namespace {
 
 Superquadric Shape(Vector3d size, double e1, double e2) {
@@ -124,4 +124,4 @@ TEST(FitSupportPlane, KeepsTheModelAboveTheTable) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_support_test

@@ -11,7 +11,7 @@
 #include "sq/fit/fit.h"
 #include "sq/metrics/metrics.h"
 
-namespace sq {
+namespace sq::fit_test {
 namespace {
 
 struct Case {
@@ -268,9 +268,9 @@ TEST(Fit, JsonCarriesTheContractFields) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_test
 
-namespace sq {
+namespace sq::fit_test {
 namespace {
 
 // The mixture outlier model (FitOptions::robust) on 40 % uniform outliers around a clean
@@ -331,4 +331,4 @@ TEST(FitRobust, RejectsBadCoreOptions) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_test

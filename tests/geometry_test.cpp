@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace sq {
+namespace sq::geometry_test {
 namespace {
 
 TEST(Geometry, RpyRoundTripAndConvention) {
@@ -40,4 +40,4 @@ TEST(Geometry, NearestRotation) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::geometry_test

@@ -11,7 +11,7 @@
 #include "sq/grasp/robot.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::grasp_test {
 namespace {
 
 using test::Icub;
@@ -463,4 +463,4 @@ TEST(Grasp, BadInputsAreReported) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::grasp_test

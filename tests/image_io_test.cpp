@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace sq {
+namespace sq::image_io_test {
 namespace {
 
 // A binary PPM (P6) of two pixels, RGB (10, 20, 30) and (200, 100, 50): written by hand, so the
@@ -75,4 +75,4 @@ TEST(ImageIo, EncodeRefusesOtherChannelCounts) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::image_io_test

@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace sq {
+namespace sq::json_io_test {
 namespace {
 
 TEST(JsonIo, SuperquadricRoundTripKeepsTheContractFields) {
@@ -55,4 +55,4 @@ TEST(JsonIo, MalformedTextIsAnInputErrorNotAnException) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::json_io_test

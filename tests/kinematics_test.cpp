@@ -7,7 +7,7 @@
 #include "sq/grasp/robot.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::kinematics_test {
 namespace {
 
 using test::Icub;
@@ -171,4 +171,4 @@ TEST(Kinematics, ValidateChainNamesTheLink) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::kinematics_test

@@ -9,7 +9,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::parts_model_test {
 namespace {
 
 // Rounded boxes (exponents 0.2).
@@ -78,4 +78,4 @@ TEST(PartsModel, ReadsPartsOrTheSingleModel) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::parts_model_test

@@ -6,7 +6,7 @@
 
 #include "sq/fit/fit.h"
 
-namespace sq {
+namespace sq::parts_test {
 namespace {
 
 // The surface of the union of two boxes (an upright post on a wide base, like a T lying down):
@@ -69,4 +69,4 @@ TEST(Parts, RejectsBadOptions) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::parts_test

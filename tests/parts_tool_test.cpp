@@ -13,7 +13,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::parts_tool_test {
 namespace {
 
 Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center); }
@@ -259,4 +259,4 @@ TEST(GraspParts, ToolWritesThePartOfEveryCandidate) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::parts_tool_test

@@ -14,7 +14,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::pipeline_faults_test {
 namespace {
 
 using test::Entries;
@@ -164,4 +164,4 @@ TEST_F(PipelineFaults, AnInputPipeThatEndsEarly) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::pipeline_faults_test

@@ -10,7 +10,7 @@
 #include "sq/stereo/stereo_image.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::render_tool_test {
 namespace {
 
 const std::string kEval = test::ToolPath("sq-eval");
@@ -122,4 +122,4 @@ TEST(RenderToolCamera, CameraFrameCloudIsSeenFromTheCameraWithItsUp) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::render_tool_test

@@ -5,7 +5,7 @@
 #include "sq/grasp/robot.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::robot_test {
 namespace {
 
 std::string IcubText() { return test::ReadText(test::IcubYamlPath()); }
@@ -115,4 +115,4 @@ TEST(RobotYaml, RootFromCameraIsRead) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::robot_test

@@ -7,7 +7,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::score_parts_grasp_test {
 namespace {
 
 Superquadric Box(const Vector3d& size, const Vector3d& center) { return test::AxisAlignedBox(size, center); }
@@ -138,4 +138,4 @@ TEST(PartsGraspScore, SingleModelDocumentsScoreAsBefore) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::score_parts_grasp_test

@@ -11,7 +11,7 @@
 #include "sq/sim/grasp_trial.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::sim_trial_test {
 namespace {
 
 constexpr double kTable = -0.19;
@@ -321,4 +321,4 @@ TEST(SimTrial, BatchSimulate) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::sim_trial_test

@@ -8,7 +8,7 @@
 
 #include "test_support.h"
 
-namespace sq {
+namespace sq::sq_eval_tool_test {
 namespace {
 
 auto Sh(const std::string& command) { return test::Run(command); }
@@ -83,9 +83,9 @@ TEST(SqEvalTool, BadInputIsExit3WithoutOutput) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::sq_eval_tool_test
 
-namespace sq {
+namespace sq::sq_eval_tool_test {
 namespace {
 
 // Worker processes change nothing but the time: the same bytes as one process, in scene order;
@@ -156,4 +156,4 @@ TEST(SqEvalTool, BatchShardsEqualTheWholeRun) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::sq_eval_tool_test

@@ -7,7 +7,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::sq_filter_tool_test {
 namespace {
 
 
@@ -131,4 +131,4 @@ TEST_F(SqFilterToolTest, BadInputExitsWithoutOutput) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::sq_filter_tool_test

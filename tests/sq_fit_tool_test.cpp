@@ -11,7 +11,7 @@
 #include "sq/io/cloud_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::sq_fit_tool_test {
 namespace {
 
 using test::FileExists;
@@ -220,4 +220,4 @@ TEST(SqFitTool, RealFindSuperquadricCloudsFitPlausibly) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::sq_fit_tool_test

@@ -6,7 +6,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::sq_grasp_tool_test {
 namespace {
 
 std::string WriteModel(const std::string& dir, const std::string& name, const Superquadric& s) {
@@ -181,4 +181,4 @@ TEST(SqGraspTool, BadInputsGiveExitCodesAndMessages) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::sq_grasp_tool_test

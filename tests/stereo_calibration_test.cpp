@@ -6,7 +6,7 @@
 #include "sq/stereo/stereo_evaluation.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::stereo_calibration_test {
 namespace {
 
 // Irregular whitespace as in ../shared/data: spaces before keys, after '=', trailing, none.
@@ -221,9 +221,9 @@ TEST(StereoCalibration, SharedDataFiles) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_calibration_test
 
-namespace sq {
+namespace sq::stereo_calibration_test {
 namespace {
 
 // Found by fuzzing: NUL bytes inside an XML tag crashed cv::FileStorage; they are refused first.
@@ -253,4 +253,4 @@ TEST(StereoCalibration, FuzzCrashInputsAreCleanErrors) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_calibration_test

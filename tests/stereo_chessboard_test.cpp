@@ -8,7 +8,7 @@
 #include "sq/stereo/stereo_synthetic.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::stereo_chessboard_test {
 namespace {
 
 TEST(StereoChessboard, OpenCvSamplePairs) {
@@ -87,4 +87,4 @@ TEST(StereoChessboard, DefaultDepthRangeDropsTheFarPoints) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_chessboard_test

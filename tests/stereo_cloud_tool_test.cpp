@@ -8,7 +8,7 @@
 #include "sq/stereo/stereo_image.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::stereo_cloud_tool_test {
 namespace {
 
 using Eigen::Vector3d;
@@ -143,4 +143,4 @@ TEST(StereoCloudTool, EvaluateMiddleburyJson) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_cloud_tool_test

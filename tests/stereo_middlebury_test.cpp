@@ -9,7 +9,7 @@
 #include "sq/stereo/stereo_match.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::stereo_middlebury_test {
 namespace {
 
 void ExpectAccuracy(const char* pair, double min_within_2px) {
@@ -47,9 +47,9 @@ TEST(StereoMiddlebury, PlainSgbmIsWorse) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_middlebury_test
 
-namespace sq {
+namespace sq::stereo_middlebury_test {
 namespace {
 
 // A pair the defaults were NOT tuned on: OpenCV's sample aloeL/aloeR.jpg (Middlebury 2006 Aloe,
@@ -89,4 +89,4 @@ TEST(StereoMiddlebury, AloeHeldOut) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_middlebury_test

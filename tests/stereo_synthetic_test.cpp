@@ -9,7 +9,7 @@
 #include "sq/stereo/stereo_cloud.h"
 #include "sq/stereo/stereo_synthetic.h"
 
-namespace sq {
+namespace sq::stereo_synthetic_test {
 namespace {
 
 struct DepthErrors {
@@ -257,4 +257,4 @@ TEST(StereoSynthetic, DefaultDepthRangeFromTheDisparityResolution) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::stereo_synthetic_test

@@ -7,7 +7,7 @@
 
 #include "sq/metrics/metrics.h"
 
-namespace sq {
+namespace sq::superquadric_test {
 namespace {
 
 struct Shape {
@@ -138,4 +138,4 @@ TEST(Metrics, ChamferOfShiftedSphere) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::superquadric_test

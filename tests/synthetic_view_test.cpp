@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-namespace sq {
+namespace sq::synthetic_view_test {
 namespace {
 
 TEST(PartialView, OnlyTheSideFacingTheCameraWithOutliers) {
@@ -31,4 +31,4 @@ TEST(PartialView, OnlyTheSideFacingTheCameraWithOutliers) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::synthetic_view_test
