@@ -1,5 +1,7 @@
 #include "sq/io/image_io.h"
 
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 namespace sq::image_io_test {
@@ -54,6 +56,30 @@ TEST(ImageIo, PngRoundTripIsExact) {
     EXPECT_EQ(out->height, 5);
     EXPECT_EQ(out->data, in.data) << channels << " channels";
   }
+}
+
+TEST(ImageIo, PaddedRowsEncodeAsThePackedImageAndCopyBackExactly) {
+  for (int channels : {1, 3}) {
+    Image packed;
+    packed.width = 5;
+    packed.height = 3;
+    packed.channels = channels;
+    for (int i = 0; i < packed.width * packed.height * channels; ++i) packed.data.push_back(std::uint8_t((i * 53) % 256));
+    // The same pixels with 4 bytes of padding after every row (as a cv::Mat region has).
+    const std::size_t row_bytes = std::size_t(packed.width) * channels, stride = row_bytes + 4;
+    std::vector<std::uint8_t> padded(stride * packed.height, 0xEE);
+    for (int y = 0; y < packed.height; ++y) std::copy_n(packed.row(y), row_bytes, padded.data() + stride * y);
+    const ImageView view{packed.width, packed.height, channels, padded.data(), stride};
+    auto a = EncodePng(packed), b = EncodePng(view);
+    ASSERT_TRUE(a.ok() && b.ok());
+    EXPECT_EQ(*a, *b) << channels << " channels";
+    const Image copy = CopyImage(view);
+    EXPECT_EQ(copy.width, 5);
+    EXPECT_EQ(copy.channels, channels);
+    EXPECT_EQ(copy.data, packed.data) << channels << " channels";
+  }
+  std::vector<std::uint8_t> short_rows(8, 0);
+  EXPECT_EQ(EncodePng(ImageView{4, 2, 3, short_rows.data(), 4}).status().code(), StatusCode::kInvalidArgument);
 }
 
 TEST(ImageIo, BadBytesNameTheFile) {

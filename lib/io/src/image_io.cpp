@@ -53,29 +53,44 @@ Expected<Image> DecodeImage(const std::string& bytes, bool grey, const std::stri
 }
 
 Expected<std::string> EncodePng(const Image& image) {
-  if (image.empty() || image.width <= 0 || image.height <= 0)
+  if (image.empty()) return InvalidArgument("cannot encode an empty image as PNG");
+  if (image.width > 0 && image.height > 0 && (image.channels == 1 || image.channels == 3) &&
+      image.data.size() != std::size_t(image.width) * image.height * image.channels)
+    return InvalidArgument("image data does not match its width, height and channels");
+  return EncodePng(View(image));
+}
+
+Expected<std::string> EncodePng(const ImageView& image) {
+  if (image.data == nullptr || image.width <= 0 || image.height <= 0)
     return InvalidArgument("cannot encode an empty image as PNG");
   if (image.channels != 1 && image.channels != 3)
     return InvalidArgument("PNG encoding takes 1 or 3 channels, not " + std::to_string(image.channels));
-  if (image.data.size() != std::size_t(image.width) * image.height * image.channels)
-    return InvalidArgument("image data does not match its width, height and channels");
+  if (image.stride < std::size_t(image.width) * image.channels)
+    return InvalidArgument("image rows are shorter than their width and channels");
+  // stb writes R, G, B: colour rows are swapped into one packed buffer, grey rows are read in place.
   std::vector<std::uint8_t> rgb;
-  const std::uint8_t* pixels = image.data.data();
+  const std::uint8_t* pixels = image.data;
+  std::size_t stride = image.stride;
   if (image.channels == 3) {
-    rgb.resize(image.data.size());
-    for (std::size_t i = 0; i < rgb.size(); i += 3) {
-      rgb[i] = image.data[i + 2];
-      rgb[i + 1] = image.data[i + 1];
-      rgb[i + 2] = image.data[i];
+    const std::size_t row_bytes = std::size_t(image.width) * 3;
+    rgb.resize(row_bytes * image.height);
+    for (int y = 0; y < image.height; ++y) {
+      const std::uint8_t* in = image.row(y);
+      std::uint8_t* out = rgb.data() + row_bytes * y;
+      for (std::size_t i = 0; i < row_bytes; i += 3) {
+        out[i] = in[i + 2];
+        out[i + 1] = in[i + 1];
+        out[i + 2] = in[i];
+      }
     }
     pixels = rgb.data();
+    stride = row_bytes;
   }
   std::string png;
   auto append = [](void* context, void* data, int size) {
     static_cast<std::string*>(context)->append(static_cast<const char*>(data), std::size_t(size));
   };
-  if (!stbi_write_png_to_func(append, &png, image.width, image.height, image.channels, pixels,
-                              image.width * image.channels))
+  if (!stbi_write_png_to_func(append, &png, image.width, image.height, image.channels, pixels, static_cast<int>(stride)))
     return Internal("PNG encoding failed");
   return png;
 }

@@ -2,8 +2,6 @@
 // stays out of the public headers.
 #pragma once
 
-#include <cstring>
-
 #include <opencv2/core.hpp>
 
 #include "sq/core/geometry.h"
@@ -18,14 +16,7 @@ inline cv::Mat MatView(const Image& image) {
 }
 
 inline Image ImageFromMat(const cv::Mat& mat) {
-  Image image;
-  image.width = mat.cols;
-  image.height = mat.rows;
-  image.channels = mat.channels();
-  image.data.resize(std::size_t(mat.cols) * mat.rows * mat.channels());
-  const std::size_t row_bytes = std::size_t(mat.cols) * mat.channels();
-  for (int y = 0; y < mat.rows; ++y) std::memcpy(image.row(y), mat.ptr<std::uint8_t>(y), row_bytes);
-  return image;
+  return CopyImage(ImageView{mat.cols, mat.rows, mat.channels(), mat.data, mat.step[0]});
 }
 
 inline cv::Matx33d ToCv(const Matrix3d& m) {

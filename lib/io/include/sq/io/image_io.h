@@ -17,8 +17,9 @@ namespace sq {
 Expected<Image> DecodeImage(const std::string& bytes, bool grey, const std::string& name);
 
 // The PNG encoding of a 1- or 3-channel (B, G, R) image. kInvalidArgument for an empty image or
-// another channel count.
+// another channel count. The view form encodes rows in place (a cv::Mat's, without a copy first).
 Expected<std::string> EncodePng(const Image& image);
+Expected<std::string> EncodePng(const ImageView& image);
 
 // ReadFileBytes + DecodeImage ("-" = stdin).
 Expected<Image> ReadImage(const std::string& path, bool grey = false);
