@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sq/grasp/yaml_fields.h"
 #include "sq/io/file_io.h"
 
 namespace sq {
@@ -11,30 +12,14 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-// Reading helpers: every failure is an InvalidInput naming the field path ("hands.right.points").
-// yaml-cpp throws on conversions; the helpers check types first and catch what is left, so nothing
-// escapes ParseRobotYaml.
+// Reading helpers (and sq/grasp/yaml_fields.h): every failure is an InvalidInput naming the field
+// path ("hands.right.points"). yaml-cpp throws on conversions; the helpers check types first and
+// ParseYaml catches what is left, so nothing escapes ParseRobotYaml.
 std::string Join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
-Expected<double> Number(const YAML::Node& n, const std::string& path) {
-  if (!n || !n.IsScalar()) return InvalidInput(path + ": expected a number");
-  double v;
-  if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v))
-    return InvalidInput(path + ": expected a finite number, got '" + n.Scalar() + "'");
-  return v;
-}
-
-Expected<Eigen::VectorXd> Numbers(const YAML::Node& n, int count, const std::string& path) {
-  if (!n || !n.IsSequence() || static_cast<int>(n.size()) != count)
-    return InvalidInput(path + ": expected " + std::to_string(count) + " numbers");
-  Eigen::VectorXd v(count);
-  for (int i = 0; i < count; ++i) {
-    auto x = Number(n[i], path + "[" + std::to_string(i) + "]");
-    if (!x.ok()) return x.status();
-    v[i] = *x;
-  }
-  return v;
-}
+using yaml::Number;
+using yaml::Numbers;
+using yaml::UnitVector;
 
 // A rigid transform as 4 rows of 4 numbers (last row 0 0 0 1) whose 3x3 block is a rotation.
 Expected<Isometry3d> Transform(const YAML::Node& n, const std::string& path) {
@@ -53,13 +38,6 @@ Expected<Isometry3d> Transform(const YAML::Node& n, const std::string& path) {
   t.linear() = NearestRotation(r);
   t.translation() = m.topRightCorner<3, 1>();
   return t;
-}
-
-Expected<Vector3d> UnitVector(const YAML::Node& n, const std::string& path) {
-  auto v = Numbers(n, 3, path);
-  if (!v.ok()) return v.status();
-  if (v->norm() < 1e-9) return InvalidInput(path + ": expected a non-zero direction");
-  return Vector3d(v->normalized());
 }
 
 Expected<Vector3d> AxisByName(const std::string& name, const std::string& path) {
@@ -265,22 +243,15 @@ const HandDescription* RobotDescription::FindHand(const std::string& hand_name) 
 Expected<RobotDescription> ParseRobotYaml(const std::string& text, const std::string& source) {
   RobotDescription robot;
   robot.source = source;
-  try {
-    const YAML::Node root = YAML::Load(text);
-    Status st = ParseRobot(root, &robot);
-    if (!st.ok()) return st.WithContext(source);
-  } catch (const YAML::ParserException& e) {
-    return InvalidInput(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ": " + e.what());
-  }
+  SQ_RETURN_IF_ERROR(yaml::ParseYaml(text, source, [&](const YAML::Node& root) { return ParseRobot(root, &robot); }));
   return robot;
 }
 
 Expected<RobotDescription> ReadRobotFile(const std::string& path) {
-  auto bytes = ReadFileBytes(path, std::size_t(16) << 20);
-  if (!bytes.ok()) return bytes.status();
-  return ParseRobotYaml(*bytes, DisplayName(path));
+  RobotDescription robot;
+  robot.source = DisplayName(path);
+  SQ_RETURN_IF_ERROR(yaml::ParseYamlFile(path, [&](const YAML::Node& root) { return ParseRobot(root, &robot); }));
+  return robot;
 }
 
 }  // namespace sq

@@ -4,6 +4,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sq/grasp/yaml_fields.h"
 #include "sq/io/file_io.h"
 
 namespace sq {
@@ -11,42 +12,12 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-Expected<double> Number(const YAML::Node& n, const std::string& path) {
-  if (!n || !n.IsScalar()) return InvalidInput(path + ": expected a number");
-  double v;
-  if (!YAML::convert<double>::decode(n, v) || !std::isfinite(v))
-    return InvalidInput(path + ": expected a finite number, got '" + n.Scalar() + "'");
-  return v;
-}
+using yaml::Numbers;
+using yaml::Positive;
 
-Expected<std::vector<double>> Numbers(const YAML::Node& n, int count, const std::string& path) {
-  if (!n || !n.IsSequence() || (count > 0 && static_cast<int>(n.size()) != count) || n.size() == 0)
-    return InvalidInput(path + ": expected " + (count > 0 ? std::to_string(count) : std::string("a list of")) + " numbers");
-  std::vector<double> v;
-  for (std::size_t i = 0; i < n.size(); ++i) {
-    auto x = Number(n[i], path + "[" + std::to_string(i) + "]");
-    if (!x.ok()) return x.status();
-    v.push_back(*x);
-  }
-  return v;
-}
-
+// A vector of 3 numbers; unit: a non-zero direction, normalised.
 Expected<Vector3d> Vec3(const YAML::Node& n, const std::string& path, bool unit) {
-  auto v = Numbers(n, 3, path);
-  if (!v.ok()) return v.status();
-  Vector3d x((*v)[0], (*v)[1], (*v)[2]);
-  if (unit) {
-    if (x.norm() < 1e-9) return InvalidInput(path + ": expected a non-zero direction");
-    x.normalize();
-  }
-  return x;
-}
-
-Expected<double> Positive(const YAML::Node& n, const std::string& path) {
-  auto v = Number(n, path);
-  if (!v.ok()) return v;
-  if (*v <= 0.0) return InvalidInput(path + ": expected > 0");
-  return v;
+  return unit ? yaml::UnitVector(n, path) : yaml::Vector(n, path);
 }
 
 Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
@@ -96,10 +67,9 @@ Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
   if (!n["phalanges"]) return InvalidInput(p + ".phalanges: missing");
   auto ph = Numbers(n["phalanges"], 0, p + ".phalanges");
   if (!ph.ok()) return ph.status();
-  for (double l : *ph)
-    if (l <= 0.0) return InvalidInput(p + ".phalanges: lengths must be > 0");
+  if ((ph->array() <= 0.0).any()) return InvalidInput(p + ".phalanges: lengths must be > 0");
   if (ph->size() > 4) return InvalidInput(p + ".phalanges: at most 4");
-  d->phalanges_m = *ph;
+  d->phalanges_m.assign(ph->data(), ph->data() + ph->size());
   if (std::abs(d->direction.z()) > 0.99) return InvalidInput(p + ".direction: must not be along the palm normal");
   return Status::Ok();
 }
@@ -160,21 +130,16 @@ Expected<HandModel> ParseHandModel(const std::string& yaml_text, const std::stri
   HandModel m;
   m.robot = source;
   m.hand = hand;
-  try {
-    Status st = ParseModel(YAML::Load(yaml_text), hand, &m);
-    if (!st.ok()) return st.WithContext(source);
-  } catch (const YAML::ParserException& e) {
-    return InvalidInput(source + ": YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const YAML::Exception& e) {
-    return InvalidInput(source + ": " + e.what());
-  }
+  SQ_RETURN_IF_ERROR(yaml::ParseYaml(yaml_text, source, [&](const YAML::Node& root) { return ParseModel(root, hand, &m); }));
   return m;
 }
 
 Expected<HandModel> ReadHandModel(const std::string& robot_path, const std::string& hand) {
-  auto bytes = ReadFileBytes(robot_path, std::size_t(16) << 20);
-  if (!bytes.ok()) return bytes.status();
-  return ParseHandModel(*bytes, DisplayName(robot_path), hand);
+  HandModel m;
+  m.robot = DisplayName(robot_path);
+  m.hand = hand;
+  SQ_RETURN_IF_ERROR(yaml::ParseYamlFile(robot_path, [&](const YAML::Node& root) { return ParseModel(root, hand, &m); }));
+  return m;
 }
 
 }  // namespace sq
