@@ -146,7 +146,6 @@ int Run(int argc, char** argv) {
   double view_cone_deg = 45.0, joint_margin_deg = 5.0;
   GraspOptions options;
   bool no_stretch = false, no_ik = false, no_parts = false;
-  PartsGraspOptions parts_options;
   cli::OptionTable t({"sq-grasp", "--robot FILE [options] [FIT.json|-]",
                       "Computes a grasp pose per hand for the superquadric of FIT.json (sq-fit output, or a bare "
                       "superquadric block) standing on a support plane: paper Eq. 3 solved with Ipopt (analytic "
@@ -184,7 +183,7 @@ int Run(int argc, char** argv) {
   t.String("obstacles", 0, "FILE", "JSON list of superquadric obstacles (input frame)", &obstacles_path);
   t.Double("aperture", 0, "M", "the hand's aperture [m]: prefer grasps closing across a model width of at most M; a "
            "multi-part model: grasp the parts whose smallest width is at most M, the others are obstacles",
-           &parts_options.aperture_m, 1e-3, 1.0);
+           &options.hand.aperture_m, 1e-3, 1.0);
   t.Flag("no-parts", 0, "grasp the single \"superquadric\" of a multi-part model, ignoring its \"parts\"", &no_parts);
   t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);
   t.Flag("no-ik", 0, "skip the reachability check", &no_ik);
@@ -201,7 +200,6 @@ int Run(int argc, char** argv) {
   options.hand.stretch_for_lifting = !no_stretch;
   options.reachability.check = !no_ik;
   options.reachability.ik.joint_limit_margin_rad = joint_margin_deg * M_PI / 180.0;
-  options.hand.aperture_m = parts_options.aperture_m;
 
   auto robot = ReadRobotFile(robot_path);
   if (!robot.ok()) return cli::Fail(robot.status());
@@ -245,7 +243,7 @@ int Run(int argc, char** argv) {
   if (by_parts) {
     std::vector<Superquadric> parts_root;
     for (const Superquadric& s : model->parts) parts_root.push_back(to_root(s));
-    parts_result = ComputePartsGrasps(parts_root, table_root, *robot, hands, options, parts_options);
+    parts_result = ComputePartsGrasps(parts_root, table_root, *robot, hands, options);
     cli::Info(std::to_string(parts_result.graspable.size()) + " of " + std::to_string(parts_root.size()) +
               " parts within the aperture");
   } else {

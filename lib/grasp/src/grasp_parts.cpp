@@ -10,14 +10,9 @@
 
 namespace sq {
 
-Status ValidatePartsGraspOptions(const PartsGraspOptions& o) {
-  if (!(o.aperture_m > 0.0) || !std::isfinite(o.aperture_m)) return InvalidArgument("aperture_m must be > 0");
-  return Status();
-}
-
 PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, const std::optional<Plane>& table_root,
                                     const RobotDescription& robot, const std::vector<std::string>& hands,
-                                    const GraspOptions& options, const PartsGraspOptions& po) {
+                                    const GraspOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   PartsGraspResult out;
   GraspResult& r = out.result;
@@ -25,9 +20,10 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
     r.time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return out;
   };
-  if (Status st = ValidatePartsGraspOptions(po); !st.ok()) {
-    r.status = st;
-    r.message = st.message();
+  const double aperture_m = options.hand.aperture_m;
+  if (!(aperture_m > 0.0) || !std::isfinite(aperture_m)) {
+    r.status = InvalidArgument("hand.aperture_m must be > 0 for a multi-part model");
+    r.message = r.status.message();
     return finish();
   }
   if (parts.empty()) {
@@ -36,10 +32,10 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
     return finish();
   }
   for (int p = 0; p < static_cast<int>(parts.size()); ++p)
-    if (2.0 * parts[p].size.minCoeff() <= po.aperture_m) out.graspable.push_back(p);
+    if (2.0 * parts[p].size.minCoeff() <= aperture_m) out.graspable.push_back(p);
   if (out.graspable.empty()) {
     r.status = Infeasible("no part is narrow enough for the hand: every part's smallest width exceeds the aperture " +
-                          std::to_string(po.aperture_m) + " m");
+                          std::to_string(aperture_m) + " m");
     r.message = r.status.message();
     return finish();
   }
@@ -93,7 +89,7 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
   auto rank = [&](int i) {
     const auto& g = r.grasps[i];
     const bool reachable = (g.reach && g.reach->reachable) || !options.reachability.check;
-    const bool fits = out.candidate_width_m[i] <= po.aperture_m;
+    const bool fits = out.candidate_width_m[i] <= aperture_m;
     return std::make_tuple(g.feasible ? 0 : 1, reachable ? 0 : 1, fits ? 0 : 1, g.objective);
   };
   for (int i = 0; i < static_cast<int>(r.grasps.size()); ++i)

@@ -73,7 +73,7 @@ nlohmann::json PartsLine(const Scene& scene, const std::string& object, const st
       grasp_doc = single_grasp_doc;
       st.grasp_ms = single_grasp_ms;
     } else if (!models.empty()) {
-      const PartsGraspResult grasps = ComputePartsGrasps(models, plane, *o.robot, o.hands, o.grasp, o.parts_grasp);
+      const PartsGraspResult grasps = ComputePartsGrasps(models, plane, *o.robot, o.hands, o.grasp);
       grasp_doc = PartsGraspResultToJson(grasps, models, plane, Isometry3d::Identity());
     }
     st.grasp_ms += lap();

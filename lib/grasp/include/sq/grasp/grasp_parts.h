@@ -13,15 +13,6 @@
 
 namespace sq {
 
-struct PartsGraspOptions {
-  // A part is offered to the hand when its smallest width, twice its smallest semi-axis, is at
-  // most this [m] (> 0). Default 0.09: the iCub aperture that sq-eval score assumes (an
-  // assumption, not a measured value).
-  double aperture_m = 0.09;
-};
-
-Status ValidatePartsGraspOptions(const PartsGraspOptions& options);
-
 struct PartsGraspResult {
   // The candidates of every graspable part (part order, then hand order), `best` over all of them.
   GraspResult result;
@@ -34,17 +25,19 @@ struct PartsGraspResult {
   std::vector<int> graspable;
 };
 
-// Candidates for each part within the aperture (ComputeGrasps on that part, the other parts added
-// to options.obstacles), chosen by ComputeGrasps's rules: feasible first, then reachable, then a
-// hand that closes across a width of the part within the aperture (the part's extent along the
-// palm normal: a part narrow on one axis may still be taken across its wide one), then the
-// lowest Ipopt objective (the mean surface term plus the centring term: Eq. 3's cost carries the
-// part's volume a1 a2 a3, which would favour the smallest part regardless of the fit).
-// kInfeasible when no part is within the aperture or no candidate is feasible; ComputeGrasps's
-// kInvalidInput when it rejects every part within the aperture.
+// Candidates for each part within the aperture, options.hand.aperture_m (> 0 here): a part is
+// offered to the hand when its smallest width, twice its smallest semi-axis, is at most that
+// (ComputeGrasps on that part, the other parts added to options.obstacles). Chosen by
+// ComputeGrasps's rules: feasible first, then reachable, then a hand that closes across a width
+// of the part within the aperture (the part's extent along the palm normal: a part narrow on one
+// axis may still be taken across its wide one), then the lowest Ipopt objective (the mean surface
+// term plus the centring term: Eq. 3's cost carries the part's volume a1 a2 a3, which would
+// favour the smallest part regardless of the fit). kInvalidArgument for an aperture of 0 (no
+// aperture); kInfeasible when no part is within the aperture or no candidate is feasible;
+// ComputeGrasps's kInvalidInput when it rejects every part within the aperture.
 PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts_root, const std::optional<Plane>& table_root,
                                     const RobotDescription& robot, const std::vector<std::string>& hands,
-                                    const GraspOptions& options, const PartsGraspOptions& parts_options = {});
+                                    const GraspOptions& options);
 
 // GraspResultToJson with a "part" index and "part_width_m" in every candidate, the model's "parts" (input frame)
 // and "superquadric" = the chosen candidate's part (the first graspable one when none is chosen).

@@ -50,7 +50,6 @@ struct ScenePipelineOptions {
   // single fit's plus the parts'. Default off.
   bool parts = false;
   PartsOptions parts_options;
-  PartsGraspOptions parts_grasp;
   // Grasps for `hands` with this robot when set (not owned; must outlive the call).
   const RobotDescription* robot = nullptr;
   std::vector<std::string> hands = {"right", "left"};
