@@ -357,6 +357,14 @@ def f2(x, d=2):
     return "-" if x is None or x != x else f"{x:.{d}f}"
 
 
+def table(header, rows):
+    """A Markdown table: the header cells, the rule, then each row (a list of cells, or a line as is)."""
+    w("| " + " | ".join(header) + " |")
+    w("|" + "---|" * len(header))
+    for r in rows:
+        w(r if isinstance(r, str) else "| " + " | ".join(r) + " |")
+
+
 manifest = [l.split() for l in (read("manifest", "") or "").splitlines() if l.strip()]
 ran = {l[1] for l in manifest if l[0] == "run"}
 skips, parts, ended = {}, {}, {}
@@ -539,8 +547,7 @@ def camera_table(prefix, what):
       "truth, median / 90th percentile / max [mm]; views over 3 mm (from the per-shape figures, printed to "
       "0.1 mm); median thread CPU time per fit [ms]; failed fits.")
     w("")
-    w("| condition | with camera | over 3 mm | CPU ms | no camera | over 3 mm | CPU ms |")
-    w("|---|---|---|---|---|---|---|")
+    rows = []
     for k in keys:
         x, y = ra.get(k), rb.get(k)
         cells = [COND.get(k[1], k[1])]
@@ -549,7 +556,8 @@ def camera_table(prefix, what):
                 cells += ["not run", "", ""]
             else:
                 cells += [triple(r) + (f" ({r['fail']} failed)" if r["fail"] else ""), over(r), f"{r['cpu']:.2f}"]
-        w("| " + " | ".join(cells) + " |")
+        rows.append(cells)
+    table(["condition", "with camera", "over 3 mm", "CPU ms", "no camera", "over 3 mm", "CPU ms"], rows)
     w("")
 
 
@@ -581,12 +589,9 @@ if "accuracy" in sections_run or "fitspeed" in sections_run or "heldout" in sect
           "given the camera and the table (`plane=1`). Chamfer median / p90 / max [mm], CPU per fit, and the "
           "fitted model's lowest point above the table [mm].")
         w("")
-        w("| condition | Chamfer | CPU ms | lowest point: median / 10th pct / min mm |")
-        w("|---|---|---|---|")
-        for i, k in enumerate(order):
-            r = rows[k]
-            low = " / ".join(lows[i]) if i < len(lows) else "-"
-            w(f"| {COND.get(k[1], k[1])} | {triple(r)} | {r['cpu']:.2f} | {low} |")
+        table(["condition", "Chamfer", "CPU ms", "lowest point: median / 10th pct / min mm"],
+              ([COND.get(k[1], k[1]), triple(rows[k]), f"{rows[k]['cpu']:.2f}", " / ".join(lows[i]) if i < len(lows) else "-"]
+               for i, k in enumerate(order)))
         w("")
     if "acc_sizes" in ran:
         w("### Other cloud sizes (report seeds, with the camera)")
@@ -598,15 +603,15 @@ if "accuracy" in sections_run or "fitspeed" in sections_run or "heldout" in sect
         w("Clouds of more than 1,000 points are subsampled to 1,000 (`--points`); the 1,000 row is the report")
         w("table's. Chamfer median / p90 / max [mm] (CPU ms per fit).")
         w("")
-        w("| points | " + " | ".join(COND[c] for c in conds) + " |")
-        w("|---|" + "---|" * len(conds))
+        lines = []
         for p in pts:
             src_rows = ref if p == "1000" else rows
-            cells = []
+            cells = [f"{int(p):,}"]
             for c in conds:
                 r = src_rows.get((p, c))
                 cells.append(f"{triple(r)} ({r['cpu']:.1f})" if r else "-")
-            w(f"| {int(p):,} | " + " | ".join(cells) + " |")
+            lines.append(cells)
+        table(["points"] + [COND[c] for c in conds], lines)
         w("")
 
 # ---------------------------------------------------------------- fit speed
@@ -618,15 +623,15 @@ if "fitspeed" in sections_run:
         w("`fit_bench`: one posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise), one thread; CPU and wall time")
         w("per fit [ms], peak heap of one fit [kB] (operator new high-water mark), final solve's iterations.")
         w("")
-        w("| points | Ceres CPU / wall ms | Ceres + camera CPU / wall ms | Ipopt CPU / wall ms | "
-          "peak heap kB Ceres / + camera / Ipopt | final iterations Ceres / + camera / Ipopt |")
-        w("|---|---|---|---|---|---|")
+        rows = []
         for n in (200, 1000, 5000, 50000):
             bs = [bm.get(f"{k}/{n}") for k in ("BM_FitCeres", "BM_FitCeresViewpoint", "BM_FitIpopt")]
             cells = [f"{f2(ms(b))} / {f2(ms(b, 'real_time'))}" if b and not b.get("error_occurred") else "-" for b in bs]
             heap = " / ".join(f"{b['peak_heap_kB']:.0f}" if b and "peak_heap_kB" in b else "-" for b in bs)
             its = " / ".join(f"{b['final_iters']:.0f}" if b and "final_iters" in b else "-" for b in bs)
-            w(f"| {n:,} | " + " | ".join(cells) + f" | {heap} | {its} |")
+            rows.append([f"{n:,}"] + cells + [heap, its])
+        table(["points", "Ceres CPU / wall ms", "Ceres + camera CPU / wall ms", "Ipopt CPU / wall ms",
+               "peak heap kB Ceres / + camera / Ipopt", "final iterations Ceres / + camera / Ipopt"], rows)
         r = bm.get("BM_FitCeresRobust/1000")
         if r and not r.get("error_occurred"):
             w("")
@@ -640,11 +645,9 @@ if "fitspeed" in sections_run:
         w("Median thread CPU time per fit on the accuracy bench's report views at 1,000 points (the")
         w("`acc_report` commands of the accuracy section above), with / without the camera [ms]:")
         w("")
-        w("| condition | with camera | no camera |")
-        w("|---|---|---|")
-        for c in ("clean", "noise", "outliers", "both"):
-            x, y = ra.get(("1000", c)), rb.get(("1000", c))
-            w(f"| {COND[c]} | {f2(x['cpu']) if x else '-'} | {f2(y['cpu']) if y else '-'} |")
+        cpu = [(c, ra.get(("1000", c)), rb.get(("1000", c))) for c in ("clean", "noise", "outliers", "both")]
+        table(["condition", "with camera", "no camera"],
+              ([COND[c], f2(x["cpu"]) if x else "-", f2(y["cpu"]) if y else "-"] for c, x, y in cpu))
         w("")
 
 # ---------------------------------------------------------------- grasp
@@ -657,18 +660,18 @@ SWEEP = re.compile(r"^(?P<label>.*?)\s+noise (?P<noise>[\d.]+)(?P<mm> mm)?\s+sce
 
 def sweep_table(rid, noise_unit):
     txt = read(rid + ".out", "") or ""
-    w("| row | noise | scenes | ok | palm out | above table | centred | reachable | feasible | "
-      "time per hand median, wall / CPU ms | CPU max ms |")
-    w("|---|---|---|---|---|---|---|---|---|---|---|")
+    rows = []
     for line in txt.splitlines():
         m = SWEEP.match(line)
         if m:
             g = m.groupdict()
             nf = f" ({g['nofit']} not fitted)" if g.get("nofit") and g["nofit"] != "0" else ""
-            w(f"| {g['label']} | {g['noise']}{noise_unit} | {g['n']}{nf} | **{g['ok']} %** | {g['palm']} | {g['above']} | "
-              f"{g['centred']} | {g['reach']} | {g['feasible']} | {g['wall']} / {g['cpu']} | {g['cpumax']} |")
+            rows.append([g["label"], g["noise"] + noise_unit, g["n"] + nf, f"**{g['ok']} %**", g["palm"], g["above"],
+                         g["centred"], g["reach"], g["feasible"], f"{g['wall']} / {g['cpu']}", g["cpumax"]])
         elif "no shapes" in line:
-            w(f"| {line.split('(')[0].strip()} | | 0 | not run: {line.split('(', 1)[1].rstrip(')')} | | | | | | | |")
+            rows.append(f"| {line.split('(')[0].strip()} | | 0 | not run: {line.split('(', 1)[1].rstrip(')')} | | | | | | | |")
+    table(["row", "noise", "scenes", "ok", "palm out", "above table", "centred", "reachable", "feasible",
+           "time per hand median, wall / CPU ms", "CPU max ms"], rows)
     w("")
 
 
@@ -696,12 +699,9 @@ if "grasp" in sections_run:
         bm = gbench("grasp_timing.json")
         w("`BM_GraspPerHand` (right hand, the ten table shapes, 20 iterations):")
         w("")
-        w("| starts | wall ms | CPU ms | median candidate `time_ms` |")
-        w("|---|---|---|---|")
-        for k in ("1", "8"):
-            b = bm.get(f"BM_GraspPerHand/{k}")
-            if b:
-                w(f"| {k} | {f2(ms(b, 'real_time'))} | {f2(ms(b))} | {f2(b.get('median_time_ms'))} |")
+        per_hand = [(k, bm.get(f"BM_GraspPerHand/{k}")) for k in ("1", "8")]
+        table(["starts", "wall ms", "CPU ms", "median candidate `time_ms`"],
+              ([k, f2(ms(b, "real_time")), f2(ms(b)), f2(b.get("median_time_ms"))] for k, b in per_hand if b))
         w("")
 
 # ---------------------------------------------------------------- filter
@@ -718,18 +718,18 @@ if "filter" in sections_run:
         w("the peak RSS is that scene's (the whole process: libraries and the scene included):")
         for n in have:
             command(f"filter_{n}")
-        w("| scene | points in | object points | clusters | CPU ms | wall ms | peak RSS MB |")
-        w("|---|---|---|---|---|---|---|")
+        rows = []
         for n, label in FILTER_ROWS:
             if n not in have:
                 continue
             b = gbench(f"filter_{n}.json").get(n)
             if b is None or b.get("error_occurred"):
                 msg = b.get("error_message", "no result") if b else "no result"
-                w(f"| {label} (`{n}`) | not measured: {msg} | | | | | |")
+                rows.append(f"| {label} (`{n}`) | not measured: {msg} | | | | | |")
                 continue
-            w(f"| {label} (`{n}`) | {b.get('points_in', 0):,.0f} | {b.get('object_points', 0):,.0f} | "
-              f"{b.get('clusters', 0):.0f} | {f2(ms(b), 1)} | {f2(ms(b, 'real_time'), 1)} | {b.get('peak_rss_MB', 0):.0f} |")
+            rows.append([f"{label} (`{n}`)", f"{b.get('points_in', 0):,.0f}", f"{b.get('object_points', 0):,.0f}",
+                         f"{b.get('clusters', 0):.0f}", f2(ms(b), 1), f2(ms(b, "real_time"), 1), f"{b.get('peak_rss_MB', 0):.0f}"])
+        table(["scene", "points in", "object points", "clusters", "CPU ms", "wall ms", "peak RSS MB"], rows)
         w("")
     for rid, what in (("filter_mug", "PCL mug scene, cropped as in PCL's tutorial"),
                       ("filter_milk", "PCL milk carton scene, every cluster")):
@@ -794,15 +794,13 @@ if "stereo" in sections_run:
         w("|Z - Z_gt| / Z_gt over the reconstructed pixels. **The defaults were tuned on these four pairs.**")
         w("Plain SGBM = the second command (no padding, filling or smoothing).")
         w("")
-        w("| pair | defaults: reconstructed / within 2 px / median rel. error | plain SGBM | defaults with `--no-fill` |")
-        w("|---|---|---|---|")
 
         def cell(e):
             return (f"{100 * e['reconstructed_share']:.1f} / {100 * e['within_2px_share']:.1f} % / "
                     f"{100 * e['median_relative_depth_error']:.3f} %") if e else "-"
 
-        for name in d or p:
-            w(f"| {name} | {cell(d.get(name))} | {cell(p.get(name))} | {cell(nf.get(name))} |")
+        table(["pair", "defaults: reconstructed / within 2 px / median rel. error", "plain SGBM", "defaults with `--no-fill`"],
+              ([name, cell(d.get(name)), cell(p.get(name)), cell(nf.get(name))] for name in d or p))
         w("")
     if "stereo_calib" in ran:
         w("### Calibration from the OpenCV sample chessboards")
@@ -822,15 +820,15 @@ if "stereo" in sections_run:
         w("Wall time per call, CPU time of all the process's threads (OpenCV runs SGBM in parallel), and the")
         w("process's peak RSS after the run (most of it shared libraries).")
         w("")
-        w("| benchmark | wall ms | CPU ms, all threads | peak RSS MB |")
-        w("|---|---|---|---|")
+        rows = []
         for n, label in STEREO_ROWS:
             b = bm.get(n)
             if b is None:
                 continue
             rss = f"{b['peak_rss_MB']:.0f}" if "peak_rss_MB" in b else "-"
             cpu = f"{b['cpu_ms_all_threads']:.1f}" if "cpu_ms_all_threads" in b else "-"
-            w(f"| {label} (`{n}`) | {f2(ms(b, 'real_time'), 1)} | {cpu} | {rss} |")
+            rows.append([f"{label} (`{n}`)", f2(ms(b, "real_time"), 1), cpu, rss])
+        table(["benchmark", "wall ms", "CPU ms, all threads", "peak RSS MB"], rows)
         w("")
 
 # ---------------------------------------------------------------- eval
@@ -920,9 +918,7 @@ if "eval" in sections_run:
         w("Table I sizes** (not in our notes). Median CPU per scene [ms] (grasp: both hands), grasps passing every")
         w("check, Chamfer median / p90 [mm]; Ceres / Ipopt.")
         w("")
-        w("| object | scenes | fit CPU ms | grasp CPU ms | pass | Chamfer median / p90 mm |")
-        w("|---|---|---|---|---|---|")
-        objs = []
+        objs, lines = [], []
         for r in rows:
             if r.get("object") not in objs:
                 objs.append(r.get("object"))
@@ -936,8 +932,9 @@ if "eval" in sections_run:
                 cells[s] = (len(sel), quantile(fit, 0.5), quantile(gr, 0.5),
                             100 * passed / len(sel) if sel else float("nan"), quantile(ch, 0.5), quantile(ch, 0.9))
             c, i = cells["ceres"], cells["ipopt"]
-            w(f"| {o} | {c[0]} / {i[0]} | {f2(c[1], 1)} / {f2(i[1], 1)} | {f2(c[2], 1)} / {f2(i[2], 1)} | "
-              f"{f2(c[3], 0)} / {f2(i[3], 0)} % | {f2(c[4])} / {f2(c[5])} ; {f2(i[4])} / {f2(i[5])} |")
+            lines.append([o, f"{c[0]} / {i[0]}", f"{f2(c[1], 1)} / {f2(i[1], 1)}", f"{f2(c[2], 1)} / {f2(i[2], 1)}",
+                          f"{f2(c[3], 0)} / {f2(i[3], 0)} %", f"{f2(c[4])} / {f2(c[5])} ; {f2(i[4])} / {f2(i[5])}"])
+        table(["object", "scenes", "fit CPU ms", "grasp CPU ms", "pass", "Chamfer median / p90 mm"], lines)
         w("")
     if "eval_bench" in ran:
         w("### Step costs")
@@ -947,12 +944,8 @@ if "eval" in sections_run:
                   ("BM_ScoreFit/20000", "fit score, `score` defaults (20,000 reference points)"),
                   ("BM_ScoreFit/100000", "fit score, 100,000 reference points"),
                   ("BM_ScoreHand", "one hand's grasp score")]
-        w("| step | CPU ms | wall ms |")
-        w("|---|---|---|")
-        for n, label in labels:
-            b = bm.get(n)
-            if b:
-                w(f"| {label} (`{n}`) | {f2(ms(b))} | {f2(ms(b, 'real_time'))} |")
+        table(["step", "CPU ms", "wall ms"],
+              ([f"{label} (`{n}`)", f2(ms(bm[n])), f2(ms(bm[n], "real_time"))] for n, label in labels if bm.get(n)))
         w("")
 
 # ---------------------------------------------------------------- real clouds
@@ -970,13 +963,11 @@ if "startup" in sections_run:
             w("least); `work` = the `time_ms` the tool reports for its own work (sq-grasp: both hands), `beyond` =")
             w("wall - work: loading, reading and writing.")
             w("")
-            w("| call | wall ms | CPU ms | work ms | beyond ms |")
-            w("|---|---|---|---|---|")
-            for name, m in st["version"].items():
-                w(f"| `{name} --version` | {m['wall_ms']:.1f} | {m['cpu_ms']:.1f} | | |")
+            rows = [f"| `{name} --version` | {m['wall_ms']:.1f} | {m['cpu_ms']:.1f} | | |" for name, m in st["version"].items()]
             for name, m in st["calls"].items():
                 extra = f"{m['reported_ms']:.1f} | {m['overhead_ms']:.1f}" if "reported_ms" in m else " | "
-                w(f"| `{name}` (1,000 points) | {m['wall_ms']:.1f} | {m['cpu_ms']:.1f} | {extra} |")
+                rows.append([f"`{name}` (1,000 points)", f"{m['wall_ms']:.1f}", f"{m['cpu_ms']:.1f}", extra])
+            table(["call", "wall ms", "CPU ms", "work ms", "beyond ms"], rows)
             w("")
 
 if "sim" in sections_run:
@@ -986,11 +977,9 @@ if "sim" in sections_run:
         w("`sq-eval simulate`'s trial (pregrasp, approach, close, lift 10 cm, hold 2 s) in MuJoCo; CPU time per")
         w("trial (median of three repetitions of 5 trials) and the verdict of the last trial.")
         w("")
-        w("| case | CPU ms per trial | success | lift mm | slip mm | steps |")
-        w("|---|---|---|---|---|---|")
-        for name, b in gbench("sim_bench.json").items():
-            w(f"| `{name}` | {f2(ms(b), 0)} | {'yes' if b.get('success', 0) >= 0.5 else 'no'} | {b.get('lift_mm', 0):.1f} | "
-              f"{b.get('slip_mm', 0):.1f} | {b.get('steps', 0):.0f} |")
+        table(["case", "CPU ms per trial", "success", "lift mm", "slip mm", "steps"],
+              ([f"`{name}`", f2(ms(b), 0), "yes" if b.get("success", 0) >= 0.5 else "no", f"{b.get('lift_mm', 0):.1f}",
+                f"{b.get('slip_mm', 0):.1f}", f"{b.get('steps', 0):.0f}"] for name, b in gbench("sim_bench.json").items()))
         w("")
 
 if "real" in sections_run:
@@ -1006,8 +995,7 @@ if "real" in sections_run:
         w("No truth: the semi-axes, exponents, share of points within 3 loss scales, RMS radial distance, sparse")
         w("points dropped, iterations and the fit's own `time_ms` (wall; load average in the header).")
         w("")
-        w("| file | solver | semi-axes mm | e1 / e2 | inliers | RMS mm | sparse dropped | iterations | time ms |")
-        w("|---|---|---|---|---|---|---|---|---|")
+        rows = []
         for rid in ids:
             f = (read(rid + ".file", "?") or "?").strip()
             try:
@@ -1016,13 +1004,15 @@ if "real" in sections_run:
                 doc = None
             solver = "ipopt" if "--solver ipopt" in (read(rid + ".cmd", "") or "") else "ceres"
             if not doc or "superquadric" not in doc:
-                w(f"| `{f}` | {solver} | failed: exit {read(rid + '.rc', '?').strip()} | | | | | | |")
+                rows.append(f"| `{f}` | {solver} | failed: exit {read(rid + '.rc', '?').strip()} | | | | | | |")
                 continue
             q, fit = doc["superquadric"], doc.get("fit", {})
-            w(f"| `{f}` | {solver} | {' x '.join(f'{1e3 * x:.1f}' for x in q['size'])} | "
-              f"{q['epsilon'][0]:.2f} / {q['epsilon'][1]:.2f} | {fit.get('inlier_share', 0):.2f} | "
-              f"{1e3 * fit.get('rms_distance_m', 0):.1f} | {fit.get('sparse_dropped', 0)} | {fit.get('iterations', 0)} | "
-              f"{fit.get('time_ms', 0):.0f} |")
+            rows.append([f"`{f}`", solver, " x ".join(f"{1e3 * x:.1f}" for x in q["size"]),
+                         f"{q['epsilon'][0]:.2f} / {q['epsilon'][1]:.2f}", f"{fit.get('inlier_share', 0):.2f}",
+                         f"{1e3 * fit.get('rms_distance_m', 0):.1f}", f"{fit.get('sparse_dropped', 0)}",
+                         f"{fit.get('iterations', 0)}", f"{fit.get('time_ms', 0):.0f}"])
+        table(["file", "solver", "semi-axes mm", "e1 / e2", "inliers", "RMS mm", "sparse dropped", "iterations", "time ms"],
+              rows)
         w("")
 
 # ---------------------------------------------------------------- full-only sections
@@ -1035,12 +1025,9 @@ if "bigcloud" in sections_run:
             if line.startswith("big_cloud:"):
                 w("- " + line[len("big_cloud:"):].strip())
         w("")
-        w("| run | exit | peak memory (max RSS) | CPU (user + sys) |")
-        w("|---|---|---|---|")
-        for line in txt.splitlines():
-            m = re.match(r"^(.*?)\s+exit (\d+)\s+peak\s+(\d+) MB\s+cpu\s+([\d.]+) s", line)
-            if m:
-                w(f"| {m.group(1)} | {m.group(2)} | {m.group(3)} MB | {m.group(4)} s |")
+        runs = [re.match(r"^(.*?)\s+exit (\d+)\s+peak\s+(\d+) MB\s+cpu\s+([\d.]+) s", line) for line in txt.splitlines()]
+        table(["run", "exit", "peak memory (max RSS)", "CPU (user + sys)"],
+              ([m.group(1), m.group(2), f"{m.group(3)} MB", f"{m.group(4)} s"] for m in runs if m))
         w("")
 
 if "makeeval" in sections_run:
@@ -1053,9 +1040,7 @@ if "makeeval" in sections_run:
         w("score, one process per step; `OUT/results.csv`. Fit `time_ms` median (the fit's own wall time), grasps")
         w("passing every check, Chamfer median [mm]; Ceres / Ipopt.")
         w("")
-        w("| object | scores | fit time ms | pass | Chamfer median mm |")
-        w("|---|---|---|---|---|")
-        objs = []
+        objs, lines = [], []
         for r in rows:
             if r["object"] not in objs:
                 objs.append(r["object"])
@@ -1068,8 +1053,9 @@ if "makeeval" in sections_run:
                             100 * sum(1 for r in sel if r.get("grasp_passed") == "1") / len(sel) if sel else float("nan"),
                             quantile(num("chamfer_mm"), 0.5))
             c, i = cells["ceres"], cells["ipopt"]
-            w(f"| {o} | {c[0]} / {i[0]} | {f2(c[1], 0)} / {f2(i[1], 0)} | {f2(c[2], 0)} / {f2(i[2], 0)} % | "
-              f"{f2(c[3])} / {f2(i[3])} |")
+            lines.append([o, f"{c[0]} / {i[0]}", f"{f2(c[1], 0)} / {f2(i[1], 0)}", f"{f2(c[2], 0)} / {f2(i[2], 0)} %",
+                          f"{f2(c[3])} / {f2(i[3])}"])
+        table(["object", "scores", "fit time ms", "pass", "Chamfer median mm"], lines)
         w("")
 
 DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "sim", "real"]
