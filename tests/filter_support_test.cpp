@@ -9,7 +9,7 @@
 #include "sq/eval/scene.h"
 #include "sq/filter/filter.h"
 
-namespace sq {
+namespace sq::filter_support_test {
 namespace {
 
 using test::AngleDeg;
@@ -185,4 +185,4 @@ TEST(FilterSupportTest, BigBoxOnASmallTableNeverTakesAFace) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::filter_support_test

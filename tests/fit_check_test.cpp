@@ -12,7 +12,7 @@
 #include "sq/metrics/metrics.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::fit_check_test {
 namespace {
 
 Superquadric Sphere(double r, const Vector3d& c) {
@@ -203,4 +203,4 @@ TEST(FitCheck, BadInputsAreRefused) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_check_test

@@ -17,7 +17,7 @@
 #include "sq/fit/fit_support.h"
 #include "sq/metrics/metrics.h"
 
-namespace sq {
+namespace sq::fit_depth_prior_test {
 namespace {
 
 // A 3 x 3 x 10 cm cylinder seen 3 and 5 degrees off its axis from 0.4 m: the cap fills the view,
@@ -94,4 +94,4 @@ TEST(FitDepthPrior, TopDownViewOfAnObjectOnATableReachesTheTable) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_depth_prior_test

@@ -13,7 +13,7 @@
 #include "sq/fit/fit.h"
 #include "sq/metrics/metrics.h"
 
-namespace sq {
+namespace sq::fit_outliers_test {
 namespace {
 
 double ChamferMm(const Superquadric& a, const Superquadric& b) {
@@ -143,4 +143,4 @@ TEST(FitOutliers, RejectsBadOptions) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::fit_outliers_test

@@ -15,7 +15,7 @@
 #include "sq/io/json_io.h"
 #include "test_support.h"
 
-namespace sq {
+namespace sq::real_fit_test {
 namespace {
 
 std::string Shared(const std::string& rel) { return test::SharedDataDir() + "/" + rel; }
@@ -149,4 +149,4 @@ TEST(RealFitSceneTest, MilkSceneThreeObjects) {
 }
 
 }  // namespace
-}  // namespace sq
+}  // namespace sq::real_fit_test
