@@ -1208,27 +1208,34 @@ if "generators" in sections_run:
         for rid in ("generators_v1", "generators_v0"):
             if rid in ran:
                 command(rid)
-        w("Scene generators split into a tuning set (random, table; clean, noise1, noise2, bbox10, shell10), on which")
-        w("the defaults were chosen, and a held-out set nobody tuned on (flat, thin, pinched, grazing, topdown;")
-        w("noise3, depthnoise, bbox20, clusters10); the generators are listed in `bench/fit_generators_bench.cpp`.")
-        w("1,000 points, default flags, the table not given. Median / p90 / max full-surface Chamfer [mm] with the")
-        w("camera given and without it (estimated from the points); wrong view: the share of views whose estimated")
+        w("Scene generators split into a tuning set (random, table; clean, noise1, noise2, bbox10, shell10, sphere20),")
+        w("on which the defaults were chosen, and a held-out set nobody tuned on (flat, thin, pinched, grazing,")
+        w("topdown; noise3, depthnoise, bbox20, bbox40, clusters10); the generators are listed in")
+        w("`bench/fit_generators_bench.cpp`. 1,000 points, default flags, the table not given. Median / p90 / max")
+        w("full-surface Chamfer [mm] with the camera given and without it (estimated from the points); work: the")
+        w("median thousands of point evaluations per fit without the camera (load-independent; fit time is work")
+        w("times the cost per evaluation, see the speed section); wrong view: the share of views whose estimated")
         w("direction is more than 45 degrees off, with their median Chamfer.")
         w("")
         rows = {}
         for cam in ("1", "0"):
+            header = None
             for line in (read(f"generators_v{cam}.out", "") or "").splitlines():
                 f = line.split()
-                if len(f) == 8 and not line.startswith(("#", "gen ")):
-                    rows.setdefault((f[0], f[1]), {})[cam] = f
-        tuning_gen, tuning_cond = ("random", "table"), ("clean", "noise1", "noise2", "bbox10", "shell10")
-        w("| generator | condition | set | camera given: med / p90 / max mm | not given: med / p90 / max mm | wrong view |")
-        w("|---|---|---|---|---|---|")
+                if line.startswith("gen "):
+                    header = f
+                elif header and len(f) == len(header) and not line.startswith("#"):
+                    rows.setdefault((f[0], f[1]), {})[cam] = dict(zip(header, f))
+        tuning_gen, tuning_cond = ("random", "table"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
+        w("| generator | condition | set | camera given: med / p90 / max mm | not given: med / p90 / max mm | work (k evaluations) | wrong view |")
+        w("|---|---|---|---|---|---|---|")
         for (g, c), v in rows.items():
             tag = "tuning" if g in tuning_gen and c in tuning_cond else "held-out"
-            cell = lambda f: f"{f[2]} / {f[3]} / {f[4]}" if f else "-"
-            wrong = f"{v['0'][6]} ({v['0'][7]} mm)" if "0" in v else "-"
-            w(f"| {g} | {c} | {tag} | {cell(v.get('1'))} | {cell(v.get('0'))} | {wrong} |")
+            cell = lambda f: f"{f['med_mm']} / {f['p90_mm']} / {f['max_mm']}" if f else "-"
+            no = v.get("0")
+            wrong = f"{no['wrong_view']} ({no['wrong_mm']} mm)" if no else "-"
+            work = no.get("med_kev", "-") if no else "-"
+            w(f"| {g} | {c} | {tag} | {cell(v.get('1'))} | {cell(no)} | {work} | {wrong} |")
         w("")
 
 DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "sim", "real"]
