@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "key_value_args.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/fit/fit.h"
@@ -82,15 +83,7 @@ int main(int argc, char** argv) {
                                              {"conditions", "clean,noise,outliers"}, {"verbose", "0"},
                                              {"scenes", "random"}, {"plane", "0"}};
   sq::FitOptions options;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq == std::string::npos) {
-      std::fprintf(stderr, "expected key=value, got %s\n", a.c_str());
-      return 2;
-    }
-    args[a.substr(0, eq)] = a.substr(eq + 1);
-  }
+  if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;
   auto check = [](auto e) {
     if (!e.ok()) {
       std::fprintf(stderr, "%s\n", e.status().message().c_str());

@@ -44,6 +44,7 @@
 
 #include <Eigen/Geometry>
 
+#include "key_value_args.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/eval/synthetic_view.h"
@@ -229,15 +230,7 @@ int main(int argc, char** argv) {
       {"generators", "random,table,flat,thin,pinched,grazing,topdown"},
       {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
       {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const auto eq = a.find('=');
-    if (eq == std::string::npos) {
-      std::fprintf(stderr, "expected key=value, got %s\n", a.c_str());
-      return 2;
-    }
-    args[a.substr(0, eq)] = a.substr(eq + 1);
-  }
+  if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;
   sq::FitOptions options;
   if (args.count("estimate")) options.coverage.estimate = args["estimate"] == "1";
   if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";

@@ -11,20 +11,13 @@ and along the palm normal, the open fingertips' height above the table, and a ca
 - else: closed on the object, did not hold.
 
     scripts/sim_diagnose.py OUT SOLVER OBJECT... > failures.md"""
-import json
 import os
 import sys
 
+from sim_report import load  # the same tolerant JSON reader (None when unreadable)
+
 HAND_SPAN_M = 0.12  # palm (0.074 m) and the curled digits' reach: what the hand closes around along x
 TIP_M = 0.1         # open fingertip along x from the palm (robot/icub.yaml table_points)
-
-
-def load(path):
-    try:
-        with open(path) as f:
-            return json.load(f)
-    except (OSError, ValueError):
-        return None
 
 
 def col(r, j):
