@@ -35,7 +35,7 @@
 #include <string>
 #include <vector>
 
-#include "key_value_args.h"
+#include "bench_util.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/fit/fit.h"
@@ -44,6 +44,9 @@
 #include "sq/metrics/metrics.h"
 
 namespace {
+
+using sq::bench::Percentile;
+using sq::bench::Split;
 
 double ThreadCpuMs() {
   timespec t{};
@@ -56,22 +59,6 @@ double OutlierFraction(const std::string& cond) {
   if (cond == "outliers" || cond == "both") return 0.1;
   if (cond.rfind("out", 0) == 0) return 0.01 * std::atof(cond.c_str() + 3);
   return 0.0;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v.back();
-}
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
 }
 
 }  // namespace

@@ -44,7 +44,7 @@
 
 #include <Eigen/Geometry>
 
-#include "key_value_args.h"
+#include "bench_util.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/eval/synthetic_view.h"
@@ -53,24 +53,10 @@
 
 namespace {
 
+using sq::bench::Percentile;
+using sq::bench::Split;
+
 using sq::Vector3d;
-
-std::vector<std::string> Split(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string item;
-  while (std::getline(ss, item, ',')) out.push_back(item);
-  return out;
-}
-
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(pos);
-  const double f = pos - i;
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v.back();
-}
 
 struct Scene {
   sq::Superquadric truth;

@@ -11,14 +11,19 @@
 namespace sq::stereo_chessboard_test {
 namespace {
 
+// OpenCV's sample stereo chessboards in ../shared/data/opencv (pair 10 is not there).
+void OpenCvSamplePairs(std::vector<std::string>* left, std::vector<std::string>* right) {
+  const std::string dir = test::SharedDataDir() + "/opencv/";
+  for (const char* n : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
+    left->push_back(dir + "left" + n + ".jpg");
+    right->push_back(dir + "right" + n + ".jpg");
+  }
+}
+
 TEST(StereoChessboard, OpenCvSamplePairs) {
   SQ_REQUIRE_SHARED_DATA();
-  const std::string dir = test::SharedDataDir() + "/opencv/";
   std::vector<std::string> left, right;
-  for (const char* n : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
-    left.push_back(dir + "left" + n + ".jpg");
-    right.push_back(dir + "right" + n + ".jpg");
-  }
+  OpenCvSamplePairs(&left, &right);
   Expected<StereoCalibrationRun> run = CalibrateStereoFromChessboards(left, right, ChessboardOptions{});
   ASSERT_TRUE(run.ok()) << run.status().message();
   std::printf("RMS %.4f px, baseline %.4f m\n", run->rms_px, run->calibration.T.norm());
@@ -58,12 +63,8 @@ TEST(StereoChessboard, BoardNotFoundNamesTheFile) {
 // kilometres away; with it nothing lies beyond 0.1 f B (one disparity pixel = 10 % of the depth).
 TEST(StereoChessboard, DefaultDepthRangeDropsTheFarPoints) {
   SQ_REQUIRE_SHARED_DATA();
-  const std::string dir = test::SharedDataDir() + "/opencv/";
   std::vector<std::string> left, right;
-  for (const char* n : {"01", "02", "03", "04", "05", "06", "07", "08", "09", "11", "12", "13", "14"}) {
-    left.push_back(dir + "left" + n + ".jpg");
-    right.push_back(dir + "right" + n + ".jpg");
-  }
+  OpenCvSamplePairs(&left, &right);
   Expected<StereoCalibrationRun> run = CalibrateStereoFromChessboards(left, right, ChessboardOptions{});
   ASSERT_TRUE(run.ok()) << run.status().message();
   Expected<Image> l = ReadImage(left[0]), r = ReadImage(right[0]);

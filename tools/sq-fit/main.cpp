@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cli.h"
+#include "sq/core/cloud.h"
 #include "sq/core/mesh.h"
 #include "sq/core/plane.h"
 #include "sq/fit/fit.h"
@@ -148,9 +149,7 @@ Expected<cli::PointOrKeyword> ResolveFitOptions(Arguments& a) {
 // origin is no camera (the iCub's is its waist, 40 degrees off the eyes as seen from the objects).
 bool InFrontOfOrigin(const PointCloud& cloud) {
   if (cloud.points.empty()) return false;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (const auto& p : cloud.points) centroid += p;
-  centroid /= static_cast<double>(cloud.points.size());
+  const Eigen::Vector3d centroid = Centroid(cloud);
   return centroid.z() > 0.5 * centroid.norm();
 }
 

@@ -242,20 +242,28 @@ Expected<PlaneDetection> DetectSupportPlane(const PointCloud& cloud, const Filte
   std::vector<char> in_plane(cloud.size(), 0);
   for (const auto& c : candidates)
     for (auto i : c.inliers) in_plane[i] = 1;
-  std::vector<char> not_behind = in_plane;
-  for (const auto& c : candidates) {
+  std::vector<char> not_behind = in_plane, face(candidates.size(), 0);
+  std::vector<PlaneCandidateReport> first;
+  std::size_t faces = 0;
+  for (std::size_t k = 0; k < candidates.size(); ++k) {
     bool is_face = false;
-    Judge(cloud, c, in_plane, in_plane, o, &is_face);
+    first.push_back(Judge(cloud, candidates[k], in_plane, in_plane, o, &is_face));
+    face[k] = is_face;
+    faces += is_face;
     if (is_face)
-      for (auto i : c.inliers) not_behind[i] = 0;
+      for (auto i : candidates[k].inliers) not_behind[i] = 0;
   }
   PlaneDetection out;
   int best = -1;
   for (std::size_t k = 0; k < candidates.size(); ++k) {
-    bool is_face = false;
-    std::vector<char> own = not_behind;  // a candidate's own points are never behind it
-    for (auto i : candidates[k].inliers) own[i] = 1;
-    out.candidates.push_back(Judge(cloud, candidates[k], in_plane, own, o, &is_face));
+    if (faces == static_cast<std::size_t>(face[k])) {
+      out.candidates.push_back(first[k]);  // no other face: the second judgement is the first
+    } else {
+      bool is_face = false;
+      std::vector<char> own = not_behind;  // a candidate's own points are never behind it
+      for (auto i : candidates[k].inliers) own[i] = 1;
+      out.candidates.push_back(Judge(cloud, candidates[k], in_plane, own, o, &is_face));
+    }
     const auto& r = out.candidates.back();
     if (!r.support) continue;
     // The most object points standing on it; then the most inliers.
