@@ -63,7 +63,7 @@ int RunCheck(int argc, char** argv) {
   auto parsed = t.Parse(argc, argv, 0);
   if (parsed.exit_now) return parsed.exit_code;
   if (cloud_path.empty() || fit_path.empty()) return Fail(InvalidArgument("--cloud and --fit are required"));
-  if (o.max_extent_ratio < o.min_extent_ratio) return Fail(InvalidArgument("--max-ratio must be at least --min-ratio"));
+  if (Status s = ValidateFitCheckOptions(o); !s.ok()) return Fail(s);  // before any file is read
   std::optional<Plane> plane;
   if (!table_path.empty()) {
     auto j = ReadJsonFile(table_path);
