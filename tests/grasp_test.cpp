@@ -534,5 +534,33 @@ TEST(Grasp, BadInputsAreReported) {
   EXPECT_EQ(r.grasps.size(), 2u);
 }
 
+TEST(Grasp, ClosingTableFractionFollowsTheDigitsSweep) {
+  const RobotDescription robot = Icub();
+  const HandDescription* hand = robot.FindHand("right");
+  ASSERT_TRUE(hand && hand->model);
+  const Plane table;  // z = 0, normal up
+  // The right hand level, palm down (x along root x, palm normal -z), 53 mm above the table.
+  Isometry3d pose = Isometry3d::Identity();
+  pose.linear() << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  pose.translation() = Vector3d(0, 0, 0.053);
+  const Superquadric far = test::AxisAlignedBox(Vector3d(0.01, 0.01, 0.01), Vector3d(1, 1, 1));
+  // The middle finger (base 7 mm below the palm; 27, 22, 18 mm; radius 7 mm), each joint at s x 90
+  // deg: its tip at 7 + 27 sin a + 22 sin 2a + 18 sin 3a mm below the palm, 42.8 mm at s = 0.2 (3.2 mm
+  // of clearance left) and 49.5 mm at s = 0.25 (within its radius of the table).
+  EXPECT_DOUBLE_EQ(ClosingTableFraction(far, table, *hand, pose), 0.25);
+  // High above the table, or without one: the digits close without touching it.
+  pose.translation().z() = 0.3;
+  EXPECT_DOUBLE_EQ(ClosingTableFraction(far, table, *hand, pose), 1.0);
+  pose.translation().z() = 0.053;
+  EXPECT_DOUBLE_EQ(ClosingTableFraction(far, std::nullopt, *hand, pose), 1.0);
+  // A slab under the palm, 4 mm below the open digits: every digit touches it first and stops.
+  const Superquadric slab = test::AxisAlignedBox(Vector3d(0.15, 0.15, 0.0175), Vector3d(0, 0, 0.0175));
+  EXPECT_DOUBLE_EQ(ClosingTableFraction(slab, table, *hand, pose), 1.0);
+  // Fingers pointing 17 deg down at the same height: their tips meet the table almost at once.
+  pose.linear() = pose.linear() * Eigen::AngleAxisd(-0.3, Vector3d::UnitY()).toRotationMatrix();
+  ASSERT_LT((pose.linear() * Vector3d::UnitX()).z(), -0.29);
+  EXPECT_LE(ClosingTableFraction(far, table, *hand, pose), 0.05);
+}
+
 }  // namespace
 }  // namespace sq::grasp_test

@@ -185,6 +185,9 @@ int Run(int argc, char** argv) {
   t.Double("pregrasp-clearance", 0, "M", "prefer grasps whose open hand at the pregrasp (points from the hand's x "
            "axis out to the robot file's table_points) keeps M of radial clearance from the model and M above the table [m] (negative: off)",
            &options.hand.pregrasp_clearance_m, -1.0, 1.0);
+  t.Double("closing-table-fraction", 0, "F", "prefer grasps whose digits (robot file's hand_model), closing from open, "
+           "do not touch the table before a fraction F of their range unless they touched the model (0: off)",
+           &options.hand.closing_table_fraction, 0.0, 1.0);
   t.Flag("no-closing-span", 0, "ignore the robot file's closing span (closing_axis, max_aperture_m)", &no_closing_span);
   t.Flag("no-parts", 0, "grasp the single \"superquadric\" of a multi-part model, ignoring its \"parts\"", &no_parts);
   t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);

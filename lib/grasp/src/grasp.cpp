@@ -465,6 +465,41 @@ double PregraspClearance(const Superquadric& object, const std::optional<Plane>&
   return low;
 }
 
+// ClosingTableFraction (grasp.h) at the hand pose (r, t).
+double DigitsMeetTableAt(const Superquadric& object, const std::optional<Plane>& table, const HandDescription& hand,
+                         const Matrix3d& r, const Vector3d& t) {
+  if (!table || !hand.model) return 1.0;
+  const HandModel& m = *hand.model;
+  const Matrix3d root_from_palm = r * m.hand_from_palm;
+  constexpr int kSteps = 20;
+  std::vector<bool> stopped(m.digits.size(), false);
+  for (int k = 0; k <= kSteps; ++k) {
+    const double s = double(k) / kSteps;
+    for (std::size_t i = 0; i < m.digits.size(); ++i) {
+      const DigitModel& d = m.digits[i];
+      if (d.slide || stopped[i]) continue;
+      // The digit's chain (grasp_trial.cpp, AppendHingeDigit): every joint about direction x z.
+      const Eigen::AngleAxisd joint(d.open + s * (d.closed - d.open), d.direction.cross(Vector3d::UnitZ()).normalized());
+      Matrix3d turn = Matrix3d::Identity();
+      Vector3d from = d.base;
+      bool on_model = false, on_table = false;
+      for (double length : d.phalanges_m) {
+        turn = turn * joint.toRotationMatrix();
+        const Vector3d to = from + turn * d.direction * length;
+        for (int q = 0; q <= 4; ++q) {
+          const Vector3d p = t + root_from_palm * (from + (to - from) * (q / 4.0));
+          on_model = on_model || RadialClearance(object, p, nullptr) < d.radius_m;
+          on_table = on_table || table->SignedDistance(p) < d.radius_m;
+        }
+        from = to;
+      }
+      if (on_model) stopped[i] = true;
+      else if (on_table) return s;
+    }
+  }
+  return 1.0;
+}
+
 // Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
 // normal along another, ranked first by whether the object's width along the hand's closing axis
 // fits the closing span (span_m > 0), then whether its width along the palm normal (twice that
@@ -547,6 +582,7 @@ struct StartOutcome {
   double width_m = kInf;                // the model's width along the palm normal
   double closing_width_m = kInf;        // ... along the closing axis
   double pregrasp_clearance_m = -kInf;  // PregraspClearance
+  double closing_table_fraction = 1.0;  // ClosingTableFraction
 };
 
 double SurfaceCost(const HandProblem& p, const Matrix3d& r, const Vector3d& t) {
@@ -655,9 +691,10 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   auto clear = [&](const StartOutcome& a) {
     return o.hand.pregrasp_clearance_m < 0.0 || a.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
   };
+  auto sweeps = [&](const StartOutcome& a) { return a.closing_table_fraction >= o.hand.closing_table_fraction; };
   auto better = [&](const StartOutcome& a, const StartOutcome& b) {
     // Feasible first, then reachable, then within the closing span, then a clear pregrasp, then the
-    // aperture, then lower cost.
+    // aperture, then the digits' sweep clear of the table, then lower cost.
     const bool fa = a.violation <= o.solver.feasibility_tolerance, fb = b.violation <= o.solver.feasibility_tolerance;
     if (fa != fb) return fa;
     if (!fa) return a.violation < b.violation;
@@ -669,6 +706,8 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     if (pa != pb) return pa;
     const bool wa = fits(a), wb = fits(b);
     if (wa != wb) return wa;
+    const bool da = sweeps(a), db = sweeps(b);
+    if (da != db) return da;
     return a.cost < b.cost;
   };
   std::vector<int> iterations;
@@ -703,9 +742,10 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     out.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
     out.closing_width_m = SuperquadricWidth(object, out.r * hand.closing_axis_hand);
     out.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
+    out.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
     outcomes.push_back(out);
     if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
-    if (out.reach && out.reach->reachable && closes(out) && clear(out) && ++reachable_found >= o.starts.stop_after_reachable &&
+    if (out.reach && out.reach->reachable && closes(out) && clear(out) && sweeps(out) && ++reachable_found >= o.starts.stop_after_reachable &&
         o.starts.stop_after_reachable > 0)
       break;
   }
@@ -744,6 +784,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.root_from_pregrasp = c.root_from_hand;
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
   c.pregrasp_clearance_m = b.pregrasp_clearance_m;
+  c.closing_table_fraction = b.closing_table_fraction;
   const double near_limit_rad = std::max(o.reachability.ik.joint_limit_margin_rad, 1e-9);
   if (c.reach) {
     c.joints_near_limit = JointsNearLimits(hand.arm, c.reach->joints_rad, near_limit_rad);
@@ -801,6 +842,8 @@ Status ValidateGraspOptions(const GraspOptions& o) {
     return InvalidArgument("hand.closing_margin_m: expected >= 0");
   if (!std::isfinite(o.hand.pregrasp_clearance_m))
     return InvalidArgument("hand.pregrasp_clearance_m: expected a finite number");
+  if (!(o.hand.closing_table_fraction >= 0.0 && o.hand.closing_table_fraction <= 1.0))
+    return InvalidArgument("hand.closing_table_fraction: expected 0..1");
   if (!(o.centring.weight >= 0.0)) return InvalidArgument("centring.weight: expected >= 0");
   if (!(o.centring.tolerance_m >= 0.0)) return InvalidArgument("centring.tolerance_m: expected >= 0");
   if (!(o.solver.tolerance > 0.0) || !(o.solver.constraint_tolerance > 0.0) || !(o.solver.feasibility_tolerance > 0.0))
@@ -834,6 +877,11 @@ double SuperquadricWidth(const Superquadric& object, const Vector3d& direction_r
   const Vector3d u = object.size.cwiseProduct(object.rotation.transpose() * direction_root.normalized());
   const double q1 = 2.0 / (2.0 - object.epsilon(0)), q2 = 2.0 / (2.0 - object.epsilon(1));
   return 2.0 * qnorm(qnorm(u.x(), u.y(), q2), u.z(), q1);
+}
+
+double ClosingTableFraction(const Superquadric& object, const std::optional<Plane>& table, const HandDescription& hand,
+                            const Isometry3d& root_from_hand) {
+  return DigitsMeetTableAt(object, table, hand, root_from_hand.linear(), root_from_hand.translation());
 }
 
 std::vector<Vector3d> PalmSidePoints(const Vector3d& size, const Vector3d& towards_palm, int count) {
@@ -938,7 +986,8 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
                            view && !g.view_aligned ? 1 : 0,
                            g.closing_span_m > 0.0 && g.closing_width_m > g.closing_span_m ? 1 : 0,
                            o.hand.pregrasp_clearance_m >= 0.0 && g.pregrasp_clearance_m < o.hand.pregrasp_clearance_m ? 1 : 0,
-                           o.hand.aperture_m > 0.0 && g.width_m > o.hand.aperture_m ? 1 : 0, g.cost);
+                           o.hand.aperture_m > 0.0 && g.width_m > o.hand.aperture_m ? 1 : 0,
+                           g.closing_table_fraction < o.hand.closing_table_fraction ? 1 : 0, g.cost);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -1015,6 +1064,7 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
       g["closing_span_m"] = c.closing_span_m > 0.0 ? nlohmann::json(c.closing_span_m) : nlohmann::json(nullptr);
       g["max_aperture_m"] = c.max_aperture_m;
     }
+    g["closing_table_fraction"] = c.closing_table_fraction;
     if (c.view_angle_rad)
       g["viewpoint"] = {{"aligned", c.view_aligned}, {"palm_normal_angle_rad", *c.view_angle_rad}};
     g["status"] = c.status;

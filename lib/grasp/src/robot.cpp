@@ -181,6 +181,11 @@ Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* 
     if (!(hand->max_aperture_m > 0.0) || !std::isfinite(hand->max_aperture_m))
       return InvalidInput(Join(path, "max_aperture_m") + ": expected a width > 0 [m]");
   }
+  if (n["hand_model"]) {
+    HandModel m;
+    SQ_RETURN_IF_ERROR(ParseHandModelNode(n, path, &m));
+    hand->model = m;
+  }
   SQ_RETURN_IF_ERROR(ParseChain(n["arm"], Join(path, "arm"), &hand->arm));
   return Status::Ok();
 }

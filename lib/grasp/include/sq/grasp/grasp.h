@@ -76,6 +76,14 @@ struct GraspHandOptions {
   // reachable start whose pregrasp is not clear does not end the starts. Negative: off; none for a
   // hand without table_points. 0.008: the open digits' largest radius (hand_model).
   double pregrasp_clearance_m = 0.008;
+  // The digits close before the table stops them: every hinge digit of the robot file's hand_model,
+  // its joints at open + s (closed - open) for s from 0 to 1 (the trial's ramp), sweeps until it
+  // touches the model; a grasp is preferred when no sweeping digit touches the table before s
+  // reaches this fraction. A preference after the aperture (choice within a hand,
+  // `best`), and a reachable start that misses it does not end the starts. 0: off; none for a hand
+  // without hand_model. 0.15: of the chain's YcbBanana top grasps (make -C scripts sim), those whose
+  // digits met the table at s <= 0.1 closed on nothing, those at 0.15-0.35 lifted.
+  double closing_table_fraction = 0.15;
   // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m],
   // >= 0: room for the model's error, since the palm is checked against the true shape.
   // Not 0.01: on sq-fit's models of partial views it left the palm inside the true shape in 3-6 %
@@ -214,6 +222,9 @@ struct GraspCandidate {
   // The least clearance of the open hand's points at the pregrasp from the model (radial) and the
   // table (GraspHandOptions::pregrasp_clearance_m) [m]; inf without table_points.
   double pregrasp_clearance_m = 0.0;
+  // The closing fraction at which a digit's sweep first touches the table
+  // (GraspHandOptions::closing_table_fraction); 1 when none does or the hand has no hand_model.
+  double closing_table_fraction = 1.0;
   double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
@@ -274,6 +285,13 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
 // The width of `object` along the unit direction `direction_root` [m]: twice its support function,
 // max over the surface of direction . (p - centre), in closed form (see grasp.cpp).
 double SuperquadricWidth(const Superquadric& object, const Vector3d& direction_root);
+
+// GraspHandOptions::closing_table_fraction's measure at the hand pose root_from_hand: the least
+// closing fraction s (steps of 0.05) at which a hinge digit of hand.model (its phalanges sampled
+// every quarter) comes within its radius of the table while it has not come within its radius of
+// `object` (a digit that has stops there); 1 when none does, without a table or a hand model.
+double ClosingTableFraction(const Superquadric& object, const std::optional<Plane>& table, const HandDescription& hand,
+                            const Isometry3d& root_from_hand);
 
 // The points L on the palm-side half of H, in H's own frame, scaled by `size`: a Fibonacci spiral
 // on the unit hemisphere around `towards_palm` (uniform in area on the sphere, distinct), mapped by

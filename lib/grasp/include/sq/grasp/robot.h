@@ -18,6 +18,7 @@
 #include "sq/core/geometry.h"
 #include "sq/core/plane.h"
 #include "sq/core/status.h"
+#include "sq/grasp/hand_model.h"
 #include "sq/grasp/kinematics.h"
 
 namespace sq {
@@ -55,6 +56,9 @@ struct HandDescription {
   // [m] (robot file: closing_axis, max_aperture_m); max_aperture_m 0: not declared.
   Vector3d closing_axis_hand = Vector3d::UnitX();
   double max_aperture_m = 0.0;
+  // The hand's palm and digits (robot file: hand_model), when given: the simulated hand of
+  // sq-eval simulate, and the digits' closing sweep of GraspHandOptions::closing_table_fraction.
+  std::optional<HandModel> model;
   DhChain arm;  // root_from_hand(q)
 };
 

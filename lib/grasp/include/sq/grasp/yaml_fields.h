@@ -1,5 +1,5 @@
 // Reading the fields of a robot file (YAML): the grasp module's robot description (robot.h) and the
-// simulated hand (sq/sim/hand_model.h) read the same file with these. Every failure is an
+// simulated hand (sq/grasp/hand_model.h) read the same file with these. Every failure is an
 // InvalidInput naming the field path ("hands.right.points"); yaml-cpp's exceptions do not escape.
 #pragma once
 

@@ -16,7 +16,7 @@
 #include "sq/core/plane.h"
 #include "sq/core/status.h"
 #include "sq/core/superquadric.h"
-#include "sq/sim/hand_model.h"
+#include "sq/grasp/hand_model.h"
 
 namespace sq {
 

@@ -1,4 +1,4 @@
-#include "sq/sim/hand_model.h"
+#include "sq/grasp/hand_model.h"
 
 #include <cmath>
 
@@ -74,11 +74,9 @@ Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
   return Status::Ok();
 }
 
-Status ParseModel(const YAML::Node& root, const std::string& hand, HandModel* m) {
-  if (!root.IsMap() || !root["hands"] || !root["hands"].IsMap()) return InvalidInput("hands: missing");
-  const YAML::Node h = root["hands"][hand];
-  const std::string hp = "hands." + hand;
-  if (!h || !h.IsMap()) return InvalidInput(hp + ": no such hand");
+}  // namespace
+
+Status ParseHandModelNode(const YAML::Node& h, const std::string& hp, HandModel* m) {
   auto normal = Vec3(h["palm_normal"], hp + ".palm_normal", true);
   if (!normal.ok()) return normal.status();
   const YAML::Node n = h["hand_model"];
@@ -122,6 +120,16 @@ Status ParseModel(const YAML::Node& root, const std::string& hand, HandModel* m)
     m->digits.push_back(d);
   }
   return Status::Ok();
+}
+
+namespace {
+
+Status ParseModel(const YAML::Node& root, const std::string& hand, HandModel* m) {
+  if (!root.IsMap() || !root["hands"] || !root["hands"].IsMap()) return InvalidInput("hands: missing");
+  const YAML::Node h = root["hands"][hand];
+  const std::string hp = "hands." + hand;
+  if (!h || !h.IsMap()) return InvalidInput(hp + ": no such hand");
+  return ParseHandModelNode(h, hp, m);
 }
 
 }  // namespace

@@ -12,6 +12,10 @@
 #include "sq/core/geometry.h"
 #include "sq/core/status.h"
 
+namespace YAML {
+class Node;
+}
+
 namespace sq {
 
 // One digit: a chain of capsule phalanges on hinges that curl it towards the palm normal (a finger
@@ -42,6 +46,9 @@ struct HandModel {
 // Reads hands.<hand>.hand_model (and hands.<hand>.palm_normal) from a robot file. InvalidInput
 // naming the file and the field when it is missing or malformed.
 Expected<HandModel> ReadHandModel(const std::string& robot_path, const std::string& hand);
+// The same from the hand's own node `h` (its palm_normal and hand_model), `path` naming it
+// ("hands.right") in messages.
+Status ParseHandModelNode(const YAML::Node& h, const std::string& path, HandModel* m);
 Expected<HandModel> ParseHandModel(const std::string& yaml_text, const std::string& source, const std::string& hand);
 
 }  // namespace sq
