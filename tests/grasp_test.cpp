@@ -444,6 +444,39 @@ TEST(Grasp, PregraspOpenHandClearsTheModel) {
   }
 }
 
+// sq-fit's model of the chain's scene YcbGelatinBox/5 (the box standing, 2.9 x 8.9 x 6.9 cm): the
+// right hand's first reachable start, clear at the pregrasp and within the span, is 0.103 m wide
+// along the palm normal, over the aperture (0.09 m); the starts go on, none of the right hand's is
+// within it, and the choice takes the lowest-cost one, 0.094 m wide (the one sq-eval simulate lifts).
+TEST(Grasp, StartsGoOnPastAStartOutsideTheAperture) {
+  const RobotDescription robot = Icub();
+  Superquadric box;
+  box.size = Vector3d(0.014387422682390346, 0.04444869867432794, 0.03461590545491341);
+  box.epsilon = Eigen::Vector2d(0.1, 0.2508219076345787);
+  box.rotation << 0.7799416778740105, -0.005402129239955478, -0.6258288872485424, 0.6257955440650761,
+      -0.006723463279912412, 0.7799581604610721, -0.008421172327492668, -0.9999628053288778, -0.0018632808248312815;
+  box.rotation = NearestRotation(box.rotation);
+  box.center = Vector3d(-0.3152397741186018, -0.003576009800924178, -0.14543936564386306);
+  const Plane table{Vector3d(7.425976875774498e-05, 0.00011604604404879569, 0.9999999905094011).normalized(),
+                    0.18999729870244997};
+  const GraspResult r = ComputeGrasps(box, table, robot, {"right", "left"}, GraspOptions{});
+  ASSERT_GE(r.best, 0) << r.message;
+  const GraspCandidate& right = r.grasps[0];
+  EXPECT_EQ(right.starts_tried, 8);
+  EXPECT_NEAR(right.width_m, 0.094, 0.002);
+  for (const GraspCandidate& g : r.grasps) {
+    ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable) << g.hand;
+    EXPECT_LE(g.closing_width_m, g.closing_span_m) << g.hand;
+  }
+  // Stopping at the first reachable start that meets all but the aperture keeps the 0.103 m one.
+  GraspOptions first;
+  first.hand.aperture_m = 0.0;
+  const GraspResult f = ComputeGrasps(box, table, robot, {"right"}, first);
+  ASSERT_GE(f.best, 0) << f.message;
+  EXPECT_EQ(f.grasps[0].starts_tried, 1);
+  EXPECT_NEAR(f.grasps[0].width_m, 0.103, 0.002);
+}
+
 // The robot file's table_points (the open digits' tips) stay table.margin_m above the table on the
 // chosen grasps of a low box and a ball, each hand.
 TEST(Grasp, TablePointsStayAboveTheTable) {

@@ -745,7 +745,11 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     out.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
     outcomes.push_back(out);
     if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
-    if (out.reach && out.reach->reachable && closes(out) && clear(out) && sweeps(out) && ++reachable_found >= o.starts.stop_after_reachable &&
+    // A start ends the search only when it meets every preference of `better`, the aperture too: the
+    // chain's YcbGelatinBox/5-6 stopped at a first start 0.099-0.103 m wide along the palm normal,
+    // whose digits toppled the standing box; trying on, the lowest-cost start is chosen and lifts it.
+    const bool meets_all = closes(out) && clear(out) && fits(out) && sweeps(out);
+    if (out.reach && out.reach->reachable && meets_all && ++reachable_found >= o.starts.stop_after_reachable &&
         o.starts.stop_after_reachable > 0)
       break;
   }

@@ -111,8 +111,9 @@ struct GraspStartOptions {
   // object's axes, ranked by the aperture (GraspHandOptions::aperture_m) and by how well they meet
   // the approach cones; tried in that order.
   int count = 8;
-  // Stop trying starts once this many gave feasible, reachable candidates, >= 0; 0 tries them
-  // all. Not 2: with the centring constraint the first reachable start passes as often as the
+  // Stop trying starts once this many gave feasible, reachable candidates that meet every
+  // preference of GraspHandOptions (closing span, pregrasp clearance, aperture, closing table
+  // fraction), >= 0; 0 tries them all. Not 2: with the centring constraint the first reachable start passes as often as the
   // better of two, at about half the CPU time.
   int stop_after_reachable = 1;
 };
