@@ -12,6 +12,8 @@ and along the palm normal, the open fingertips' height above the table, and a ca
   whether the model was too (no feasible, reachable start within the span) or fitted it while the
   true shape did not (a fit error);
 - the palm beyond the true centroid along the normal: the fit put the surface too deep;
+- the digits' closing sweep met the table before 15 % of it (the grasp's closing_table_fraction);
+- no hand contact with the object once the digits closed: they touch nothing (with the fit's IoU);
 - else: closed on the object, did not hold.
 
     scripts/sim_diagnose.py OUT SOLVER OBJECT... > failures.md"""
@@ -22,6 +24,7 @@ from sim_report import load  # the same tolerant JSON reader (None when unreadab
 
 HAND_SPAN_M = 0.12  # palm (0.074 m) and the curled digits' reach: what the hand closes around along x
 TIP_M = 0.1         # open fingertip along x from the palm (robot/icub.yaml table_points)
+TABLE_FRACTION = 0.15  # sq-grasp --closing-table-fraction's default
 
 
 def col(r, j):
@@ -45,7 +48,9 @@ def main():
             sim = (load(os.path.join(folder, t, "sim-%s.json" % solver)) or {}).get("simulation")
             grasp = load(os.path.join(folder, t, "grasp-%s.json" % solver))
             truth = load(os.path.join(folder, t, "truth.json"))
-            score = (load(os.path.join(folder, t, "score-%s.json" % solver)) or {}).get("grasp") or {}
+            score_doc = load(os.path.join(folder, t, "score-%s.json" % solver)) or {}
+            score = score_doc.get("grasp") or {}
+            fit_score = score_doc.get("fit") or {}
             if not sim or sim.get("success") or not grasp or not truth:
                 continue
             scene = "%s/%s" % (obj, t)
@@ -82,6 +87,12 @@ def main():
                               if width > span else "; the model is %.0f mm there (fit error)" % (1e3 * width))
             elif local[2] < 0:
                 cause = "palm beyond the true centroid (fit error)"
+            elif g.get("closing_table_fraction", 1.0) < TABLE_FRACTION:
+                cause = ("the digits' closing sweep meets the table at %.0f %% of it (sq-grasp's closing_table_fraction; "
+                         "on the chain's YcbBanana the table held such digits open)" % (100 * g["closing_table_fraction"]))
+            elif sim.get("contacts_closed") == 0:
+                cause = "the closed digits touch nothing (fit IoU %s)" % (
+                    "%.2f" % fit_score["iou"] if fit_score.get("iou") is not None else "-")
             else:
                 cause = "closed on the object, did not hold"
             print("| %s | %s | %s | %.0f | %.0f | %s | %.0f, %.0f, %.0f | %.0f / %.0f | %.0f | %s |" % (
