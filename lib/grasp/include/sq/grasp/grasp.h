@@ -82,7 +82,7 @@ struct GraspHandOptions {
   // reaches this fraction. A preference after the aperture (choice within a hand,
   // `best`), and a reachable start that misses it does not end the starts. 0: off; none for a hand
   // without hand_model. 0.15: of the chain's YcbBanana top grasps (make -C scripts sim), those whose
-  // digits met the table at s <= 0.1 closed on nothing, those at 0.15-0.35 lifted.
+  // digits met the table at s <= 0.1 did not lift, those at 0.15-0.35 did.
   double closing_table_fraction = 0.15;
   // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m],
   // >= 0: room for the model's error, since the palm is checked against the true shape.
