@@ -444,6 +444,57 @@ TEST(Grasp, PregraspOpenHandClearsTheModel) {
   }
 }
 
+// sq-fit's model of the cereal box standing on its 19 x 6 cm end (true 0.19 x 0.06 x 0.24 m; the
+// chain's scene cereal_box/5): without the weight-in-grip preference the chosen grasp holds the box
+// by its narrow side with the model's centre 0.11 m out along the palm normal, beyond the digits'
+// 0.074 m (sq-eval simulate: it slips); with it the chosen hand holds it from above, gravity's line
+// through the centre crossing the grip box of the robot file's hand_model.
+TEST(Grasp, WeightOfTheObjectWithinTheGrip) {
+  const RobotDescription robot = Icub();
+  Superquadric box;
+  box.size = Vector3d(0.1193874026501303, 0.094535915016847, 0.029096017020869943);
+  box.epsilon = Eigen::Vector2d(0.13346793194591927, 0.1);
+  box.rotation << -0.002450376795261222, -0.05530963607713779, -0.9984662437010958, 0.006916885871175591,
+      -0.9984462932646648, 0.055291555918567936, -0.9999730758092472, -0.006770791908305124, 0.0028291400686521473;
+  box.rotation = NearestRotation(box.rotation);
+  box.center = Vector3d(-0.3172787361377993, -0.00529916389568701, -0.06982895618134011);
+  const Plane table{Vector3d(0.0021539041723767, 0.00011990561297516699, 0.9999976731570229).normalized(),
+                    0.19038617567869165};
+  // Where gravity's line through the centre crosses the grip box (palm frame: x, n x x, n; the
+  // box from robot/icub.yaml: bases at x = +-0.037, y = +-0.016 plus radii 0.007, reach 0.007 + 0.067).
+  auto crosses_grip = [&](const GraspCandidate& g) {
+    const HandDescription& hand = *robot.FindHand(g.hand);
+    Matrix3d palm;
+    palm << Vector3d::UnitX(), hand.palm_normal_hand.cross(Vector3d::UnitX()), hand.palm_normal_hand;
+    const Matrix3d from_root = (g.root_from_hand.linear() * palm).transpose();
+    for (double s = -0.3; s <= 0.3; s += 1e-4) {
+      const Vector3d q = from_root * (box.center + s * table.normal - g.root_from_hand.translation());
+      if (std::abs(q.x()) <= 0.037 && std::abs(q.y()) <= 0.023 && q.z() >= 0.0 && q.z() <= 0.074) return true;
+    }
+    return false;
+  };
+  GraspOptions off;
+  off.hand.weight_in_grip = false;
+  const GraspResult before = ComputeGrasps(box, table, robot, {"right", "left"}, off);
+  ASSERT_GE(before.best, 0) << before.message;
+  const GraspCandidate& b = before.grasps[before.best];
+  EXPECT_FALSE(b.weight_in_grip.has_value());
+  const Vector3d nb = b.root_from_hand.linear() * robot.FindHand(b.hand)->palm_normal_hand;
+  EXPECT_GT(nb.dot(box.center - b.root_from_hand.translation()), 0.1);
+  EXPECT_LT(std::abs(nb.dot(table.normal)), 0.2);  // the palm normal across gravity: held by its side
+  EXPECT_FALSE(crosses_grip(b));
+  const GraspResult r = ComputeGrasps(box, table, robot, {"right", "left"}, GraspOptions{});
+  ASSERT_GE(r.best, 0) << r.message;
+  const GraspCandidate& g = r.grasps[r.best];
+  ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable);
+  ASSERT_TRUE(g.weight_in_grip.has_value());
+  EXPECT_TRUE(*g.weight_in_grip);
+  EXPECT_TRUE(crosses_grip(g));
+  EXPECT_LE(g.closing_width_m, g.closing_span_m);
+  const Vector3d n = g.root_from_hand.linear() * robot.FindHand(g.hand)->palm_normal_hand;
+  EXPECT_LT(n.dot(table.normal), -0.98);  // the palm faces down onto the box's top
+}
+
 // The robot file's table_points (the open digits' tips) stay table.margin_m above the table on the
 // chosen grasps of a low box and a ball, each hand.
 TEST(Grasp, TablePointsStayAboveTheTable) {

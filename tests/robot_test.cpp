@@ -81,6 +81,39 @@ TEST(RobotYaml, ClosingAxisAndSpan) {
   EXPECT_EQ(none->FindHand("right")->max_aperture_m, 0.0);
 }
 
+// The grip box from hand_model's digits: the iCub's bases at x = +-0.037 and y = +-0.016 with radii
+// 0.007, its longest digit (middle) reaching 0.007 + 0.067 m; the parallel jaw's jaws at +-0.0475,
+// half width 0.011, 0.05 m long along the normal. A file without hand_model has none.
+TEST(RobotYaml, GripBoxFromTheHandModel) {
+  auto robot = ReadRobotFile(test::IcubYamlPath());
+  ASSERT_TRUE(robot.ok()) << robot.status().message();
+  for (const HandDescription& h : robot->hands) {
+    ASSERT_TRUE(h.has_grip) << h.name;
+    EXPECT_LT((h.grip_min_palm - Vector3d(-0.037, -0.023, 0.0)).norm(), 1e-12) << h.name;
+    EXPECT_LT((h.grip_max_palm - Vector3d(0.037, 0.023, 0.074)).norm(), 1e-12) << h.name;
+  }
+  auto jaw = ReadRobotFile(std::string(SQ_SOURCE_DIR) + "/robot/parallel_jaw.yaml");
+  ASSERT_TRUE(jaw.ok()) << jaw.status().message();
+  ASSERT_TRUE(jaw->hands[0].has_grip);
+  EXPECT_LT((jaw->hands[0].grip_min_palm - Vector3d(-0.0475, -0.011, 0.0)).norm(), 1e-12);
+  EXPECT_LT((jaw->hands[0].grip_max_palm - Vector3d(0.0475, 0.011, 0.05)).norm(), 1e-12);
+  std::string text = IcubText();
+  while (text.find("    hand_model:") != std::string::npos) {
+    const auto at = text.find("    hand_model:");
+    const auto end = text.find("    arm:", at);
+    ASSERT_NE(end, std::string::npos);
+    text.erase(at, end - at);
+  }
+  auto none = ParseRobotYaml(text, "r.yaml");
+  ASSERT_TRUE(none.ok()) << none.status().message();
+  EXPECT_FALSE(none->FindHand("right")->has_grip);
+  auto bad = ParseRobotYaml(Edited("phalanges: [0.025, 0.02, 0.018], radius: 0.007", "phalanges: [a], radius: 0.007"),
+                            "r.yaml");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("r.yaml: hands.right.hand_model.digits[0].phalanges"), std::string::npos)
+      << bad.status().message();
+}
+
 TEST(RobotYaml, WrongSizeNamesTheFieldPath) {
   auto robot = ParseRobotYaml(Edited("size: [0.03, 0.06, 0.03]", "size: [0.03, 0.06]"), "robot/icub.yaml");
   ASSERT_FALSE(robot.ok());

@@ -140,7 +140,7 @@ int Run(int argc, char** argv) {
   FrameArguments frame;
   double view_cone_deg = 45.0, joint_margin_deg = 5.0;
   GraspOptions options;
-  bool no_stretch = false, no_ik = false, no_parts = false, no_closing_span = false;
+  bool no_stretch = false, no_ik = false, no_parts = false, no_closing_span = false, no_weight_in_grip = false;
   cli::OptionTable t({"sq-grasp", "--robot FILE [options] [FIT.json|-]",
                       "Computes a grasp pose per hand for the superquadric of FIT.json (sq-fit output, or a bare "
                       "superquadric block) standing on a support plane: paper Eq. 3 solved with Ipopt (analytic "
@@ -185,6 +185,8 @@ int Run(int argc, char** argv) {
   t.Double("pregrasp-clearance", 0, "M", "prefer grasps whose open hand at the pregrasp (points from the hand's x "
            "axis out to the robot file's table_points) keeps M of radial clearance from the model and M above the table [m] (negative: off)",
            &options.hand.pregrasp_clearance_m, -1.0, 1.0);
+  t.Flag("no-weight-in-grip", 0, "do not prefer grasps with gravity's line through the model's centre passing through "
+         "the closed digits' grip box (robot file's hand_model)", &no_weight_in_grip);
   t.Flag("no-closing-span", 0, "ignore the robot file's closing span (closing_axis, max_aperture_m)", &no_closing_span);
   t.Flag("no-parts", 0, "grasp the single \"superquadric\" of a multi-part model, ignoring its \"parts\"", &no_parts);
   t.Flag("no-stretch", 0, "do not stretch the hand ellipsoid to the object's largest semi-axis", &no_stretch);
@@ -201,6 +203,7 @@ int Run(int argc, char** argv) {
   options.cost = cost == "f" ? GraspCost::kInsideOutside : GraspCost::kInsideOutsidePowerE1;
   options.hand.stretch_for_lifting = !no_stretch;
   options.hand.closing_span = !no_closing_span;
+  options.hand.weight_in_grip = !no_weight_in_grip;
   options.reachability.check = !no_ik;
   options.reachability.ik.joint_limit_margin_rad = joint_margin_deg * M_PI / 180.0;
 

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
+#include <tuple>
 
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
@@ -441,6 +443,55 @@ double ClosingSpan(const HandDescription& hand, const GraspOptions& o) {
   return std::max(hand.max_aperture_m - o.hand.closing_margin_m, 1e-6);
 }
 
+// Whether gravity's line through the model's centre (along the table's normal) passes through the
+// hand's grip box at the hand pose (r, t) (GraspHandOptions::weight_in_grip): a slab test in the
+// palm frame of hand_model (x the hand's x, z the palm normal). Unset when not evaluated.
+std::optional<bool> WeightInGrip(const Superquadric& object, const std::optional<Plane>& table,
+                                 const HandDescription& hand, const GraspOptions& o, const Matrix3d& r, const Vector3d& t) {
+  if (!o.hand.weight_in_grip || !table || !hand.has_grip) return std::nullopt;
+  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
+  Matrix3d hand_from_palm;
+  hand_from_palm << x, n.cross(x), n;
+  const Matrix3d palm_from_root = (r * hand_from_palm).transpose();
+  const Vector3d c = palm_from_root * (object.center - t), g = palm_from_root * table->normal;
+  double s_lo = -kInf, s_hi = kInf;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = hand.grip_min_palm[i], hi = hand.grip_max_palm[i];
+    if (std::abs(g[i]) < 1e-12) {
+      if (c[i] < lo || c[i] > hi) return false;
+      continue;
+    }
+    const double a = (lo - c[i]) / g[i], b = (hi - c[i]) / g[i];
+    s_lo = std::max(s_lo, std::min(a, b));
+    s_hi = std::min(s_hi, std::max(a, b));
+  }
+  return s_lo <= s_hi;
+}
+
+// What the preference order reads of one solved pose: a start within a hand or a hand's candidate.
+struct GraspMeasures {
+  double violation = kInf;  // the largest constraint or bound violation
+  bool reachable = false;   // the arm's IK reached it (true when reachability is not checked)
+  bool view_aligned = true;
+  double width_m = kInf, closing_width_m = kInf, pregrasp_clearance_m = -kInf;
+  std::optional<bool> weight_in_grip;
+  double cost = kInf;
+};
+
+// The one preference order of grasps, for the starts of a hand (SolveHand) and for `best` among
+// the hands (ComputeGrasps), compared lexicographically, smaller first: feasible (else the smaller
+// violation), reachable, view-aligned, within the closing span (span_m: ClosingSpan), a clear
+// pregrasp, the weight within the grip, within the aperture, then the lower cost.
+std::tuple<int, double, int, int, int, int, int, int, double> PreferenceKey(const GraspMeasures& m, const GraspOptions& o,
+                                                                          double span_m) {
+  const bool feasible = m.violation <= o.solver.feasibility_tolerance;
+  const bool closes = span_m <= 0.0 || m.closing_width_m <= span_m;
+  const bool clear = o.hand.pregrasp_clearance_m < 0.0 || m.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
+  const bool fits = o.hand.aperture_m <= 0.0 || m.width_m <= o.hand.aperture_m;
+  return std::make_tuple(feasible ? 0 : 1, feasible ? 0.0 : m.violation, m.reachable ? 0 : 1, m.view_aligned ? 0 : 1,
+                         closes ? 0 : 1, clear ? 0 : 1, m.weight_in_grip.value_or(true) ? 0 : 1, fits ? 0 : 1, m.cost);
+}
+
 // The open hand's points in the hand frame (GraspHandOptions::pregrasp_clearance_m): every 1 cm
 // from (0, y, z) out to each table point (x, y, z), the point itself included.
 std::vector<Vector3d> OpenHandPoints(const HandDescription& hand) {
@@ -469,14 +520,18 @@ double PregraspClearance(const Superquadric& object, const std::optional<Plane>&
 // normal along another, ranked first by whether the object's width along the hand's closing axis
 // fits the closing span (span_m > 0), then whether its width along the palm normal (twice that
 // semi-axis) fits the aperture (aperture_m > 0), each only with the start near every cone, then by
-// the smallest cone slack (the start nearest to violating a cone comes last).
+// the smallest cone slack (the start nearest to violating a cone comes last). Between the span and
+// the aperture: whether `weight_in_grip` holds at the start's pose (its orientation, the palm at
+// StartPosition), as in PreferenceKey.
 std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
-                                        const Superquadric& object, int count, double aperture_m, double span_m) {
+                                        const Superquadric& object, int count, double aperture_m, double span_m,
+                                        const std::function<bool(const Matrix3d&)>& weight_in_grip) {
   struct Scored {
     Matrix3d r;
     double score;
     bool fits;
     bool closes;
+    bool weighs;
   };
   std::vector<Scored> all;
   auto score = [&](const Matrix3d& r) {
@@ -502,7 +557,8 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
           root_triad << u, v, u.cross(v);
           const Matrix3d r = root_triad * hand_triad.transpose();
           all.push_back({r, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
-                         span_m <= 0.0 || SuperquadricWidth(object, r * hand.closing_axis_hand) <= span_m});
+                         span_m <= 0.0 || SuperquadricWidth(object, r * hand.closing_axis_hand) <= span_m,
+                         weight_in_grip(r)});
         }
       }
     }
@@ -513,6 +569,8 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
     // only those inside every cone: 120 of 200 (sq-eval batch --count 200 --objects random --robot).
     const bool ca = a.closes && a.score >= -0.3, cb = b.closes && b.score >= -0.3;
     if (ca != cb) return ca;
+    const bool wa = a.weighs && a.score >= -0.3, wb = b.weighs && b.score >= -0.3;
+    if (wa != wb) return wa;
     const bool pa = a.fits && a.score >= -0.3, pb = b.fits && b.score >= -0.3;
     if (pa != pb) return pa;
     return a.score > b.score;
@@ -547,6 +605,7 @@ struct StartOutcome {
   double width_m = kInf;                // the model's width along the palm normal
   double closing_width_m = kInf;        // ... along the closing axis
   double pregrasp_clearance_m = -kInf;  // PregraspClearance
+  std::optional<bool> weight_in_grip;   // WeightInGrip
 };
 
 double SurfaceCost(const HandProblem& p, const Matrix3d& r, const Vector3d& t) {
@@ -646,30 +705,29 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
 
   const double span = ClosingSpan(hand, o);
   const std::vector<Matrix3d> starts =
-      StartOrientations(hand, p.cones, object, o.starts.count, o.hand.aperture_m, span);
+      StartOrientations(hand, p.cones, object, o.starts.count, o.hand.aperture_m, span, [&](const Matrix3d& r) {
+        return WeightInGrip(object, table, hand, o, r, StartPosition(hand, object, r)).value_or(true);
+      });
   std::vector<StartOutcome> outcomes;
   int best = -1;
-  auto fits = [&](const StartOutcome& a) { return o.hand.aperture_m <= 0.0 || a.width_m <= o.hand.aperture_m; };
-  auto closes = [&](const StartOutcome& a) { return span <= 0.0 || a.closing_width_m <= span; };
   const std::vector<Vector3d> open_hand = OpenHandPoints(hand);
-  auto clear = [&](const StartOutcome& a) {
-    return o.hand.pregrasp_clearance_m < 0.0 || a.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
+  // Within a hand the cost is the objective the start minimised.
+  auto key = [&](const StartOutcome& a) {
+    GraspMeasures m;
+    m.violation = a.violation;
+    m.reachable = (a.reach && a.reach->reachable) || !o.reachability.check;
+    m.width_m = a.width_m;
+    m.closing_width_m = a.closing_width_m;
+    m.pregrasp_clearance_m = a.pregrasp_clearance_m;
+    m.weight_in_grip = a.weight_in_grip;
+    m.cost = a.cost;
+    return PreferenceKey(m, o, span);
   };
-  auto better = [&](const StartOutcome& a, const StartOutcome& b) {
-    // Feasible first, then reachable, then within the closing span, then a clear pregrasp, then the
-    // aperture, then lower cost.
-    const bool fa = a.violation <= o.solver.feasibility_tolerance, fb = b.violation <= o.solver.feasibility_tolerance;
-    if (fa != fb) return fa;
-    if (!fa) return a.violation < b.violation;
-    const bool ra = a.reach && a.reach->reachable, rb = b.reach && b.reach->reachable;
-    if (ra != rb) return ra;
-    const bool sa = closes(a), sb = closes(b);
-    if (sa != sb) return sa;
-    const bool pa = clear(a), pb = clear(b);
-    if (pa != pb) return pa;
-    const bool wa = fits(a), wb = fits(b);
-    if (wa != wb) return wa;
-    return a.cost < b.cost;
+  // Every preference but the cost met: this start ends the search (GraspStartOptions::stop_after_reachable).
+  auto preferred = [&](const StartOutcome& a) {
+    const auto k = key(a);
+    return std::get<0>(k) == 0 && std::get<2>(k) == 0 && std::get<4>(k) == 0 && std::get<5>(k) == 0 &&
+           std::get<6>(k) == 0;
   };
   std::vector<int> iterations;
   int reachable_found = 0;
@@ -703,9 +761,10 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     out.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
     out.closing_width_m = SuperquadricWidth(object, out.r * hand.closing_axis_hand);
     out.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
+    out.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
     outcomes.push_back(out);
-    if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
-    if (out.reach && out.reach->reachable && closes(out) && clear(out) && ++reachable_found >= o.starts.stop_after_reachable &&
+    if (best < 0 || key(out) < key(outcomes[best])) best = static_cast<int>(s);
+    if (out.reach && out.reach->reachable && preferred(out) && ++reachable_found >= o.starts.stop_after_reachable &&
         o.starts.stop_after_reachable > 0)
       break;
   }
@@ -744,6 +803,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.root_from_pregrasp = c.root_from_hand;
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
   c.pregrasp_clearance_m = b.pregrasp_clearance_m;
+  c.weight_in_grip = b.weight_in_grip;
   const double near_limit_rad = std::max(o.reachability.ik.joint_limit_margin_rad, 1e-9);
   if (c.reach) {
     c.joints_near_limit = JointsNearLimits(hand.arm, c.reach->joints_rad, near_limit_rad);
@@ -932,13 +992,19 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     g.view_angle_rad = std::acos(std::clamp((g.root_from_hand.linear() * chosen[i]->palm_normal_hand).dot(*view), -1.0, 1.0));
   }
 
+  // Among the hands the cost is Eq. 3's (the objectives differ by each hand's centring term).
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
-    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.reachability.check ? 0 : 1,
-                           view && !g.view_aligned ? 1 : 0,
-                           g.closing_span_m > 0.0 && g.closing_width_m > g.closing_span_m ? 1 : 0,
-                           o.hand.pregrasp_clearance_m >= 0.0 && g.pregrasp_clearance_m < o.hand.pregrasp_clearance_m ? 1 : 0,
-                           o.hand.aperture_m > 0.0 && g.width_m > o.hand.aperture_m ? 1 : 0, g.cost);
+    GraspMeasures m;
+    m.violation = g.feasible ? 0.0 : kInf;
+    m.reachable = (g.reach && g.reach->reachable) || !o.reachability.check;
+    m.view_aligned = !view || g.view_aligned;
+    m.width_m = g.width_m;
+    m.closing_width_m = g.closing_width_m;
+    m.pregrasp_clearance_m = g.pregrasp_clearance_m;
+    m.weight_in_grip = g.weight_in_grip;
+    m.cost = g.cost;
+    return PreferenceKey(m, o, g.closing_span_m);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -1003,6 +1069,7 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     const Isometry3d pre = input_from_root * c.root_from_pregrasp;
     g["pregrasp"] = PoseJson(pre);
     g["pregrasp"]["clearance_m"] = Finite(c.pregrasp_clearance_m);
+    if (c.weight_in_grip) g["weight_in_grip"] = *c.weight_in_grip;
     if (c.pregrasp_reach)
       g["pregrasp"]["reachability"] = ReachabilityJson(*c.pregrasp_reach, c.joint_names, c.pregrasp_joints_near_limit);
     g["cost"] = Finite(c.cost);

@@ -96,6 +96,49 @@ Status ParseChain(const YAML::Node& n, const std::string& path, DhChain* chain) 
   return Status::Ok();
 }
 
+// The grip box of hand_model's digits (HandDescription::grip_min_palm): across the closing axis
+// between the digits' bases, across the palm over their bases and radii (a jaw: its half width),
+// along the palm normal from the palm out to the farthest a digit reaches (its base plus its
+// phalanges' length, or a jaw's length along its direction). The rest of hand_model is the
+// simulator's (sq/sim/hand_model.h), which checks it.
+Status ParseGrip(const YAML::Node& model, const std::string& path, HandDescription* hand) {
+  const YAML::Node digits = model.IsMap() ? model["digits"] : YAML::Node();
+  if (!digits || !digits.IsSequence() || digits.size() == 0)
+    return InvalidInput(Join(path, "digits") + ": expected a list of digits");
+  Vector3d lo = Vector3d::Constant(1e9), hi = Vector3d::Constant(-1e9);
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    const YAML::Node d = digits[i];
+    const std::string p = Join(path, "digits") + "[" + std::to_string(i) + "]";
+    SQ_RETURN_IF_ERROR(Require(d, "base", p));
+    Vector3d base;
+    SQ_ASSIGN_OR_RETURN(base, Numbers(d["base"], 3, Join(p, "base")));
+    const bool slide = d["joint"] && d["joint"].IsScalar() && d["joint"].Scalar() == "slide";
+    const char* across_key = slide ? "half_width" : "radius";
+    double across = slide ? 0.01 : 0.007, length = 0.0;
+    if (d[across_key]) SQ_ASSIGN_OR_RETURN(across, Number(d[across_key], Join(p, across_key)));
+    if (slide) {
+      SQ_RETURN_IF_ERROR(Require(d, "length", p));
+      SQ_RETURN_IF_ERROR(Require(d, "direction", p));
+      Vector3d dir;
+      SQ_ASSIGN_OR_RETURN(dir, UnitVector(d["direction"], Join(p, "direction")));
+      double l = 0.0;
+      SQ_ASSIGN_OR_RETURN(l, Number(d["length"], Join(p, "length")));
+      length = l * std::abs(dir.z());
+    } else {
+      SQ_RETURN_IF_ERROR(Require(d, "phalanges", p));
+      Eigen::VectorXd ph;
+      SQ_ASSIGN_OR_RETURN(ph, Numbers(d["phalanges"], 0, Join(p, "phalanges")));
+      length = ph.sum();
+    }
+    lo = lo.cwiseMin(Vector3d(base.x(), base.y() - across, 0.0));
+    hi = hi.cwiseMax(Vector3d(base.x(), base.y() + across, base.z() + length));
+  }
+  hand->grip_min_palm = lo;
+  hand->grip_max_palm = hi;
+  hand->has_grip = true;
+  return Status::Ok();
+}
+
 Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* hand) {
   if (!n.IsMap()) return InvalidInput(path + ": expected a map");
   for (const char* key : {"ellipsoid", "palm_normal", "points", "workspace", "arm"})
@@ -181,6 +224,7 @@ Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* 
     if (!(hand->max_aperture_m > 0.0) || !std::isfinite(hand->max_aperture_m))
       return InvalidInput(Join(path, "max_aperture_m") + ": expected a width > 0 [m]");
   }
+  if (n["hand_model"]) SQ_RETURN_IF_ERROR(ParseGrip(n["hand_model"], Join(path, "hand_model"), hand));
   SQ_RETURN_IF_ERROR(ParseChain(n["arm"], Join(path, "arm"), &hand->arm));
   return Status::Ok();
 }

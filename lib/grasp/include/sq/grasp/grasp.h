@@ -76,6 +76,14 @@ struct GraspHandOptions {
   // reachable start whose pregrasp is not clear does not end the starts. Negative: off; none for a
   // hand without table_points. 0.008: the open digits' largest radius (hand_model).
   double pregrasp_clearance_m = 0.008;
+  // The object's weight within the grip: the line through the model's centre along the table's
+  // normal (gravity's line of action) passes through the box the closed digits enclose (robot file:
+  // hand_model; HandDescription::grip_min_palm), so that the lifted object does not turn about the
+  // grip. A preference after the pregrasp clearance (starts, choice within a hand, `best`), and a
+  // reachable start without it does not end the starts. Off without a table or a hand_model. Not
+  // off: the chain's cereal_box/3,5 and YcbCrackerBox/6, held by the narrow side with the centre
+  // 0.09-0.11 m out, slipped in sq-eval simulate; held from above they lift.
+  bool weight_in_grip = true;
   // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m],
   // >= 0: room for the model's error, since the palm is checked against the true shape.
   // Not 0.01: on sq-fit's models of partial views it left the palm inside the true shape in 3-6 %
@@ -214,6 +222,9 @@ struct GraspCandidate {
   // The least clearance of the open hand's points at the pregrasp from the model (radial) and the
   // table (GraspHandOptions::pregrasp_clearance_m) [m]; inf without table_points.
   double pregrasp_clearance_m = 0.0;
+  // Whether gravity's line through the model's centre passes through the grip box
+  // (GraspHandOptions::weight_in_grip); unset when not evaluated (option off, no table, no grip).
+  std::optional<bool> weight_in_grip;
   double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
@@ -266,7 +277,9 @@ struct GraspResult {
 
 // Grasps for `hands` (names in the robot file) on `object` (root frame) standing on `table_root`
 // (required when robot.table_required). `best`: feasible and reachable first, then (with a
-// viewpoint) view-aligned, then lowest cost.
+// viewpoint) view-aligned, then the preferences of GraspHandOptions (closing span, pregrasp
+// clearance, weight in the grip, aperture), then lowest cost: the order the starts of a hand are
+// chosen by too (docs/method.md 4.5).
 GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
                           const RobotDescription& robot, const std::vector<std::string>& hands,
                           const GraspOptions& options);

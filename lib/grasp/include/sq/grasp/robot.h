@@ -55,6 +55,12 @@ struct HandDescription {
   // [m] (robot file: closing_axis, max_aperture_m); max_aperture_m 0: not declared.
   Vector3d closing_axis_hand = Vector3d::UnitX();
   double max_aperture_m = 0.0;
+  // The box the closed digits enclose, in the palm frame of hand_model (x the hand's x, z the palm
+  // normal, y = z x x) [m]: between the digits' bases along x, over their bases and radii along y,
+  // from the palm out to the farthest digit's reach along z (robot file: hand_model.digits). Read
+  // only for GraspHandOptions::weight_in_grip; has_grip false without a hand_model.
+  bool has_grip = false;
+  Vector3d grip_min_palm = Vector3d::Zero(), grip_max_palm = Vector3d::Zero();
   DhChain arm;  // root_from_hand(q)
 };
 
