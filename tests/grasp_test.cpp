@@ -398,8 +398,16 @@ TEST(Grasp, ClosesAcrossAWidthWithinTheClosingSpanOrTheAperture) {
       ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable) << yaw;
       const HandDescription& hand = *robot.FindHand(g.hand);
       const Vector3d n = g.root_from_hand.linear() * (span ? hand.closing_axis_hand : hand.palm_normal_hand);
+      // The closing width: of the surface within the grip box's span across the palm (y +-0.023 m)
+      // and along the palm normal (0..0.074 m; robot/icub.yaml hand_model).
+      const Vector3d across = g.root_from_hand.linear() * hand.palm_normal_hand.cross(Vector3d::UnitX());
+      const Vector3d normal = g.root_from_hand.linear() * hand.palm_normal_hand;
       double lo = 1e9, hi = -1e9;
-      for (const Vector3d& p : SampleSurfaceUniform(box, 4000, 3)) lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
+      for (const Vector3d& p : SampleSurfaceUniform(box, 4000, 3)) {
+        const Vector3d d = p - g.root_from_hand.translation();
+        if (span && (std::abs(across.dot(d)) > 0.023 || normal.dot(d) < 0.0 || normal.dot(d) > 0.074)) continue;
+        lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
+      }
       EXPECT_LE(hi - lo, span ? 0.11 : 0.09) << yaw;
       EXPECT_NEAR(span ? g.closing_width_m : g.width_m, hi - lo, 0.003) << yaw;
       EXPECT_NEAR(g.max_aperture_m, 0.12, 1e-12);
@@ -493,6 +501,42 @@ TEST(Grasp, WeightOfTheObjectWithinTheGrip) {
   EXPECT_LE(g.closing_width_m, g.closing_span_m);
   const Vector3d n = g.root_from_hand.linear() * robot.FindHand(g.hand)->palm_normal_hand;
   EXPECT_LT(n.dot(table.normal), -0.98);  // the palm faces down onto the box's top
+}
+
+// sq-fit's model of the cereal box standing on its 19 x 6 cm end, 8 cm thick where the truth is 6
+// (the chain's scene cereal_box/8). Held from above, the cones tilt the palm 5-8 degrees, which puts
+// the box's 0.24 m height into the whole model's width along the closing axis (above the 0.11 m
+// span); the digits close on the part within the grip box, which fits: the chosen grasp closes
+// across it, measured here on 20,000 surface samples.
+TEST(Grasp, ClosingWidthIsThePartWithinTheGrip) {
+  const RobotDescription robot = Icub();
+  Superquadric box;
+  box.size = Vector3d(0.04079882709926106, 0.11983218331595291, 0.09403327800079969);
+  box.epsilon = Eigen::Vector2d(0.10522429949767745, 0.10811406895857587);
+  box.rotation << 0.7814384132140582, -0.002718801480974198, -0.6239764534595857, 0.6239823180276302,
+      0.002971445842185727, 0.7814328104824324, -0.0002704484441671986, -0.9999918892811652, 0.004018485974224384;
+  box.rotation = NearestRotation(box.rotation);
+  box.center = Vector3d(-0.2804065580409966, -0.010565278212503058, -0.06980395358477326);
+  const Plane table{Vector3d(0.0011295868211499394, 0.00023228341671912021, 0.9999993350387928).normalized(),
+                    0.1901971233064894};
+  const GraspResult r = ComputeGrasps(box, table, robot, {"right", "left"}, GraspOptions{});
+  ASSERT_GE(r.best, 0) << r.message;
+  const GraspCandidate& g = r.grasps[r.best];
+  ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable);
+  EXPECT_LE(g.closing_width_m, g.closing_span_m);
+  EXPECT_GT(SuperquadricWidth(box, g.closing_axis_root), 0.11);
+  const HandDescription& hand = *robot.FindHand(g.hand);
+  Matrix3d palm;
+  palm << Vector3d::UnitX(), hand.palm_normal_hand.cross(Vector3d::UnitX()), hand.palm_normal_hand;
+  const Matrix3d from_root = (g.root_from_hand.linear() * palm).transpose();
+  double lo = 1e9, hi = -1e9;
+  for (const Vector3d& p : SampleSurfaceUniform(box, 20000, 5)) {
+    const Vector3d q = from_root * (p - g.root_from_hand.translation());
+    if (std::abs(q.y()) > 0.023 || q.z() < 0.0 || q.z() > 0.074) continue;
+    lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+  }
+  EXPECT_NEAR(g.closing_width_m, hi - lo, 0.004);
+  EXPECT_LT(hi - lo, 0.11);
 }
 
 // The robot file's table_points (the open digits' tips) stay table.margin_m above the table on the

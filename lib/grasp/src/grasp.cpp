@@ -468,6 +468,51 @@ std::optional<bool> WeightInGrip(const Superquadric& object, const std::optional
   return s_lo <= s_hi;
 }
 
+// Points on the model's surface for ClosingWidth: a grid of n x n cell centres on each face of its
+// box, projected radially onto the surface (as MeshSuperquadric's vertices), world frame.
+std::vector<Vector3d> SurfaceGrid(const Superquadric& object, int n) {
+  std::vector<Vector3d> out;
+  out.reserve(6 * n * n);
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int sign : {-1, 1}) {
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          Vector3d u;
+          u[axis] = sign;
+          u[(axis + 1) % 3] = -1.0 + (2.0 * i + 1.0) / n;
+          u[(axis + 2) % 3] = -1.0 + (2.0 * j + 1.0) / n;
+          out.push_back(object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, u.cwiseProduct(object.size))));
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// The model's width along the hand's closing axis at the hand pose (r, t): with a grip box
+// (HandDescription::grip_min_palm), the extent along x of the surface points (SurfaceGrid) that lie
+// within the box's span across the palm and along the normal, where the digits close (inf when none
+// does); without one, or without points, the whole model's (SuperquadricWidth).
+double ClosingWidth(const Superquadric& object, const std::vector<Vector3d>& surface, const HandDescription& hand,
+                    const Matrix3d& r, const Vector3d& t) {
+  if (!hand.has_grip || surface.empty()) return SuperquadricWidth(object, r * hand.closing_axis_hand);
+  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
+  Matrix3d hand_from_palm;
+  hand_from_palm << x, n.cross(x), n;
+  const Matrix3d palm_from_root = (r * hand_from_palm).transpose();
+  const Vector3d axis = hand_from_palm.transpose() * hand.closing_axis_hand;
+  double lo = kInf, hi = -kInf;
+  for (const Vector3d& p : surface) {
+    const Vector3d q = palm_from_root * (p - t);
+    if (q.y() < hand.grip_min_palm.y() || q.y() > hand.grip_max_palm.y() || q.z() < hand.grip_min_palm.z() ||
+        q.z() > hand.grip_max_palm.z())
+      continue;
+    lo = std::min(lo, axis.dot(q));
+    hi = std::max(hi, axis.dot(q));
+  }
+  return hi >= lo ? hi - lo : kInf;
+}
+
 // What the preference order reads of one solved pose: a start within a hand or a hand's candidate.
 struct GraspMeasures {
   double violation = kInf;  // the largest constraint or bound violation
@@ -525,6 +570,7 @@ double PregraspClearance(const Superquadric& object, const std::optional<Plane>&
 // StartPosition), as in PreferenceKey.
 std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
                                         const Superquadric& object, int count, double aperture_m, double span_m,
+                                        const std::function<double(const Matrix3d&)>& closing_width,
                                         const std::function<bool(const Matrix3d&)>& weight_in_grip) {
   struct Scored {
     Matrix3d r;
@@ -557,7 +603,7 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
           root_triad << u, v, u.cross(v);
           const Matrix3d r = root_triad * hand_triad.transpose();
           all.push_back({r, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
-                         span_m <= 0.0 || SuperquadricWidth(object, r * hand.closing_axis_hand) <= span_m,
+                         span_m <= 0.0 || closing_width(r) <= span_m,
                          weight_in_grip(r)});
         }
       }
@@ -704,10 +750,14 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Matrix3d e = hand.hand_from_ellipsoid;
 
   const double span = ClosingSpan(hand, o);
+  const std::vector<Vector3d> surface = span > 0.0 && hand.has_grip ? SurfaceGrid(object, 16) : std::vector<Vector3d>{};
   const std::vector<Matrix3d> starts =
-      StartOrientations(hand, p.cones, object, o.starts.count, o.hand.aperture_m, span, [&](const Matrix3d& r) {
-        return WeightInGrip(object, table, hand, o, r, StartPosition(hand, object, r)).value_or(true);
-      });
+      StartOrientations(
+          hand, p.cones, object, o.starts.count, o.hand.aperture_m, span,
+          [&](const Matrix3d& r) { return ClosingWidth(object, surface, hand, r, StartPosition(hand, object, r)); },
+          [&](const Matrix3d& r) {
+            return WeightInGrip(object, table, hand, o, r, StartPosition(hand, object, r)).value_or(true);
+          });
   std::vector<StartOutcome> outcomes;
   int best = -1;
   const std::vector<Vector3d> open_hand = OpenHandPoints(hand);
@@ -759,7 +809,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
       }
     }
     out.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
-    out.closing_width_m = SuperquadricWidth(object, out.r * hand.closing_axis_hand);
+    out.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
     out.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
     out.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
     outcomes.push_back(out);

@@ -63,7 +63,12 @@ struct GraspHandOptions {
   // fits come first (before the aperture above), within a hand and for `best` a fitting candidate
   // wins over a non-fitting one of the same feasibility and reachability (before the aperture), and
   // a reachable start that does not fit does not count towards GraspStartOptions::
-  // stop_after_reachable. Off for a hand whose robot file declares no closing axis.
+  // stop_after_reachable. Off for a hand whose robot file declares no closing axis. With a
+  // hand_model the width is that of the model's part the digits close on: its surface within the
+  // grip box's span across the palm and out along the normal (HandDescription::grip_min_palm). Not
+  // the whole model's: a palm tilted 5-8 degrees by the cones on a 0.24 m tall box added 20-30 mm
+  // of the box's height to it, and the chain's cereal_box/8 and YcbCrackerBox/3,5 had no start left
+  // within the span.
   bool closing_span = true;
   // Room for the model's error within the span [m], >= 0. 0.01: about the width error of sq-fit's
   // models at 2 mm noise on the seen side.
@@ -230,7 +235,7 @@ struct GraspCandidate {
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
   double width_m = 0.0;          // the model's width along the palm normal [m]
   // The hand's closing axis as posed (root frame, unit; robot file: closing_axis), the model's width
-  // along it [m], the most that may be (max_aperture_m - closing_margin_m; 0 when the hand has no
+  // along it [m] (within the grip box with a hand_model: GraspHandOptions::closing_span), the most that may be (max_aperture_m - closing_margin_m; 0 when the hand has no
   // span or closing_span is off) and the robot file's max_aperture_m (0: not declared).
   Vector3d closing_axis_root = Vector3d::UnitX();
   double closing_width_m = 0.0;
