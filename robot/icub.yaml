@@ -51,6 +51,8 @@ hands:
     # Humanoids 2010); the lengths, ranges and efforts below are assumed at that scale, not measured.
     # Index, middle and the coupled ring-little pair curl towards the palm normal from the palm's
     # distal edge; the thumb opposes them from the proximal edge with their summed effort.
+    # sq-grasp reads the box the closed digits enclose from it (x +-0.037, y +-0.023, z 0..0.074:
+    # docs/method.md 4.5, the closing width and the weight within the grip).
     hand_model: &icub_hand_model
       palm: {size: [0.03, 0.025, 0.01], center: [0, 0, -0.01]}   # half extents [m]; surface at z = 0
       mass_kg: 0.2
