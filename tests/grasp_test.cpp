@@ -203,7 +203,9 @@ TEST(Grasp, PregraspIkAndJointsNearLimits) {
   EXPECT_GE(reachable[1], reachable[0]);
   EXPECT_LT(near[1], near[0]);
   EXPECT_LE(worst_error[1], std::max(worst_error[0], IkOptions{}.position_tolerance_m));
-  EXPECT_GE(pregrasp_reachable, reachable[1] * 8 / 10);
+  // Not 8 / 10: the weight-in-grip and digits-sweep preferences choose more grasps from above, whose
+  // pregrasp (7.5 cm back along x) the arm reaches less often: 15 of 20 here; pregrasp reach is not ranked.
+  EXPECT_GE(pregrasp_reachable, reachable[1] * 3 / 4);
 }
 
 // CheckGrasp's checks on grasps computed on models FITTED (sq-fit's library, the scene's table as
@@ -398,8 +400,16 @@ TEST(Grasp, ClosesAcrossAWidthWithinTheClosingSpanOrTheAperture) {
       ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable) << yaw;
       const HandDescription& hand = *robot.FindHand(g.hand);
       const Vector3d n = g.root_from_hand.linear() * (span ? hand.closing_axis_hand : hand.palm_normal_hand);
+      // The closing width: of the surface within the grip box's span across the palm (y +-0.023 m)
+      // and along the palm normal (0..0.074 m; robot/icub.yaml hand_model).
+      const Vector3d across = g.root_from_hand.linear() * hand.palm_normal_hand.cross(Vector3d::UnitX());
+      const Vector3d normal = g.root_from_hand.linear() * hand.palm_normal_hand;
       double lo = 1e9, hi = -1e9;
-      for (const Vector3d& p : SampleSurfaceUniform(box, 4000, 3)) lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
+      for (const Vector3d& p : SampleSurfaceUniform(box, 4000, 3)) {
+        const Vector3d d = p - g.root_from_hand.translation();
+        if (span && (std::abs(across.dot(d)) > 0.023 || normal.dot(d) < 0.0 || normal.dot(d) > 0.074)) continue;
+        lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
+      }
       EXPECT_LE(hi - lo, span ? 0.11 : 0.09) << yaw;
       EXPECT_NEAR(span ? g.closing_width_m : g.width_m, hi - lo, 0.003) << yaw;
       EXPECT_NEAR(g.max_aperture_m, 0.12, 1e-12);
@@ -475,6 +485,93 @@ TEST(Grasp, StartsGoOnPastAStartOutsideTheAperture) {
   ASSERT_GE(f.best, 0) << f.message;
   EXPECT_EQ(f.grasps[0].starts_tried, 1);
   EXPECT_NEAR(f.grasps[0].width_m, 0.103, 0.002);
+}
+
+// sq-fit's model of the cereal box standing on its 19 x 6 cm end (true 0.19 x 0.06 x 0.24 m; the
+// chain's scene cereal_box/5): without the weight-in-grip preference the chosen grasp holds the box
+// by its narrow side with the model's centre 0.11 m out along the palm normal, beyond the digits'
+// 0.074 m (sq-eval simulate: it slips); with it the chosen hand holds it from above, gravity's line
+// through the centre crossing the grip box of the robot file's hand_model.
+TEST(Grasp, WeightOfTheObjectWithinTheGrip) {
+  const RobotDescription robot = Icub();
+  Superquadric box;
+  box.size = Vector3d(0.1193874026501303, 0.094535915016847, 0.029096017020869943);
+  box.epsilon = Eigen::Vector2d(0.13346793194591927, 0.1);
+  box.rotation << -0.002450376795261222, -0.05530963607713779, -0.9984662437010958, 0.006916885871175591,
+      -0.9984462932646648, 0.055291555918567936, -0.9999730758092472, -0.006770791908305124, 0.0028291400686521473;
+  box.rotation = NearestRotation(box.rotation);
+  box.center = Vector3d(-0.3172787361377993, -0.00529916389568701, -0.06982895618134011);
+  const Plane table{Vector3d(0.0021539041723767, 0.00011990561297516699, 0.9999976731570229).normalized(),
+                    0.19038617567869165};
+  // Where gravity's line through the centre crosses the grip box (palm frame: x, n x x, n; the
+  // box from robot/icub.yaml: bases at x = +-0.037, y = +-0.016 plus radii 0.007, reach 0.007 + 0.067).
+  auto crosses_grip = [&](const GraspCandidate& g) {
+    const HandDescription& hand = *robot.FindHand(g.hand);
+    Matrix3d palm;
+    palm << Vector3d::UnitX(), hand.palm_normal_hand.cross(Vector3d::UnitX()), hand.palm_normal_hand;
+    const Matrix3d from_root = (g.root_from_hand.linear() * palm).transpose();
+    for (double s = -0.3; s <= 0.3; s += 1e-4) {
+      const Vector3d q = from_root * (box.center + s * table.normal - g.root_from_hand.translation());
+      if (std::abs(q.x()) <= 0.037 && std::abs(q.y()) <= 0.023 && q.z() >= 0.0 && q.z() <= 0.074) return true;
+    }
+    return false;
+  };
+  GraspOptions off;
+  off.hand.weight_in_grip = false;
+  const GraspResult before = ComputeGrasps(box, table, robot, {"right", "left"}, off);
+  ASSERT_GE(before.best, 0) << before.message;
+  const GraspCandidate& b = before.grasps[before.best];
+  EXPECT_FALSE(b.weight_in_grip.has_value());
+  const Vector3d nb = b.root_from_hand.linear() * robot.FindHand(b.hand)->palm_normal_hand;
+  EXPECT_GT(nb.dot(box.center - b.root_from_hand.translation()), 0.1);
+  EXPECT_LT(std::abs(nb.dot(table.normal)), 0.2);  // the palm normal across gravity: held by its side
+  EXPECT_FALSE(crosses_grip(b));
+  const GraspResult r = ComputeGrasps(box, table, robot, {"right", "left"}, GraspOptions{});
+  ASSERT_GE(r.best, 0) << r.message;
+  const GraspCandidate& g = r.grasps[r.best];
+  ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable);
+  ASSERT_TRUE(g.weight_in_grip.has_value());
+  EXPECT_TRUE(*g.weight_in_grip);
+  EXPECT_TRUE(crosses_grip(g));
+  EXPECT_LE(g.closing_width_m, g.closing_span_m);
+  const Vector3d n = g.root_from_hand.linear() * robot.FindHand(g.hand)->palm_normal_hand;
+  EXPECT_LT(n.dot(table.normal), -0.98);  // the palm faces down onto the box's top
+}
+
+// sq-fit's model of the cereal box standing on its 19 x 6 cm end, 8 cm thick where the truth is 6
+// (the chain's scene cereal_box/8). Held from above, the cones tilt the palm 5-8 degrees, which puts
+// the box's 0.24 m height into the whole model's width along the closing axis (above the 0.11 m
+// span); the digits close on the part within the grip box, which fits: the chosen grasp closes
+// across it, measured here on 20,000 surface samples.
+TEST(Grasp, ClosingWidthIsThePartWithinTheGrip) {
+  const RobotDescription robot = Icub();
+  Superquadric box;
+  box.size = Vector3d(0.04079882709926106, 0.11983218331595291, 0.09403327800079969);
+  box.epsilon = Eigen::Vector2d(0.10522429949767745, 0.10811406895857587);
+  box.rotation << 0.7814384132140582, -0.002718801480974198, -0.6239764534595857, 0.6239823180276302,
+      0.002971445842185727, 0.7814328104824324, -0.0002704484441671986, -0.9999918892811652, 0.004018485974224384;
+  box.rotation = NearestRotation(box.rotation);
+  box.center = Vector3d(-0.2804065580409966, -0.010565278212503058, -0.06980395358477326);
+  const Plane table{Vector3d(0.0011295868211499394, 0.00023228341671912021, 0.9999993350387928).normalized(),
+                    0.1901971233064894};
+  const GraspResult r = ComputeGrasps(box, table, robot, {"right", "left"}, GraspOptions{});
+  ASSERT_GE(r.best, 0) << r.message;
+  const GraspCandidate& g = r.grasps[r.best];
+  ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable);
+  EXPECT_LE(g.closing_width_m, g.closing_span_m);
+  EXPECT_GT(SuperquadricWidth(box, g.closing_axis_root), 0.11);
+  const HandDescription& hand = *robot.FindHand(g.hand);
+  Matrix3d palm;
+  palm << Vector3d::UnitX(), hand.palm_normal_hand.cross(Vector3d::UnitX()), hand.palm_normal_hand;
+  const Matrix3d from_root = (g.root_from_hand.linear() * palm).transpose();
+  double lo = 1e9, hi = -1e9;
+  for (const Vector3d& p : SampleSurfaceUniform(box, 20000, 5)) {
+    const Vector3d q = from_root * (p - g.root_from_hand.translation());
+    if (std::abs(q.y()) > 0.023 || q.z() < 0.0 || q.z() > 0.074) continue;
+    lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
+  }
+  EXPECT_NEAR(g.closing_width_m, hi - lo, 0.004);
+  EXPECT_LT(hi - lo, 0.11);
 }
 
 // The robot file's table_points (the open digits' tips) stay table.margin_m above the table on the

@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <limits>
+#include <tuple>
 
 #include <coin/IpIpoptApplication.hpp>
 #include <coin/IpSolveStatistics.hpp>
@@ -441,6 +443,104 @@ double ClosingSpan(const HandDescription& hand, const GraspOptions& o) {
   return std::max(hand.max_aperture_m - o.hand.closing_margin_m, 1e-6);
 }
 
+// Whether gravity's line through the model's centre (along the table's normal) passes through the
+// hand's grip box at the hand pose (r, t) (GraspHandOptions::weight_in_grip): a slab test in the
+// palm frame of hand_model (x the hand's x, z the palm normal). Unset when not evaluated.
+std::optional<bool> WeightInGrip(const Superquadric& object, const std::optional<Plane>& table,
+                                 const HandDescription& hand, const GraspOptions& o, const Matrix3d& r, const Vector3d& t) {
+  if (!o.hand.weight_in_grip || !table || !hand.has_grip) return std::nullopt;
+  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
+  Matrix3d hand_from_palm;
+  hand_from_palm << x, n.cross(x), n;
+  const Matrix3d palm_from_root = (r * hand_from_palm).transpose();
+  const Vector3d c = palm_from_root * (object.center - t), g = palm_from_root * table->normal;
+  double s_lo = -kInf, s_hi = kInf;
+  for (int i = 0; i < 3; ++i) {
+    const double lo = hand.grip_min_palm[i], hi = hand.grip_max_palm[i];
+    if (std::abs(g[i]) < 1e-12) {
+      if (c[i] < lo || c[i] > hi) return false;
+      continue;
+    }
+    const double a = (lo - c[i]) / g[i], b = (hi - c[i]) / g[i];
+    s_lo = std::max(s_lo, std::min(a, b));
+    s_hi = std::min(s_hi, std::max(a, b));
+  }
+  return s_lo <= s_hi;
+}
+
+// Points on the model's surface for ClosingWidth: a grid of n x n cell centres on each face of its
+// box, projected radially onto the surface (as MeshSuperquadric's vertices), world frame.
+std::vector<Vector3d> SurfaceGrid(const Superquadric& object, int n) {
+  std::vector<Vector3d> out;
+  out.reserve(6 * n * n);
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int sign : {-1, 1}) {
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          Vector3d u;
+          u[axis] = sign;
+          u[(axis + 1) % 3] = -1.0 + (2.0 * i + 1.0) / n;
+          u[(axis + 2) % 3] = -1.0 + (2.0 * j + 1.0) / n;
+          out.push_back(object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, u.cwiseProduct(object.size))));
+        }
+      }
+    }
+  }
+  return out;
+}
+
+// The model's width along the hand's closing axis at the hand pose (r, t): with a grip box
+// (HandDescription::grip_min_palm), the extent along x of the surface points (SurfaceGrid) that lie
+// within the box's span across the palm and along the normal, where the digits close (inf when none
+// does); without one, or without points, the whole model's (SuperquadricWidth).
+double ClosingWidth(const Superquadric& object, const std::vector<Vector3d>& surface, const HandDescription& hand,
+                    const Matrix3d& r, const Vector3d& t) {
+  if (!hand.has_grip || surface.empty()) return SuperquadricWidth(object, r * hand.closing_axis_hand);
+  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
+  Matrix3d hand_from_palm;
+  hand_from_palm << x, n.cross(x), n;
+  const Matrix3d palm_from_root = (r * hand_from_palm).transpose();
+  const Vector3d axis = hand_from_palm.transpose() * hand.closing_axis_hand;
+  double lo = kInf, hi = -kInf;
+  for (const Vector3d& p : surface) {
+    const Vector3d q = palm_from_root * (p - t);
+    if (q.y() < hand.grip_min_palm.y() || q.y() > hand.grip_max_palm.y() || q.z() < hand.grip_min_palm.z() ||
+        q.z() > hand.grip_max_palm.z())
+      continue;
+    lo = std::min(lo, axis.dot(q));
+    hi = std::max(hi, axis.dot(q));
+  }
+  return hi >= lo ? hi - lo : kInf;
+}
+
+// What the preference order reads of one solved pose: a start within a hand or a hand's candidate.
+struct GraspMeasures {
+  double violation = kInf;  // the largest constraint or bound violation
+  bool reachable = false;   // the arm's IK reached it (true when reachability is not checked)
+  bool view_aligned = true;
+  double width_m = kInf, closing_width_m = kInf, pregrasp_clearance_m = -kInf;
+  std::optional<bool> weight_in_grip;
+  double closing_table_fraction = 1.0;
+  double cost = kInf;
+};
+
+// The one preference order of grasps, for the starts of a hand (SolveHand) and for `best` among
+// the hands (ComputeGrasps), compared lexicographically, smaller first: feasible (else the smaller
+// violation), reachable, view-aligned, within the closing span (span_m: ClosingSpan), a clear
+// pregrasp, the weight within the grip, within the aperture, the digits' sweep clear of the table,
+// then the lower cost.
+std::tuple<int, double, int, int, int, int, int, int, int, double> PreferenceKey(const GraspMeasures& m, const GraspOptions& o,
+                                                                          double span_m) {
+  const bool feasible = m.violation <= o.solver.feasibility_tolerance;
+  const bool closes = span_m <= 0.0 || m.closing_width_m <= span_m;
+  const bool clear = o.hand.pregrasp_clearance_m < 0.0 || m.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
+  const bool fits = o.hand.aperture_m <= 0.0 || m.width_m <= o.hand.aperture_m;
+  const bool sweeps = m.closing_table_fraction >= o.hand.closing_table_fraction;
+  return std::make_tuple(feasible ? 0 : 1, feasible ? 0.0 : m.violation, m.reachable ? 0 : 1, m.view_aligned ? 0 : 1,
+                         closes ? 0 : 1, clear ? 0 : 1, m.weight_in_grip.value_or(true) ? 0 : 1, fits ? 0 : 1,
+                         sweeps ? 0 : 1, m.cost);
+}
+
 // The open hand's points in the hand frame (GraspHandOptions::pregrasp_clearance_m): every 1 cm
 // from (0, y, z) out to each table point (x, y, z), the point itself included.
 std::vector<Vector3d> OpenHandPoints(const HandDescription& hand) {
@@ -504,14 +604,19 @@ double DigitsMeetTableAt(const Superquadric& object, const std::optional<Plane>&
 // normal along another, ranked first by whether the object's width along the hand's closing axis
 // fits the closing span (span_m > 0), then whether its width along the palm normal (twice that
 // semi-axis) fits the aperture (aperture_m > 0), each only with the start near every cone, then by
-// the smallest cone slack (the start nearest to violating a cone comes last).
+// the smallest cone slack (the start nearest to violating a cone comes last). Between the span and
+// the aperture: whether `weight_in_grip` holds at the start's pose (its orientation, the palm at
+// StartPosition), as in PreferenceKey.
 std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
-                                        const Superquadric& object, int count, double aperture_m, double span_m) {
+                                        const Superquadric& object, int count, double aperture_m, double span_m,
+                                        const std::function<double(const Matrix3d&)>& closing_width,
+                                        const std::function<bool(const Matrix3d&)>& weight_in_grip) {
   struct Scored {
     Matrix3d r;
     double score;
     bool fits;
     bool closes;
+    bool weighs;
   };
   std::vector<Scored> all;
   auto score = [&](const Matrix3d& r) {
@@ -537,7 +642,8 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
           root_triad << u, v, u.cross(v);
           const Matrix3d r = root_triad * hand_triad.transpose();
           all.push_back({r, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
-                         span_m <= 0.0 || SuperquadricWidth(object, r * hand.closing_axis_hand) <= span_m});
+                         span_m <= 0.0 || closing_width(r) <= span_m,
+                         weight_in_grip(r)});
         }
       }
     }
@@ -548,6 +654,8 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
     // only those inside every cone: 120 of 200 (sq-eval batch --count 200 --objects random --robot).
     const bool ca = a.closes && a.score >= -0.3, cb = b.closes && b.score >= -0.3;
     if (ca != cb) return ca;
+    const bool wa = a.weighs && a.score >= -0.3, wb = b.weighs && b.score >= -0.3;
+    if (wa != wb) return wa;
     const bool pa = a.fits && a.score >= -0.3, pb = b.fits && b.score >= -0.3;
     if (pa != pb) return pa;
     return a.score > b.score;
@@ -583,7 +691,22 @@ struct StartOutcome {
   double closing_width_m = kInf;        // ... along the closing axis
   double pregrasp_clearance_m = -kInf;  // PregraspClearance
   double closing_table_fraction = 1.0;  // ClosingTableFraction
+  std::optional<bool> weight_in_grip;   // WeightInGrip
 };
+
+// A start's measures for PreferenceKey; within a hand the cost is the objective the start minimised.
+GraspMeasures MeasuresOf(const StartOutcome& a, const GraspOptions& o) {
+  GraspMeasures m;
+  m.violation = a.violation;
+  m.reachable = (a.reach && a.reach->reachable) || !o.reachability.check;
+  m.width_m = a.width_m;
+  m.closing_width_m = a.closing_width_m;
+  m.pregrasp_clearance_m = a.pregrasp_clearance_m;
+  m.weight_in_grip = a.weight_in_grip;
+  m.closing_table_fraction = a.closing_table_fraction;
+  m.cost = a.cost;
+  return m;
+}
 
 double SurfaceCost(const HandProblem& p, const Matrix3d& r, const Vector3d& t) {
   double f = 0.0;
@@ -681,34 +804,26 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Matrix3d e = hand.hand_from_ellipsoid;
 
   const double span = ClosingSpan(hand, o);
+  const std::vector<Vector3d> surface = span > 0.0 && hand.has_grip ? SurfaceGrid(object, 16) : std::vector<Vector3d>{};
   const std::vector<Matrix3d> starts =
-      StartOrientations(hand, p.cones, object, o.starts.count, o.hand.aperture_m, span);
+      StartOrientations(
+          hand, p.cones, object, o.starts.count, o.hand.aperture_m, span,
+          [&](const Matrix3d& r) { return ClosingWidth(object, surface, hand, r, StartPosition(hand, object, r)); },
+          [&](const Matrix3d& r) {
+            return WeightInGrip(object, table, hand, o, r, StartPosition(hand, object, r)).value_or(true);
+          });
   std::vector<StartOutcome> outcomes;
   int best = -1;
-  auto fits = [&](const StartOutcome& a) { return o.hand.aperture_m <= 0.0 || a.width_m <= o.hand.aperture_m; };
-  auto closes = [&](const StartOutcome& a) { return span <= 0.0 || a.closing_width_m <= span; };
   const std::vector<Vector3d> open_hand = OpenHandPoints(hand);
-  auto clear = [&](const StartOutcome& a) {
-    return o.hand.pregrasp_clearance_m < 0.0 || a.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
-  };
-  auto sweeps = [&](const StartOutcome& a) { return a.closing_table_fraction >= o.hand.closing_table_fraction; };
-  auto better = [&](const StartOutcome& a, const StartOutcome& b) {
-    // Feasible first, then reachable, then within the closing span, then a clear pregrasp, then the
-    // aperture, then the digits' sweep clear of the table, then lower cost.
-    const bool fa = a.violation <= o.solver.feasibility_tolerance, fb = b.violation <= o.solver.feasibility_tolerance;
-    if (fa != fb) return fa;
-    if (!fa) return a.violation < b.violation;
-    const bool ra = a.reach && a.reach->reachable, rb = b.reach && b.reach->reachable;
-    if (ra != rb) return ra;
-    const bool sa = closes(a), sb = closes(b);
-    if (sa != sb) return sa;
-    const bool pa = clear(a), pb = clear(b);
-    if (pa != pb) return pa;
-    const bool wa = fits(a), wb = fits(b);
-    if (wa != wb) return wa;
-    const bool da = sweeps(a), db = sweeps(b);
-    if (da != db) return da;
-    return a.cost < b.cost;
+  auto key = [&](const StartOutcome& a) { return PreferenceKey(MeasuresOf(a, o), o, span); };
+  // Every preference but the cost met, the aperture and the digits' sweep too: this start ends the
+  // search (GraspStartOptions::stop_after_reachable). Not without the aperture: the chain's
+  // YcbGelatinBox/5-6 stopped at a first start 0.099-0.103 m wide along the palm normal, whose digits
+  // toppled the standing box; trying on, the lowest-cost start is chosen and lifts it.
+  auto preferred = [&](const StartOutcome& a) {
+    const auto k = key(a);
+    return std::get<0>(k) == 0 && std::get<2>(k) == 0 && std::get<4>(k) == 0 && std::get<5>(k) == 0 &&
+           std::get<6>(k) == 0 && std::get<7>(k) == 0 && std::get<8>(k) == 0;
   };
   std::vector<int> iterations;
   int reachable_found = 0;
@@ -740,16 +855,13 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
       }
     }
     out.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
-    out.closing_width_m = SuperquadricWidth(object, out.r * hand.closing_axis_hand);
+    out.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
     out.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
     out.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
+    out.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
     outcomes.push_back(out);
-    if (best < 0 || better(out, outcomes[best])) best = static_cast<int>(s);
-    // A start ends the search only when it meets every preference of `better`, the aperture too: the
-    // chain's YcbGelatinBox/5-6 stopped at a first start 0.099-0.103 m wide along the palm normal,
-    // whose digits toppled the standing box; trying on, the lowest-cost start is chosen and lifts it.
-    const bool meets_all = closes(out) && clear(out) && fits(out) && sweeps(out);
-    if (out.reach && out.reach->reachable && meets_all && ++reachable_found >= o.starts.stop_after_reachable &&
+    if (best < 0 || key(out) < key(outcomes[best])) best = static_cast<int>(s);
+    if (out.reach && out.reach->reachable && preferred(out) && ++reachable_found >= o.starts.stop_after_reachable &&
         o.starts.stop_after_reachable > 0)
       break;
   }
@@ -789,6 +901,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
   c.pregrasp_clearance_m = b.pregrasp_clearance_m;
   c.closing_table_fraction = b.closing_table_fraction;
+  c.weight_in_grip = b.weight_in_grip;
   const double near_limit_rad = std::max(o.reachability.ik.joint_limit_margin_rad, 1e-9);
   if (c.reach) {
     c.joints_near_limit = JointsNearLimits(hand.arm, c.reach->joints_rad, near_limit_rad);
@@ -984,14 +1097,20 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     g.view_angle_rad = std::acos(std::clamp((g.root_from_hand.linear() * chosen[i]->palm_normal_hand).dot(*view), -1.0, 1.0));
   }
 
+  // Among the hands the cost is Eq. 3's (the objectives differ by each hand's centring term).
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
-    return std::make_tuple(g.feasible ? 0 : 1, (g.reach && g.reach->reachable) || !o.reachability.check ? 0 : 1,
-                           view && !g.view_aligned ? 1 : 0,
-                           g.closing_span_m > 0.0 && g.closing_width_m > g.closing_span_m ? 1 : 0,
-                           o.hand.pregrasp_clearance_m >= 0.0 && g.pregrasp_clearance_m < o.hand.pregrasp_clearance_m ? 1 : 0,
-                           o.hand.aperture_m > 0.0 && g.width_m > o.hand.aperture_m ? 1 : 0,
-                           g.closing_table_fraction < o.hand.closing_table_fraction ? 1 : 0, g.cost);
+    GraspMeasures m;
+    m.violation = g.feasible ? 0.0 : kInf;
+    m.reachable = (g.reach && g.reach->reachable) || !o.reachability.check;
+    m.view_aligned = !view || g.view_aligned;
+    m.width_m = g.width_m;
+    m.closing_width_m = g.closing_width_m;
+    m.pregrasp_clearance_m = g.pregrasp_clearance_m;
+    m.weight_in_grip = g.weight_in_grip;
+    m.closing_table_fraction = g.closing_table_fraction;
+    m.cost = g.cost;
+    return PreferenceKey(m, o, g.closing_span_m);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -1056,6 +1175,7 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     const Isometry3d pre = input_from_root * c.root_from_pregrasp;
     g["pregrasp"] = PoseJson(pre);
     g["pregrasp"]["clearance_m"] = Finite(c.pregrasp_clearance_m);
+    if (c.weight_in_grip) g["weight_in_grip"] = *c.weight_in_grip;
     if (c.pregrasp_reach)
       g["pregrasp"]["reachability"] = ReachabilityJson(*c.pregrasp_reach, c.joint_names, c.pregrasp_joints_near_limit);
     g["cost"] = Finite(c.cost);

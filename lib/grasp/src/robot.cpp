@@ -1,6 +1,7 @@
 #include "sq/grasp/robot.h"
 
 #include <cmath>
+#include <limits>
 
 #include <yaml-cpp/yaml.h>
 
@@ -96,6 +97,26 @@ Status ParseChain(const YAML::Node& n, const std::string& path, DhChain* chain) 
   return Status::Ok();
 }
 
+// The grip box of hand_model's digits (HandDescription::grip_min_palm): across the closing axis
+// between the digits' bases, across the palm over their bases and radii (a jaw: its half width),
+// along the palm normal from the palm out to the farthest a digit reaches (its base plus its
+// phalanges' length, or a jaw's length along its direction).
+void SetGripBox(const HandModel& model, HandDescription* hand) {
+  const double inf = std::numeric_limits<double>::infinity();
+  Vector3d lo = Vector3d::Constant(inf), hi = Vector3d::Constant(-inf);
+  for (const DigitModel& d : model.digits) {
+    const double across = d.slide ? d.half_width_m : d.radius_m;
+    double length = 0.0;
+    for (double l : d.phalanges_m) length += l;
+    if (d.slide) length *= std::abs(d.direction.z());
+    lo = lo.cwiseMin(Vector3d(d.base.x(), d.base.y() - across, 0.0));
+    hi = hi.cwiseMax(Vector3d(d.base.x(), d.base.y() + across, d.base.z() + length));
+  }
+  hand->has_grip = !model.digits.empty();
+  hand->grip_min_palm = lo;
+  hand->grip_max_palm = hi;
+}
+
 Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* hand) {
   if (!n.IsMap()) return InvalidInput(path + ": expected a map");
   for (const char* key : {"ellipsoid", "palm_normal", "points", "workspace", "arm"})
@@ -185,6 +206,7 @@ Status ParseHand(const YAML::Node& n, const std::string& path, HandDescription* 
     HandModel m;
     SQ_RETURN_IF_ERROR(ParseHandModelNode(n, path, &m));
     hand->model = m;
+    SetGripBox(m, hand);
   }
   SQ_RETURN_IF_ERROR(ParseChain(n["arm"], Join(path, "arm"), &hand->arm));
   return Status::Ok();

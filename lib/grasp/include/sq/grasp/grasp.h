@@ -63,7 +63,12 @@ struct GraspHandOptions {
   // fits come first (before the aperture above), within a hand and for `best` a fitting candidate
   // wins over a non-fitting one of the same feasibility and reachability (before the aperture), and
   // a reachable start that does not fit does not count towards GraspStartOptions::
-  // stop_after_reachable. Off for a hand whose robot file declares no closing axis.
+  // stop_after_reachable. Off for a hand whose robot file declares no closing axis. With a
+  // hand_model the width is that of the model's part the digits close on: its surface within the
+  // grip box's span across the palm and out along the normal (HandDescription::grip_min_palm). Not
+  // the whole model's: a palm tilted 5-8 degrees by the cones on a 0.24 m tall box added 20-30 mm
+  // of the box's height to it, and the chain's cereal_box/8 and YcbCrackerBox/3,5 had no start left
+  // within the span.
   bool closing_span = true;
   // Room for the model's error within the span [m], >= 0. 0.01: about the width error of sq-fit's
   // models at 2 mm noise on the seen side.
@@ -84,6 +89,14 @@ struct GraspHandOptions {
   // without hand_model. 0.15: of the chain's YcbBanana top grasps (make -C scripts sim), those whose
   // digits met the table at s <= 0.1 did not lift, those at 0.15-0.35 did.
   double closing_table_fraction = 0.15;
+  // The object's weight within the grip: the line through the model's centre along the table's
+  // normal (gravity's line of action) passes through the box the closed digits enclose (robot file:
+  // hand_model; HandDescription::grip_min_palm), so that the lifted object does not turn about the
+  // grip. A preference after the pregrasp clearance (starts, choice within a hand, `best`), and a
+  // reachable start without it does not end the starts. Off without a table or a hand_model. Not
+  // off: the chain's cereal_box/3,5 and YcbCrackerBox/6, held by the narrow side with the centre
+  // 0.09-0.11 m out, slipped in sq-eval simulate; held from above they lift.
+  bool weight_in_grip = true;
   // The palm stays outside the object by this radial clearance, |p| (1 - F^(-e1/2)) >= it [m],
   // >= 0: room for the model's error, since the palm is checked against the true shape.
   // Not 0.01: on sq-fit's models of partial views it left the palm inside the true shape in 3-6 %
@@ -226,12 +239,15 @@ struct GraspCandidate {
   // The closing fraction at which a digit's sweep first touches the table
   // (GraspHandOptions::closing_table_fraction); 1 when none does or the hand has no hand_model.
   double closing_table_fraction = 1.0;
+  // Whether gravity's line through the model's centre passes through the grip box
+  // (GraspHandOptions::weight_in_grip); unset when not evaluated (option off, no table, no grip).
+  std::optional<bool> weight_in_grip;
   double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
   double width_m = 0.0;          // the model's width along the palm normal [m]
   // The hand's closing axis as posed (root frame, unit; robot file: closing_axis), the model's width
-  // along it [m], the most that may be (max_aperture_m - closing_margin_m; 0 when the hand has no
+  // along it [m] (within the grip box with a hand_model: GraspHandOptions::closing_span), the most that may be (max_aperture_m - closing_margin_m; 0 when the hand has no
   // span or closing_span is off) and the robot file's max_aperture_m (0: not declared).
   Vector3d closing_axis_root = Vector3d::UnitX();
   double closing_width_m = 0.0;
@@ -278,7 +294,9 @@ struct GraspResult {
 
 // Grasps for `hands` (names in the robot file) on `object` (root frame) standing on `table_root`
 // (required when robot.table_required). `best`: feasible and reachable first, then (with a
-// viewpoint) view-aligned, then lowest cost.
+// viewpoint) view-aligned, then the preferences of GraspHandOptions (closing span, pregrasp
+// clearance, weight in the grip, aperture), then lowest cost: the order the starts of a hand are
+// chosen by too (docs/method.md 4.5).
 GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>& table_root,
                           const RobotDescription& robot, const std::vector<std::string>& hands,
                           const GraspOptions& options);

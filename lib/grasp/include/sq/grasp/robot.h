@@ -59,6 +59,12 @@ struct HandDescription {
   // The hand's palm and digits (robot file: hand_model), when given: the simulated hand of
   // sq-eval simulate, and the digits' closing sweep of GraspHandOptions::closing_table_fraction.
   std::optional<HandModel> model;
+  // The box the closed digits enclose, in the palm frame of hand_model (x the hand's x, z the palm
+  // normal, y = z x x) [m]: between the digits' bases along x, over their bases and radii along y,
+  // from the palm out to the farthest digit's reach along z (GripBox of `model`). Read
+  // only for GraspHandOptions::weight_in_grip; has_grip false without a hand_model.
+  bool has_grip = false;
+  Vector3d grip_min_palm = Vector3d::Zero(), grip_max_palm = Vector3d::Zero();
   DhChain arm;  // root_from_hand(q)
 };
 
