@@ -9,7 +9,7 @@
 // 10 % uniform outliers (clean surface), 10 % outliers with 2 mm noise, and 20 % and 40 %
 // uniform outliers on a clean surface (`out20`, `out40`).
 //
-// Usage: fit_accuracy_bench [seeds=tune|report|N|N-M,...] [points=200,1000,5000] [solver=ceres|ipopt]
+// Usage: fit_accuracy_bench [seeds=tune|report|N|N-M,...] [points=200,1000,5000] [solver=lm|ceres|ipopt]
 //        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [estimate=1|0] [depth_bound=1|0] [touch=1|0] [candidate_points=200] [start_e1=1] [start_e2=1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
@@ -65,7 +65,7 @@ double OutlierFraction(const std::string& cond) {
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {{"seeds", "tune"},  {"points", "200,1000,5000"},
-                                             {"solver", "ceres"}, {"cost", "fe1"},
+                                             {"solver", "lm"}, {"cost", "fe1"},
                                              {"loss", "cauchy"},  {"restarts", "1"},
                                              {"conditions", "clean,noise,outliers"}, {"verbose", "0"},
                                              {"scenes", "random"}, {"plane", "0"}};

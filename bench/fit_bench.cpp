@@ -1,6 +1,7 @@
 // Speed and peak memory of FitSuperquadric (docs/results.md, "sq-fit speed and memory"), single thread, on partial views of
 // a posed rounded box (6 x 4 x 3 cm semi-axes, 2 mm noise) with 200 / 1,000 / 5,000 / 50,000
-// points, for both solvers, with or without restarts, and with the mixture outlier model
+// points, for the three solvers (lm, the default; ceres; ipopt), with or without restarts, and
+// with the mixture outlier model
 // (`FitOptions::robust`), and with the camera known (`FitOptions::coverage.viewpoint`, the visible-coverage
 // term).
 //
@@ -96,6 +97,9 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool r
 }
 
 void BM_FitIpopt(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, true); }
+void BM_FitLm(benchmark::State& s) { RunFit(s, sq::FitSolver::kLm, true); }
+void BM_FitLmRobust(benchmark::State& s) { RunFit(s, sq::FitSolver::kLm, true, true); }
+void BM_FitLmViewpoint(benchmark::State& s) { RunFit(s, sq::FitSolver::kLm, true, false, true); }
 void BM_FitCeres(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true); }
 void BM_FitCeresRobust(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true, true); }
 void BM_FitCeresViewpoint(benchmark::State& s) { RunFit(s, sq::FitSolver::kCeres, true, false, true); }
@@ -105,6 +109,9 @@ void BM_FitCeresNoRestarts(benchmark::State& s) { RunFit(s, sq::FitSolver::kCere
 }  // namespace
 
 BENCHMARK(BM_FitIpopt)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitLm)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitLmRobust)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FitLmViewpoint)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeres)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresRobust)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FitCeresViewpoint)->Arg(200)->Arg(1000)->Arg(5000)->Arg(50000)->Unit(benchmark::kMillisecond);

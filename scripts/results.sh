@@ -184,7 +184,7 @@ run_fitspeed() {
   local b
   b=$(bench fit_bench)
   need "$b" || return 0
-  run_gb fitspeed "$b" '--benchmark_filter=BM_FitCeres/|BM_FitCeresViewpoint/|BM_FitIpopt/|BM_FitCeresRobust/'
+  run_gb fitspeed "$b" '--benchmark_filter=BM_FitLm/|BM_FitLmViewpoint/|BM_FitLmRobust/|BM_FitCeres/|BM_FitIpopt/'
   # The accuracy bench's noisy and clean report views at 1,000 points: the median CPU per fit.
   if [[ " $all_sections " != *" accuracy "* ]] && need "$(bench fit_accuracy_bench)"; then
     for cam in 1 0; do
@@ -696,17 +696,18 @@ if "fitspeed" in sections_run:
         w("")
         rows = []
         for n in (200, 1000, 5000, 50000):
-            bs = [bm.get(f"{k}/{n}") for k in ("BM_FitCeres", "BM_FitCeresViewpoint", "BM_FitIpopt")]
+            bs = [bm.get(f"{k}/{n}") for k in ("BM_FitLm", "BM_FitLmViewpoint", "BM_FitCeres", "BM_FitIpopt")]
             cells = [f"{f2(ms(b))} / {f2(ms(b, 'real_time'))}" if b and not b.get("error_occurred") else "-" for b in bs]
             heap = " / ".join(f"{b['peak_heap_kB']:.0f}" if b and "peak_heap_kB" in b else "-" for b in bs)
             its = " / ".join(f"{b['final_iters']:.0f}" if b and "final_iters" in b else "-" for b in bs)
             rows.append([f"{n:,}"] + cells + [heap, its])
-        table(["points", "Ceres CPU / wall ms", "Ceres + camera CPU / wall ms", "Ipopt CPU / wall ms",
-               "peak heap kB Ceres / + camera / Ipopt", "final iterations Ceres / + camera / Ipopt"], rows)
-        r = bm.get("BM_FitCeresRobust/1000")
+        table(["points", "lm (default) CPU / wall ms", "lm + camera CPU / wall ms", "Ceres CPU / wall ms",
+               "Ipopt CPU / wall ms", "peak heap kB lm / + camera / Ceres / Ipopt",
+               "final iterations lm / + camera / Ceres / Ipopt"], rows)
+        r = bm.get("BM_FitLmRobust/1000")
         if r and not r.get("error_occurred"):
             w("")
-            w(f"`--robust` (`BM_FitCeresRobust/1000`): {f2(ms(r))} ms CPU, {f2(ms(r, 'real_time'))} ms wall, "
+            w(f"`--robust` (`BM_FitLmRobust/1000`): {f2(ms(r))} ms CPU, {f2(ms(r, 'real_time'))} ms wall, "
               f"peak heap {r.get('peak_heap_kB', 0):.0f} kB. Peak RSS of the whole benchmark process: "
               f"{max(b.get('rss_kB', 0) for b in bm.values()) / 1024:.0f} MB (mostly shared libraries).")
         w("")

@@ -108,7 +108,8 @@ TEST(FitOutliers, SmallComponentsAreDropped) {
 // A box the candidates' 200 points mistake for a 45 degree "diamond" (fit_generators_bench random
 // view 12 at 2 mm noise: 60 x 30 x 90 mm, e = (0.1, 0.1); the final model reaches e2 = 1.9 with
 // the turned alternative off): the turned alternative's final solve wins, e2 stays a box's and the
-// model's axes are the box's.
+// model's axes are the box's. With the Ceres solver: the lm solver's candidates find the box on
+// this view without the turned alternative (2.4 mm).
 TEST(FitOutliers, TurnedBoxKeepsBoxExponentsAndTurnsThePose) {
   const AccuracyScene scene = AccuracyBenchScenes(2001)[12];
   PartialViewOptions v;
@@ -117,10 +118,12 @@ TEST(FitOutliers, TurnedBoxKeepsBoxExponentsAndTurnsThePose) {
   v.noise_sigma_m = 0.002;
   v.seed = scene.view_seed;
   const PointCloud cloud = MakePartialView(scene.truth, v).cloud;
-  FitOptions off;
+  FitOptions on;
+  on.solve.solver = FitSolver::kCeres;
+  FitOptions off = on;
   off.candidates.diamond_epsilon2 = 2.0;
   const auto diamond = FitSuperquadric(cloud, off);
-  const auto fit = FitSuperquadric(cloud);
+  const auto fit = FitSuperquadric(cloud, on);
   ASSERT_TRUE(diamond.ok() && fit.ok());
   EXPECT_GT(diamond->superquadric.epsilon[1], 1.5);
   EXPECT_GT(ChamferMm(diamond->superquadric, scene.truth), 8.0);

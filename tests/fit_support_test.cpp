@@ -99,7 +99,7 @@ TEST(FitSupportPlane, KeepsTheModelAboveTheTable) {
   // A rounded box (e = 0.3) with 1 mm noise, fitted without the size prior: the case where the
   // free fit grows its hidden bottom 3 cm through the table (the sponge of the iCub scenes).
   const TableScene scene = MakeTableScene(0.3, 0.001);
-  for (FitSolver solver : {FitSolver::kCeres, FitSolver::kIpopt}) {
+  for (FitSolver solver : {FitSolver::kLm, FitSolver::kCeres, FitSolver::kIpopt}) {
     FitOptions o;
     o.solve.solver = solver;
     o.size_prior.weight = 0.0;

@@ -187,11 +187,11 @@ TEST(Fit, RotatedAndShiftedCloudGivesTheSameSurface) {
   EXPECT_LT((SizesAlongTruthAxes(back, a->superquadric) - a->superquadric.size).norm(), 1e-5);
 }
 
-TEST(Fit, BothSolversAndAllCostFormsFitACleanView) {
+TEST(Fit, EverySolverAndAllCostFormsFitACleanView) {
   const Case& c = kCases[2];
   const Superquadric truth = Truth(c);
   const PointCloud cloud = View(c, 600, 0.0, 0.0);
-  for (FitSolver solver : {FitSolver::kIpopt, FitSolver::kCeres}) {
+  for (FitSolver solver : {FitSolver::kIpopt, FitSolver::kCeres, FitSolver::kLm}) {
     for (FitCost cost : {FitCost::kFe1, FitCost::kEq2, FitCost::kRadial, FitCost::kEuclidean}) {
       FitOptions o;
       o.solve.solver = solver;
@@ -263,7 +263,7 @@ TEST(Fit, JsonCarriesTheContractFields) {
     EXPECT_TRUE(j["superquadric"].contains(k)) << k;
   for (const char* k : {"solver", "status", "cost", "iterations", "time_ms", "points_in", "points_used", "restarts"})
     EXPECT_TRUE(j["fit"].contains(k)) << k;
-  EXPECT_EQ(j["fit"]["solver"], "ceres");
+  EXPECT_EQ(j["fit"]["solver"], "lm");
   EXPECT_EQ(j["fit"]["points_used"], 300);
 }
 

@@ -166,8 +166,8 @@ TEST(SqFitParts, YcbScissorsUnionBeatsTheSingleFit) {
   ASSERT_EQ(a.exit_code, 0) << a.err;
   ASSERT_EQ(b.exit_code, 0) << b.err;
   const auto sa = nlohmann::json::parse(a.out), sb = nlohmann::json::parse(b.out);
-  EXPECT_EQ(sa["solver"], "ceres");
-  EXPECT_EQ(sb["solver"], "ceres+parts");
+  EXPECT_EQ(sa["solver"], "lm");
+  EXPECT_EQ(sb["solver"], "lm+parts");
   const double c_single = sa["fit"]["chamfer_m"], c_parts = sb["fit"]["chamfer_m"];
   EXPECT_LT(c_parts, 0.006);
   EXPECT_LT(c_parts, 0.6 * c_single);

@@ -36,8 +36,9 @@ struct Arguments {
 
 void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
   FitOptions& o = a.fit;
-  t.Choice("solver", 0, "optimiser: ceres (Levenberg-Marquardt) or ipopt (interior point)", {"ceres", "ipopt"},
-           &a.solver);
+  t.Choice("solver", 0,
+           "optimiser: lm (Levenberg-Marquardt, the fit's own), ceres (the same in Ceres) or ipopt (interior point)",
+           {"lm", "ceres", "ipopt"}, &a.solver);
   t.Choice("cost", 0,
            "residual: fe1 = sqrt(a1a2a3)(F^e1-1), eq2 = sqrt(a1a2a3)(F-1), radial = |p|(1-F^(-e1/2)), "
            "euclidean = radial x cos(ray, normal)",

@@ -44,7 +44,14 @@ const char* FitCostName(FitCost c) {
   }
   return "?";
 }
-const char* FitSolverName(FitSolver s) { return s == FitSolver::kIpopt ? "ipopt" : "ceres"; }
+const char* FitSolverName(FitSolver s) {
+  switch (s) {
+    case FitSolver::kIpopt: return "ipopt";
+    case FitSolver::kCeres: return "ceres";
+    case FitSolver::kLm: return "lm";
+  }
+  return "?";
+}
 const char* FitLossName(FitLoss l) {
   switch (l) {
     case FitLoss::kNone: return "none";
@@ -69,7 +76,7 @@ Expected<FitCost> ParseFitCost(const std::string& n) {
   return ParseName(n, "cost", FitCostName, v);
 }
 Expected<FitSolver> ParseFitSolver(const std::string& n) {
-  static const FitSolver v[] = {FitSolver::kIpopt, FitSolver::kCeres};
+  static const FitSolver v[] = {FitSolver::kLm, FitSolver::kCeres, FitSolver::kIpopt};
   return ParseName(n, "solver", FitSolverName, v);
 }
 Expected<FitLoss> ParseFitLoss(const std::string& n) {
@@ -528,7 +535,11 @@ internal::SolveOutcome NormalisedFit::Solve(const FitVector& start, int rounds) 
   for (int round = 0; round < (euclidean ? rounds : 1); ++round) {
     if (euclidean) problem_.weights = internal::EuclideanWeights(*problem_.points, problem_.start);
     if (problem_.coverage != nullptr) coverage_->Refresh(problem_.start);
-    s = o_.solve.solver == FitSolver::kIpopt ? internal::SolveWithIpopt(problem_) : internal::SolveWithCeres(problem_);
+    switch (o_.solve.solver) {
+      case FitSolver::kIpopt: s = internal::SolveWithIpopt(problem_); break;
+      case FitSolver::kCeres: s = internal::SolveWithCeres(problem_); break;
+      case FitSolver::kLm: s = internal::SolveWithLevenbergMarquardt(problem_); break;
+    }
     iterations += s.iterations;
     if (!s.usable) break;
     problem_.start = s.x;

@@ -39,7 +39,9 @@ enum class FitCost {
   kEq2,     // r = sqrt(a1 a2 a3) (F - 1): the paper's Eq. 2 as printed
   kFe1,     // r = sqrt(a1 a2 a3) (F^e1 - 1): the reference code's (Solina & Bajcsy's) form
 };
-enum class FitSolver { kIpopt, kCeres };
+// kLm: the fit's own dense Levenberg-Marquardt (fit_lm.cpp), Ceres' LEVENBERG_MARQUARDT trust
+// region as the fit configures it without Ceres' per-evaluation overhead; kCeres: Ceres itself.
+enum class FitSolver { kIpopt, kCeres, kLm };
 // Robust loss rho(s) on s = r^2, with scale c: kNone s; kCauchy c^2 ln(1 + s / c^2);
 // kHuber s if s <= c^2 else 2 c sqrt(s) - c^2.
 enum class FitLoss { kNone, kCauchy, kHuber };
@@ -54,7 +56,7 @@ enum class FitPrior {
 enum class FitHessian { kLbfgs, kGaussNewton };
 
 const char* FitCostName(FitCost cost);      // "euclidean", "radial", "eq2", "fe1"
-const char* FitSolverName(FitSolver solver);  // "ipopt", "ceres"
+const char* FitSolverName(FitSolver solver);  // "ipopt", "ceres", "lm"
 const char* FitLossName(FitLoss loss);      // "none", "cauchy", "huber"
 const char* FitPriorName(FitPrior prior);   // "none", "box", "cylinder", "sphere"
 const char* FitHessianName(FitHessian hessian);  // "lbfgs", "gauss-newton"
@@ -74,9 +76,10 @@ inline constexpr double kEstimatedCameraDistance = 6.0;
 struct FitOptions {
   // Every solve: the optimiser, the residual and the final solve's stopping rules.
   struct Solve {
-    // Optimiser. Ceres: as accurate as Ipopt on the same model and several times faster
-    // (docs/results.md).
-    FitSolver solver = FitSolver::kCeres;
+    // Optimiser. Levenberg-Marquardt: as accurate as Ipopt on the same model and several times
+    // faster (docs/results.md); lm rather than ceres: the same minima (tests/fit_lm_test.cpp,
+    // fit_generators_bench) at 20 % fewer instructions a fit (callgrind, fit_bench BM_FitLm/1000).
+    FitSolver solver = FitSolver::kLm;
     // Residual form r_i (FitCost). fe1: the most accurate form measured (docs/results.md).
     FitCost cost = FitCost::kFe1;
     // Solves of the kEuclidean fixed-point iteration in the final solve (the candidates get 1);
@@ -88,8 +91,9 @@ struct FitOptions {
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
     // noisy views for no measured accuracy.
     double tolerance = 1e-6;
-    // Ceres final solve only, and not with `robust` (there it raised the median Chamfer with 2 mm
-    // noise from 1.94 to 2.41 mm, report seeds): also stop when an iteration lowers the objective by
+    // Levenberg-Marquardt (lm, ceres) final solve only, and not with `robust` (there it raised the
+    // median Chamfer with 2 mm noise from 1.94 to 2.41 mm, report seeds): also stop when an
+    // iteration lowers the objective by
     // less than k s^2 / N, s^2 the data's noise level (the median robustified squared residual at
     // the start over 0.455) and N the points (fit_ceres.cpp). k >= 0; 0 = `tolerance` alone.
     // Off: a speed-for-accuracy knob, 0.3 cuts the CPU time of noisy random views by about 40 % but
@@ -319,7 +323,7 @@ Status ValidateFitOptions(const FitOptions& options);
 
 struct FitResult {
   Superquadric superquadric;  // in the cloud's frame and units
-  FitSolver solver = FitSolver::kCeres;
+  FitSolver solver = FitSolver::kLm;
   FitCost cost_form = FitCost::kFe1;
   std::string status;        // the solver's termination ("Solve_Succeeded", "CONVERGENCE", ...)
   bool converged = false;    // the solver reported convergence (not an iteration limit)
