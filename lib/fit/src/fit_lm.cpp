@@ -35,8 +35,9 @@ constexpr double kMinContraction = 0.6;
 constexpr int kMaxLineSearchEvaluations = 20;
 constexpr double kMinStepSize = 1e-9;
 
-// The objective's value (squared residual norm), residuals and Jacobian at one point, with the
-// normal equations' J^T J and gradient J^T r.
+// The objective's value (half the squared residual norm), residuals, Jacobian and gradient J^T r
+// at one point; J^T J once the point is accepted (FormNormalMatrix: rejected trial points do not
+// need it).
 struct Linearisation {
   FitVector x;
   double cost = 0.0;  // half the squared norm, as Ceres' cost
@@ -51,11 +52,13 @@ struct Linearisation {
     cost = 0.5 * EvaluateFit(problem, x, &residuals, &jacobian);
     valid = std::isfinite(cost) && residuals.allFinite() && jacobian.allFinite();
     if (!valid) return false;
+    gradient.noalias() = jacobian.transpose() * residuals;
+    return true;
+  }
+  void FormNormalMatrix() {
     jtj.setZero();
     jtj.selfadjointView<Eigen::Lower>().rankUpdate(jacobian.transpose());
     jtj.triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
-    gradient.noalias() = jacobian.transpose() * residuals;
-    return true;
   }
 };
 
@@ -120,6 +123,7 @@ SolveOutcome SolveWithLevenbergMarquardt(const FitProblem& problem) {
     out.cost = EvaluateFit(problem, out.x, nullptr, nullptr);
     return out;
   }
+  at.FormNormalMatrix();
   const double function_tolerance = FunctionTolerance(problem, out.x);
   const double gradient_tolerance = problem.tolerance * 1e-2;
   const double parameter_tolerance = problem.tolerance;
@@ -173,6 +177,7 @@ SolveOutcome SolveWithLevenbergMarquardt(const FitProblem& problem) {
     const double relative_decrease = change / model_change;
     if (relative_decrease > kMinRelativeDecrease) {
       std::swap(at, trial);
+      at.FormNormalMatrix();
       radius = std::min(kMaxRadius, radius / std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * relative_decrease - 1.0, 3)));
       decrease_factor = 2.0;
       converged = gradient_converged(at);
