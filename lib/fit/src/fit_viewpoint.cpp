@@ -75,11 +75,11 @@ Vector3d WidestMarginDirection(const std::vector<Vector3d>& normals, const Vecto
     const double phi = golden * k;
     const Vector3d d = c * a + s * (std::cos(phi) * u + std::sin(phi) * w);
     // The q-th smallest dot exceeds the best margin so far only when at most q dots lie at or
-    // below it: a count screens out most directions before the selection (the same choice; the
-    // selections were a sixth of a fit without a camera, perf).
+    // below it: a count screens out most directions before the selection, and stops as soon as
+    // q + 1 do (the same choice; the selections were a sixth of a fit without a camera, perf).
     const std::size_t q = dots.size() / 10;
     std::size_t at_or_below = 0;
-    for (std::size_t i = 0; i < normals.size(); ++i) {
+    for (std::size_t i = 0; i < normals.size() && at_or_below <= q; ++i) {
       dots[i] = normals[i].dot(d);
       at_or_below += dots[i] <= best_margin ? 1 : 0;
     }
