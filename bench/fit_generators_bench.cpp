@@ -27,7 +27,8 @@
 //             of 4 mm spread, uniform in the box)
 // Usage: fit_generators_bench [generators=random,table,slab,endon,flat,thin,pinched,grazing,topdown]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1] [plane=0|1]
-//        [estimate=1|0] [depth_bound=1|0] [touch=1|0] [robust=0|1] [diamond=E2] [sparse_factor=F] [components=S]
+//        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
+//        [diamond=E2] [sparse_factor=F] [components=S]
 //        [seed=1]
 //        [verbose=0|1]
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane).
@@ -242,6 +243,15 @@ int main(int argc, char** argv) {
   if (args.count("estimate")) options.coverage.estimate = args["estimate"] == "1";
   if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";
   if (args.count("touch")) options.support.touch = args["touch"] == "1";
+  if (args.count("cost")) {
+    const auto cost = sq::ParseFitCost(args["cost"]);
+    if (!cost.ok()) {
+      std::fprintf(stderr, "%s\n", cost.status().message().c_str());
+      return 2;
+    }
+    options.solve.cost = *cost;
+  }
+  if (args.count("denoise")) options.denoise.neighbours = std::atoi(args["denoise"].c_str());
   if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
   if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
   if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());

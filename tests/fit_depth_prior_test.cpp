@@ -64,6 +64,34 @@ TEST(FitDepthPrior, EndOnCylinderOfTheAccuracyBenchIsNotCut) {
   EXPECT_LT(1e3 * SuperquadricChamfer(fit->superquadric, it->truth, 4000, 20000).symmetric, 1.0);
 }
 
+// A 4 x 4 x 9 cm cylinder seen 2 degrees off its axis from 0.4 m, 10 % outliers uniform in the
+// view's padded box, camera not given. The freed fit explains the rim and the side wall, but the
+// outliers' loss is most of either cost: compared with it, the bound held the cylinder at 39.6 mm
+// (Chamfer 14.3 mm); without it (the points off both surfaces left out) the freed fit wins,
+// 76.5 mm long (the sizes' bound, 2 object scales, stops it short of 90), Chamfer 1.7 mm.
+TEST(FitDepthPrior, EndOnCylinderWithOutliersIsFreed) {
+  Superquadric truth;
+  truth.size = Vector3d(0.02, 0.02, 0.045);
+  truth.epsilon = Eigen::Vector2d(0.1, 1.0);
+  truth.center = Vector3d(-0.01, 0.02, 0.04);
+  const double tilt = 2.0 * M_PI / 180.0;
+  PartialViewOptions view;
+  view.camera_position = truth.center + 0.4 * Vector3d(0.0, std::sin(tilt), std::cos(tilt));
+  view.outlier_fraction = 0.1;
+  view.seed = 1;
+  const PointCloud cloud = MakePartialView(truth, view).cloud;
+  auto fit = FitSuperquadric(cloud, FitOptions{});
+  ASSERT_TRUE(fit.ok()) << fit.status().message();
+  const Superquadric& m = fit->superquadric;
+  const double length_mm = 2e3 * m.size.maxCoeff();
+  const double chamfer_mm = 1e3 * SuperquadricChamfer(m, truth, 4000, 20000).symmetric;
+  SCOPED_TRACE("length " + std::to_string(length_mm) + " mm, Chamfer " + std::to_string(chamfer_mm) + " mm");
+  EXPECT_EQ(fit->viewpoint_source, "estimated");
+  EXPECT_GT(length_mm, 70.0);
+  EXPECT_LT(length_mm, 92.0);
+  EXPECT_LT(chamfer_mm, 2.5);
+}
+
 // A box 6 x 4 x 10 cm standing on the table z = 0, seen 80 degrees from above: the top face and a
 // sliver of the sides. With the table given (and no camera) the model reaches down to it and is
 // as tall as the box; the depth prior does not hold it up.

@@ -440,6 +440,9 @@ class NormalisedFit {
   // The final solve again without the hidden-depth bound, kept when the points show the depth
   // (FreeDepthIfEvident in fit.cpp).
   internal::SolveOutcome FreeDepthIfEvident(const internal::SolveOutcome& bounded);
+  // The part of the data cost at a and at b that comes from the points 3 loss scales or more from
+  // both surfaces (their mean robust loss over all the points, as in the cost).
+  void OutlierPedestals(const FitVector& a, const FitVector& b, double* pedestal_a, double* pedestal_b) const;
 
   const FitOptions& o_;
   const NormalisedPoints& n_;
@@ -715,7 +718,8 @@ internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome fin
 // The hidden-depth bound is a prior for what the view does not show; where the points do show a
 // deeper body (an end-on cylinder's rim and side wall, a tall object seen from above), the fit with
 // the depth freed explains them clearly better and wins: tried when the bound holds the centre at
-// its floor, kept when it lowers the data-plus-coverage cost by more than kDepthEvidence (half).
+// its floor, kept when it lowers the data-plus-coverage cost by more than kDepthEvidence (half),
+// the loss of the points off both surfaces (OutlierPedestals) left out of both costs.
 // The report seeds' end-on cylinder_3 (60 x 30 x 90 mm, clean, camera given): 11.1 mm of Chamfer
 // held at 51.5 mm deep, 0.39 mm freed (fit_accuracy_bench seeds=report only=cylinder_3). The
 // candidates keep the bound: solved without it, the real find-superquadric cylinder ran away to
@@ -729,7 +733,13 @@ internal::SolveOutcome NormalisedFit::FreeDepthIfEvident(const internal::SolveOu
   internal::SolveOutcome free = Solve(bounded.x, o_.solve.euclidean_rounds);
   if (problem_.coverage != nullptr) coverage_->Refresh(bounded.x);
   const double bounded_cost = internal::EvaluateFit(problem_, bounded.x, nullptr, nullptr);
-  const bool evident = free.usable && free.cost < (1.0 - kDepthEvidence) * bounded_cost;
+  // Points off both models (outliers, 3 loss scales or more from either surface) witness
+  // neither depth: their loss, a pedestal that 10 % outliers make larger than the surface's own
+  // (end-on bodies freed to 0.6-0.7 of the bounded cost, tuning generator endon), is left out.
+  double pedestal_bounded = 0.0, pedestal_free = 0.0;
+  if (free.usable) OutlierPedestals(bounded.x, free.x, &pedestal_bounded, &pedestal_free);
+  const bool evident =
+      free.usable && free.cost - pedestal_free < (1.0 - kDepthEvidence) * (bounded_cost - pedestal_bounded);
   // The visible samples are frozen within a solve: a body that grew far behind the bounded one
   // sees surface the samples of the bounded one did not, so the freed solve is repeated from it
   // while that again lowers the cost by kDepthEvidence (at most twice more).
@@ -740,6 +750,25 @@ internal::SolveOutcome NormalisedFit::FreeDepthIfEvident(const internal::SolveOu
   }
   problem_.depth_weight = weight;
   return evident ? free : bounded;
+}
+
+void NormalisedFit::OutlierPedestals(const FitVector& a, const FitVector& b, double* pedestal_a,
+                                     double* pedestal_b) const {
+  const std::vector<Vector3d>& q = *problem_.points;
+  const FitFrame frame_a(a), frame_b(b);
+  const FitCost form = problem_.cost == FitCost::kEuclidean ? FitCost::kRadial : problem_.cost;
+  const double threshold = 3.0 * problem_.loss_scale;
+  double sum_a = 0.0, sum_b = 0.0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const double w = problem_.weights.empty() ? 1.0 : problem_.weights[i];
+    const double ra = w * FitResidual(form, frame_a, q[i], nullptr), rb = w * FitResidual(form, frame_b, q[i], nullptr);
+    if (!(std::abs(ra) >= threshold && std::abs(rb) >= threshold)) continue;
+    sum_a += RobustLoss(problem_.loss, problem_.loss_scale, ra);
+    sum_b += RobustLoss(problem_.loss, problem_.loss_scale, rb);
+  }
+  problem_.point_evaluations += 2 * q.size();
+  *pedestal_a = sum_a / static_cast<double>(q.size());
+  *pedestal_b = sum_b / static_cast<double>(q.size());
 }
 
 // The camera of the fit in the normalised frame, q = A^T (p - c0) / s: the given one, else the
