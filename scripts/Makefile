@@ -173,7 +173,7 @@ $(OUT)/scenes/%/sim-$(SIM_SOLVER).json: $(OUT)/scenes/%/truth.json $(OUT)/scenes
 sim: $(sims)
 	@python3 $(ROOT)/scripts/sim_report.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim.jsonl
 	@$(EVAL) aggregate -q $(OUT)/sim.jsonl --title "sq-eval simulate: the chosen grasps lifted in MuJoCo" -o $(OUT)/sim.md
-	@python3 $(ROOT)/scripts/sim_diagnose.py $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim_failures.md
+	@python3 $(ROOT)/scripts/sim_diagnose.py --eval $(EVAL) --robot $(ROBOT) $(OUT) $(SIM_SOLVER) $(SIM_OBJECTS) > $(OUT)/sim_failures.md
 	@sed -n '/^## Simulated/,$$p' $(OUT)/sim.md; echo; cat $(OUT)/sim_failures.md
 
 # Multi-superquadric models against the single fit: four YCB meshes, both models fitted

@@ -14,11 +14,15 @@ and along the palm normal, the open fingertips' height above the table, and a ca
 - the palm beyond the true centroid along the normal: the fit put the surface too deep;
 - the digits' closing sweep met the table before 15 % of it (the grasp's closing_table_fraction);
 - no hand contact with the object once the digits closed: they touch nothing (with the fit's IoU);
-- else: closed on the object, did not hold.
+- else the digits closed on the object and it did not hold: with --eval and --robot the same trial
+  is simulated again at half the object's mass; when that lifts, the grip's friction under the
+  digits' efforts does not carry the object's weight; the fit's IoU is given beside.
 
-    scripts/sim_diagnose.py OUT SOLVER OBJECT... > failures.md"""
+    scripts/sim_diagnose.py [--eval SQ_EVAL --robot ROBOT.yaml] OUT SOLVER OBJECT... > failures.md"""
 import os
+import subprocess
 import sys
+import tempfile
 
 from sim_report import load  # the same tolerant JSON reader (None when unreadable)
 
@@ -35,10 +39,29 @@ def dot(a, b):
     return sum(x * y for x, y in zip(a, b))
 
 
+def lifts_at_half_mass(tool, robot, folder, solver, mass_kg):
+    """Whether the trial of `folder` lifts with the object at half `mass_kg` (sq-eval simulate --mass)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "sim.json")
+        run = subprocess.run([tool, "simulate", "-q", "--truth", os.path.join(folder, "truth.json"),
+                              "--grasp", os.path.join(folder, "grasp-%s.json" % solver), "--robot", robot,
+                              "--mass", "%.6g" % (0.5 * mass_kg), "-o", path], capture_output=True)
+        doc = load(path) if run.returncode == 0 else None
+    return bool(doc and doc.get("simulation", {}).get("success"))
+
+
 def main():
-    if len(sys.argv) < 4:
+    args = sys.argv[1:]
+    tool = robot = None
+    while len(args) >= 2 and args[0] in ("--eval", "--robot"):
+        if args[0] == "--eval":
+            tool = args[1]
+        else:
+            robot = args[1]
+        args = args[2:]
+    if len(args) < 3:
         sys.exit(__doc__)
-    out, solver, objects = sys.argv[1], sys.argv[2], sys.argv[3:]
+    out, solver, objects = args[0], args[1], args[2:]
     print("| scene | hand | outcome | lift mm | slip mm | contacts closed | centroid in palm frame mm (x, y, normal) "
           "| extent along x / normal mm | fingertip above table mm | cause |")
     print("|---|---|---|---|---|---|---|---|---|---|")
@@ -94,7 +117,12 @@ def main():
                 cause = "the closed digits touch nothing (fit IoU %s)" % (
                     "%.2f" % fit_score["iou"] if fit_score.get("iou") is not None else "-")
             else:
-                cause = "closed on the object, did not hold"
+                iou = " (fit IoU %.2f)" % fit_score["iou"] if fit_score.get("iou") is not None else ""
+                cause = "closed on the object, did not hold" + iou
+                mass = sim.get("object_mass_kg")
+                if tool and robot and mass and lifts_at_half_mass(tool, robot, os.path.join(folder, t), solver, mass):
+                    cause = ("closed on the object; lifts at half its mass (%.2f of %.2f kg): the grip's friction under "
+                             "the digits' efforts does not carry its weight%s" % (0.5 * mass, mass, iou))
             print("| %s | %s | %s | %.0f | %.0f | %s | %.0f, %.0f, %.0f | %.0f / %.0f | %.0f | %s |" % (
                 scene, g.get("hand"), outcome, 1e3 * sim.get("lift_m", 0), 1e3 * sim.get("slip_m", 0),
                 sim.get("contacts_closed", "-"), 1e3 * local[0], 1e3 * local[1], 1e3 * local[2], 1e3 * ex, 1e3 * en,
