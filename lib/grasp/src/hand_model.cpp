@@ -10,8 +10,8 @@
 namespace sq {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
+using yaml::kDeg;
 using yaml::Numbers;
 using yaml::Positive;
 

@@ -11,13 +11,13 @@
 namespace sq {
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 // Reading helpers (and sq/grasp/yaml_fields.h): every failure is an InvalidInput naming the field
 // path ("hands.right.points"). yaml-cpp throws on conversions; the helpers check types first and
 // ParseYaml catches what is left, so nothing escapes ParseRobotYaml.
 std::string Join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
+using yaml::kDeg;
 using yaml::Number;
 using yaml::Numbers;
 using yaml::UnitVector;

@@ -15,6 +15,9 @@ class Node;
 
 namespace sq::yaml {
 
+// Robot files give angles in degrees; radians per degree.
+inline constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
 // A finite number.
 Expected<double> Number(const YAML::Node& n, const std::string& path);
 // A number > 0.
