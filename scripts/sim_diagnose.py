@@ -16,9 +16,12 @@ and along the palm normal, the open fingertips' height above the table, and a ca
 - no hand contact with the object once the digits closed: they touch nothing (with the fit's IoU);
 - else the digits closed on the object and it did not hold: with --eval and --robot the same trial
   is simulated again at half the object's mass; when that lifts, the grip's friction under the
-  digits' efforts does not carry the object's weight; the fit's IoU is given beside.
+  digits' efforts does not carry the object's weight; else the same grasp is simulated on the
+  fitted model in place of the true object (same mass): when that lifts, the grasp holds the model
+  but not the true shape, a fit error; the fit's IoU is given beside.
 
     scripts/sim_diagnose.py [--eval SQ_EVAL --robot ROBOT.yaml] OUT SOLVER OBJECT... > failures.md"""
+import json
 import os
 import subprocess
 import sys
@@ -39,15 +42,31 @@ def dot(a, b):
     return sum(x * y for x, y in zip(a, b))
 
 
-def lifts_at_half_mass(tool, robot, folder, solver, mass_kg):
-    """Whether the trial of `folder` lifts with the object at half `mass_kg` (sq-eval simulate --mass)."""
+def lifts(tool, robot, truth_path, grasp_path, mass_kg):
+    """Whether sq-eval simulate lifts the object of `truth_path` of mass `mass_kg` with the grasp."""
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "sim.json")
-        run = subprocess.run([tool, "simulate", "-q", "--truth", os.path.join(folder, "truth.json"),
-                              "--grasp", os.path.join(folder, "grasp-%s.json" % solver), "--robot", robot,
-                              "--mass", "%.6g" % (0.5 * mass_kg), "-o", path], capture_output=True)
+        run = subprocess.run([tool, "simulate", "-q", "--truth", truth_path, "--grasp", grasp_path, "--robot", robot,
+                              "--mass", "%.6g" % mass_kg, "-o", path], capture_output=True)
         doc = load(path) if run.returncode == 0 else None
     return bool(doc and doc.get("simulation", {}).get("success"))
+
+
+def lifts_model(tool, robot, folder, solver, truth, mass_kg):
+    """Whether the grasp lifts the fitted superquadric put in place of the true object (same table)."""
+    model = ((load(os.path.join(folder, "fit-%s.json" % solver)) or {}).get("superquadric"))
+    if not model:
+        return False
+    keys = ("center", "epsilon", "quaternion_xyzw", "size", "rotation", "rpy")
+    doc = dict(truth)
+    doc["truth"] = {"kind": "superquadric", "name": truth["truth"].get("name", "model"),
+                    "superquadric": {k: model[k] for k in keys if k in model}, "centroid": model["center"],
+                    "box": {"center": model["center"], "rotation": model["rotation"], "size": model["size"]}}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "model_truth.json")
+        with open(path, "w") as f:
+            json.dump(doc, f)
+        return lifts(tool, robot, path, os.path.join(folder, "grasp-%s.json" % solver), mass_kg)
 
 
 def main():
@@ -119,10 +138,15 @@ def main():
             else:
                 iou = " (fit IoU %.2f)" % fit_score["iou"] if fit_score.get("iou") is not None else ""
                 cause = "closed on the object, did not hold" + iou
-                mass = sim.get("object_mass_kg")
-                if tool and robot and mass and lifts_at_half_mass(tool, robot, os.path.join(folder, t), solver, mass):
-                    cause = ("closed on the object; lifts at half its mass (%.2f of %.2f kg): the grip's friction under "
-                             "the digits' efforts does not carry its weight%s" % (0.5 * mass, mass, iou))
+                mass, trial = sim.get("object_mass_kg"), os.path.join(folder, t)
+                if tool and robot and mass:
+                    if lifts(tool, robot, os.path.join(trial, "truth.json"),
+                             os.path.join(trial, "grasp-%s.json" % solver), 0.5 * mass):
+                        cause = ("closed on the object; lifts at half its mass (%.2f of %.2f kg): the grip's friction "
+                                 "under the digits' efforts does not carry its weight%s" % (0.5 * mass, mass, iou))
+                    elif lifts_model(tool, robot, trial, solver, truth, mass):
+                        cause = ("closed on the object, did not hold; the same grasp lifts the fitted model in its "
+                                 "place: it holds the model but not the true shape, a fit error" + iou)
             print("| %s | %s | %s | %.0f | %.0f | %s | %.0f, %.0f, %.0f | %.0f / %.0f | %.0f | %s |" % (
                 scene, g.get("hand"), outcome, 1e3 * sim.get("lift_m", 0), 1e3 * sim.get("slip_m", 0),
                 sim.get("contacts_closed", "-"), 1e3 * local[0], 1e3 * local[1], 1e3 * local[2], 1e3 * ex, 1e3 * en,
