@@ -33,7 +33,7 @@
 #             the table and both solvers                                               ~2-4.5 min
 #   sim       sim_bench: CPU per simulated grasp-and-lift trial (MuJoCo; skipped when not built);
 #             make -C scripts sim: the paper's six objects and eight YCB meshes x 10 trials   ~4 min
-#   real      sq-fit on the real clouds of ../shared/data, both solvers; each real cloud
+#   real      sq-fit on the real clouds of ../shared/data, each solver; each real cloud
 #             through sq-filter, sq-fit and sq-eval check with default flags          ~0.3 min
 # Only with --full (16 minutes more at load 6-8; 9.8 minutes of CPU):
 #   heldout   fit_accuracy_bench seeds=2-21 (480 views), 2 mm noise, with / without camera ~12 min
@@ -281,7 +281,7 @@ run_real() {
   for file in superquadric-lib/example-bottle superquadric-lib/example-drill pcl/milk.pcd find-superquadric/box.txt \
     find-superquadric/car.txt find-superquadric/cleanser.txt find-superquadric/cylinder.txt find-superquadric/toy.txt; do
     [ -e "$shared/$file" ] || { note "skip_part real ../shared/data/$file is absent"; continue; }
-    for solver in ceres ipopt; do
+    for solver in lm ceres ipopt; do
       k=$((k + 1))
       run "real_$(printf %02d $k)" "$f" -q --solver "$solver" "$shared/$file" -o "$logs/real_$(printf %02d $k).json"
       echo "$file" > "$logs/real_$(printf %02d $k).file"
@@ -1094,7 +1094,8 @@ if "real" in sections_run:
                 doc = json.loads(read(rid + ".json", "") or "null")
             except json.JSONDecodeError:
                 doc = None
-            solver = "ipopt" if "--solver ipopt" in (read(rid + ".cmd", "") or "") else "ceres"
+            cmd = read(rid + ".cmd", "") or ""
+            solver = next((s for s in ("ipopt", "ceres") if "--solver " + s in cmd), "lm")
             if not doc or "superquadric" not in doc:
                 rows.append(f"| `{f}` | {solver} | failed: exit {read(rid + '.rc', '?').strip()} | | | | | | |")
                 continue
