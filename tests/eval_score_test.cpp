@@ -1,6 +1,8 @@
 // Scores against the truth, on hand-made cases whose answers are known: a wrong formula fails them.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sq/eval/score.h"
 
 namespace sq::eval_score_test {
@@ -202,6 +204,35 @@ TEST_F(GraspScoreTest, WidthAlongTheClosingAxisWhenTheCandidateCarriesIt) {
   const GraspCandidateScore across = ScoreHand(truth_, table_, h, narrow);
   EXPECT_NEAR(across.width_m, 0.06, 0.002);
   EXPECT_TRUE(across.passed) << ::testing::PrintToString(Failed(across));
+}
+
+// With the candidate's grip box (sq-grasp's grip_box), the width along the closing axis is measured
+// on the true surface within the box's cross-section only, as sq-grasp measures the model's: a hand
+// closing along the box's 12 cm height over a 3 cm band of it grips a 12 cm width only when the band
+// runs along the closing axis; a band beside the box finds no surface at all.
+TEST_F(GraspScoreTest, WidthWithinTheGripBoxWhenTheCandidateCarriesIt) {
+  HandPose h = SideGrasp({-0.3, 0.04, -0.125});
+  h.closing_axis = Vector3d::UnitX();  // across the box's 6 cm side
+  h.max_aperture_m = 0.045;
+  EXPECT_NEAR(ScoreHand(truth_, table_, h, {}).width_m, 0.06, 0.002);  // the whole width: too wide
+  // A grip box whose first axis is the closing axis, 2 mm across (y) and 15 mm along z, on a
+  // cylinder of radius 3 cm about z: 6 cm wide through its axis, 2 sqrt(30^2 - y^2) mm at y.
+  const Superquadric cylinder = Make({0.03, 0.03, 0.06}, 0.05, 1.0, {-0.3, 0.0, -0.125});
+  const TrueShape round = TrueShape::FromSuperquadric(cylinder, "cylinder");
+  GripBox box;
+  box.rotation.col(0) = Vector3d::UnitX();
+  box.rotation.col(1) = Vector3d::UnitY();
+  box.rotation.col(2) = Vector3d::UnitZ();
+  box.half_size = {0.04, 0.001, 0.0075};
+  box.center = {-0.3, 0.024, -0.125};  // the slice at y = 24 mm: width 2 sqrt(30^2 - 24^2) = 36 mm
+  h.grip_box = box;
+  const GraspCandidateScore slice = ScoreHand(round, table_, h, {});
+  EXPECT_NEAR(slice.width_m, 2.0 * std::sqrt(0.03 * 0.03 - 0.024 * 0.024), 0.004);
+  EXPECT_TRUE(slice.passed) << ::testing::PrintToString(Failed(slice));
+  h.grip_box->center = {-0.3, 0.1, -0.125};  // beside the object: nothing within the grip
+  const GraspCandidateScore beside = ScoreHand(round, table_, h, {});
+  EXPECT_TRUE(std::isinf(beside.width_m));
+  EXPECT_FALSE(beside.passed);
 }
 
 // The hand ellipsoid's table clearance is exact: it matches the minimum over 200,000 surface

@@ -179,19 +179,25 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
       "hand centre is " + std::to_string(s.offset_m * 1000.0) + " mm off the centroid across the palm");
 
   // Width of the object along the closing direction against the hand's aperture: the hand's closing
-  // axis and span when the candidate carries them, else the palm normal and o.aperture_m.
+  // axis and span when the candidate carries them (within its grip box when it carries one: where
+  // the digits close), else the palm normal and o.aperture_m.
   const bool closing = hand.closing_axis && hand.max_aperture_m;
   const Vector3d across = closing ? Vector3d(hand.closing_axis->normalized()) : normal;
   const double aperture = closing ? *hand.max_aperture_m : o.aperture_m;
+  const GripBox* grip = closing && hand.grip_box ? &*hand.grip_box : nullptr;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const auto& p : surface) {
+    if (grip != nullptr && !grip->InCrossSection(p)) continue;
     lo = std::min(lo, across.dot(p));
     hi = std::max(hi, across.dot(p));
   }
-  s.width_m = hi - lo;
+  s.width_m = hi >= lo ? hi - lo : std::numeric_limits<double>::infinity();
   add("width", s.width_m <= aperture, s.width_m, aperture,
-      "object is " + std::to_string(s.width_m * 1000.0) + " mm wide along the " +
-          (closing ? "closing axis, span " : "palm normal, aperture ") + std::to_string(aperture * 1000.0) + " mm");
+      hi < lo ? std::string("no true surface lies within the grip box")
+              : "object is " + std::to_string(s.width_m * 1000.0) + " mm wide along the " +
+                    (closing ? grip ? "closing axis within the grip box, span " : "closing axis, span "
+                             : "palm normal, aperture ") +
+                    std::to_string(aperture * 1000.0) + " mm");
 
   add("feasible", hand.feasible, hand.feasible ? 1.0 : 0.0, 1.0, "sq-grasp reports the candidate infeasible");
 
@@ -306,7 +312,26 @@ Expected<HandPose> HandPoseFromJson(const nlohmann::json& c, const std::string& 
     h.max_aperture_m = c["max_aperture_m"].get<double>();
     if (!(*h.max_aperture_m > 0.0)) return InvalidInput(context + ".max_aperture_m: expected > 0");
   }
+  if (c.contains("grip_box")) {
+    const std::string gctx = context + ".grip_box";
+    const nlohmann::json& g = c["grip_box"];
+    if (!g.is_object()) return InvalidInput(gctx + ": expected an object");
+    auto center = JsonNumbers(g, "center", 3, gctx);
+    if (!center.ok()) return center.status();
+    auto rotation = JsonMatrix3(g, "rotation", gctx);
+    if (!rotation.ok()) return rotation.status();
+    if (!IsRotation(*rotation, 1e-4)) return InvalidInput(gctx + ".rotation: not a rotation matrix");
+    auto half = JsonNumbers(g, "half_size", 3, gctx);
+    if (!half.ok()) return half.status();
+    if (!(half->minCoeff() > 0.0)) return InvalidInput(gctx + ".half_size: expected three values > 0");
+    h.grip_box = GripBox{*center, NearestRotation(*rotation), *half};
+  }
   return h;
+}
+
+bool GripBox::InCrossSection(const Vector3d& p) const {
+  const Vector3d q = rotation.transpose() * (p - center);
+  return std::abs(q.y()) <= half_size.y() && std::abs(q.z()) <= half_size.z();
 }
 
 namespace {

@@ -120,12 +120,14 @@ Expected<GraspScore> ScorePartsGraspDocument(const TrueShape& truth, const Plane
     const bool closing = hand->closing_axis && hand->max_aperture_m;
     const Vector3d across = closing ? Vector3d(hand->closing_axis->normalized()) : normal;
     const double aperture = closing ? *hand->max_aperture_m : o.aperture_m;
+    const GripBox* grip = closing && hand->grip_box ? &*hand->grip_box : nullptr;
     Vector3d sum = Vector3d::Zero();
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (std::size_t j = 0; j < surface.size(); ++j) {
       if (label[j] != part) continue;
       ++k.part_region_samples;
       sum += surface[j];
+      if (grip != nullptr && !grip->InCrossSection(surface[j])) continue;
       lo = std::min(lo, across.dot(surface[j]));
       hi = std::max(hi, across.dot(surface[j]));
     }
@@ -137,13 +139,15 @@ Expected<GraspScore> ScorePartsGraspDocument(const TrueShape& truth, const Plane
       const Vector3d delta = hand->ellipsoid.center - sum / static_cast<double>(k.part_region_samples);
       k.offset_along_normal_m = delta.dot(normal);
       k.offset_m = (delta - k.offset_along_normal_m * normal).norm();
-      k.width_m = hi - lo;
+      k.width_m = hi >= lo ? hi - lo : std::numeric_limits<double>::infinity();  // none within the grip box
       SetCheck(k, "centred", k.offset_m <= o.max_offset_m, k.offset_m,
                "hand centre is " + std::to_string(k.offset_m * 1000.0) + " mm off the centroid of part " +
                    std::to_string(part) + "'s true region across the palm");
       SetCheck(k, "width", k.width_m <= aperture, k.width_m,
                "part " + std::to_string(part) + "'s true region is " + std::to_string(k.width_m * 1000.0) +
-                   " mm wide along the " + (closing ? "closing axis, span " : "palm normal, aperture ") +
+                   " mm wide along the " +
+                   (closing ? grip ? "closing axis within the grip box, span " : "closing axis, span "
+                            : "palm normal, aperture ") +
                    std::to_string(aperture * 1000.0) + " mm");
     }
     k.passed = std::all_of(k.checks.begin(), k.checks.end(), [](const ScoreCheck& x) { return x.passed; });

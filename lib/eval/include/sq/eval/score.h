@@ -99,6 +99,19 @@ struct ScoreCheck {
   std::string reason;  // why it failed ("" when it passed)
 };
 
+// The box the closed digits enclose (sq-grasp's `grip_box`, from the robot file's hand_model), posed
+// in the grasp document's frame. sq-grasp measures the closing width on the model's surface within
+// the box's cross-section (its second and third axes: across the palm and out along the palm
+// normal); the score measures the true surface the same way, so that the two agree.
+struct GripBox {
+  Vector3d center = Vector3d::Zero();
+  Matrix3d rotation = Matrix3d::Identity();  // columns: the box's axes (palm x, across, palm normal)
+  Vector3d half_size = Vector3d::Zero();     // half extents along those axes [m]
+  // Whether p lies within the box's extent along its second and third axes (the first, the
+  // closing direction, is where the width is measured and is not a limit).
+  bool InCrossSection(const Vector3d& p) const;
+};
+
 // A posed hand, as read from one candidate of the grasp document.
 struct HandPose {
   std::string hand;  // "right" / "left"
@@ -114,6 +127,8 @@ struct HandPose {
   // close around [m], when the candidate carries them (closing_axis, max_aperture_m).
   std::optional<Vector3d> closing_axis;
   std::optional<double> max_aperture_m;
+  // With closing_axis: the width is measured within this box only (the candidate's grip_box).
+  std::optional<GripBox> grip_box;
 };
 
 struct GraspCandidateScore {
