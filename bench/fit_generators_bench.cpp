@@ -9,6 +9,8 @@
 //             table   the same shapes upright on the table z = 0, seen 60 degrees from above
 //             slab    boxes and rounded boxes 9-14 mm thick, 25-70 mm wide (thicker than flat), half
 //                     the views within 25 degrees of the thin axis (face-on), half random
+//             plate   discs and elliptic discs half 2-3 mm thick, radii 15-50 mm, flat or rounded rims
+//                     (e1 0.1 / 0.4), random poses and views (a round family thinner than flat)
 //             endon   cylinders and boxes 12-25 mm across, 35-60 mm long (half sizes), seen within
 //                     15 degrees of their long axis (a pose distribution the held-out set lacks)
 //   held-out: flat    boxes and rounded boxes 4-7.5 mm thick, 20-60 mm wide, random poses and views
@@ -25,13 +27,16 @@
 //   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
 //             as stereo gives), bbox20 / bbox40 (20 / 40 %), clusters10 (10 % outliers in 5 blobs
 //             of 4 mm spread, uniform in the box)
-// Usage: fit_generators_bench [generators=random,table,slab,endon,flat,thin,pinched,grazing,topdown]
-//        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1] [plane=0|1]
+// Usage: fit_generators_bench [generators=random,table,slab,plate,endon,flat,thin,pinched,grazing,topdown]
+//        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1|truedir|truesign] [plane=0|1]
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
 //        [diamond=E2] [sparse_factor=F] [components=S]
 //        [seed=1]
 //        [verbose=0|1]
-// plane=1 gives the table generators' fits the table (FitOptions::support.plane).
+// plane=1 gives the table generators' fits the table (FitOptions::support.plane). viewpoint=truedir
+// gives the fit the estimated camera turned to the true direction (the estimate's distance),
+// viewpoint=truesign the estimated camera with its side flipped to the true one where it was on
+// the wrong side (counterfactuals of the estimate; the camera is then given, wrong_view 0).
 // Prints per (generator, condition): median / p90 / max Chamfer [mm], median fit time [ms], the
 // median work (FitResult::point_evaluations, thousands: a speed measure the machine's load does not
 // change), and
@@ -133,6 +138,10 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
       t.size = Vector3d(uniform(0.025, 0.07), uniform(0.025, 0.07), uniform(0.009, 0.014));
       const double e = k % 2 == 0 ? 0.15 : 0.5;
       t.epsilon = Eigen::Vector2d(e, e);
+    } else if (name == "plate") {
+      const double r = uniform(0.015, 0.05);
+      t.size = Vector3d(r, r * uniform(0.7, 1.0), uniform(0.002, 0.003));
+      t.epsilon = Eigen::Vector2d(k % 2 == 0 ? 0.1 : 0.4, 1.0);
     } else if (name == "endon") {
       const double r = uniform(0.012, 0.025);
       t.size = Vector3d(r, k % 2 == 0 ? r : r * uniform(0.7, 1.0), uniform(0.035, 0.06));
@@ -235,7 +244,7 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {
-      {"generators", "random,table,slab,endon,flat,thin,pinched,grazing,topdown"},
+      {"generators", "random,table,slab,plate,endon,flat,thin,pinched,grazing,topdown"},
       {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
       {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
   if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;
@@ -256,12 +265,13 @@ int main(int argc, char** argv) {
   if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
   if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("components")) options.sparse.min_component_share = std::atof(args["components"].c_str());
-  const bool given = args["viewpoint"] == "1", verbose = args["verbose"] == "1";
+  const std::string mode = args["viewpoint"];
+  const bool given = mode == "1", verbose = args["verbose"] == "1";
   const int views = std::atoi(args["views"].c_str());
   const std::size_t points = std::strtoul(args["points"].c_str(), nullptr, 10);
   const std::uint64_t seed = std::strtoull(args["seed"].c_str(), nullptr, 10);
-  std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%d plane=%s seed=%llu\n", views, points,
-              given ? 1 : 0, args["plane"].c_str(), static_cast<unsigned long long>(seed));
+  std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%s plane=%s seed=%llu\n", views, points,
+              mode.c_str(), args["plane"].c_str(), static_cast<unsigned long long>(seed));
   std::printf("%-8s %-10s %8s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm",
               "med_ms", "med_kev", "wrong_view", "wrong_mm");
   for (const std::string& gen : Split(args["generators"])) {
@@ -283,6 +293,19 @@ int main(int argc, char** argv) {
         sq::FitOptions o = options;
         if (given) o.coverage.viewpoint = sc.camera;
         if (args["plane"] == "1" && sc.on_table) o.support.plane = sq::Plane{};
+        if (mode == "truedir" || mode == "truesign") {
+          // Counterfactuals of the estimate: its camera with the true direction (same distance from
+          // the points' centroid), or with its side flipped to the true one; given to the fit.
+          const auto estimated = sq::FitSuperquadric(cloud, o);
+          if (estimated.ok() && estimated->viewpoint.has_value()) {
+            Vector3d centroid = Vector3d::Zero();
+            for (const Vector3d& p : cloud.points) centroid += p;
+            centroid /= static_cast<double>(cloud.size());
+            const Vector3d offset = *estimated->viewpoint - centroid, truth = sc.camera - centroid;
+            if (mode == "truedir") o.coverage.viewpoint = centroid + truth.normalized() * offset.norm();
+            else o.coverage.viewpoint = centroid + (offset.dot(truth) < 0.0 ? -offset : offset);
+          }
+        }
         const auto fit = sq::FitSuperquadric(cloud, o);
         if (!fit.ok()) {
           chamfer.push_back(1e3);
