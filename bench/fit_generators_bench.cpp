@@ -36,7 +36,8 @@
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane). viewpoint=truedir
 // gives the fit the estimated camera turned to the true direction (the estimate's distance),
 // viewpoint=truesign the estimated camera with its side flipped to the true one where it was on
-// the wrong side (counterfactuals of the estimate; the camera is then given, wrong_view 0).
+// the wrong side (counterfactuals of the estimate; the camera is then given, and wrong_view counts
+// the cameras still more than 45 degrees off).
 // Prints per (generator, condition): median / p90 / max Chamfer [mm], median fit time [ms], the
 // median work (FitResult::point_evaluations, thousands: a speed measure the machine's load does not
 // change), and
