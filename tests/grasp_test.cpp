@@ -411,7 +411,7 @@ TEST(Grasp, ClosesAcrossAWidthWithinTheClosingSpanOrTheAperture) {
         lo = std::min(lo, n.dot(p)), hi = std::max(hi, n.dot(p));
       }
       EXPECT_LE(hi - lo, span ? 0.11 : 0.09) << yaw;
-      EXPECT_NEAR(span ? g.closing_width_m : g.width_m, hi - lo, 0.003) << yaw;
+      EXPECT_NEAR(span ? g.measures.closing_width_m : g.measures.width_m, hi - lo, 0.003) << yaw;
       EXPECT_NEAR(g.max_aperture_m, 0.12, 1e-12);
       EXPECT_NEAR(g.closing_span_m, span ? 0.11 : 0.0, 1e-12);
       EXPECT_LT((g.closing_axis_root - g.root_from_hand.linear().col(0)).norm(), 1e-12);
@@ -438,13 +438,13 @@ TEST(Grasp, PregraspOpenHandClearsTheModel) {
   off.hand.pregrasp_clearance_m = -1.0;
   const GraspResult before = ComputeGrasps(box, table, robot, {"right", "left"}, off);
   ASSERT_GE(before.best, 0) << before.message;
-  EXPECT_LT(before.grasps[before.best].pregrasp_clearance_m, 0.005);
+  EXPECT_LT(before.grasps[before.best].measures.pregrasp_clearance_m, 0.005);
   const GraspResult r = ComputeGrasps(box, table, robot, {"right", "left"}, GraspOptions{});
   ASSERT_GE(r.best, 0) << r.message;
   for (const GraspCandidate& g : r.grasps) {
     ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable) << g.hand;
-    EXPECT_GE(g.pregrasp_clearance_m, 0.008) << g.hand;
-    EXPECT_LE(g.closing_width_m, g.closing_span_m) << g.hand;
+    EXPECT_GE(g.measures.pregrasp_clearance_m, 0.008) << g.hand;
+    EXPECT_LE(g.measures.closing_width_m, g.closing_span_m) << g.hand;
     // The open digits' tips at the pregrasp, outside the model and above the table.
     for (const Vector3d& tip : robot.FindHand(g.hand)->table_points_hand) {
       const Vector3d p = g.root_from_pregrasp * tip;
@@ -473,10 +473,10 @@ TEST(Grasp, StartsGoOnPastAStartOutsideTheAperture) {
   ASSERT_GE(r.best, 0) << r.message;
   const GraspCandidate& right = r.grasps[0];
   EXPECT_EQ(right.starts_tried, 8);
-  EXPECT_NEAR(right.width_m, 0.094, 0.002);
+  EXPECT_NEAR(right.measures.width_m, 0.094, 0.002);
   for (const GraspCandidate& g : r.grasps) {
     ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable) << g.hand;
-    EXPECT_LE(g.closing_width_m, g.closing_span_m) << g.hand;
+    EXPECT_LE(g.measures.closing_width_m, g.closing_span_m) << g.hand;
   }
   // Stopping at the first reachable start that meets all but the aperture keeps the 0.103 m one.
   GraspOptions first;
@@ -484,7 +484,7 @@ TEST(Grasp, StartsGoOnPastAStartOutsideTheAperture) {
   const GraspResult f = ComputeGrasps(box, table, robot, {"right"}, first);
   ASSERT_GE(f.best, 0) << f.message;
   EXPECT_EQ(f.grasps[0].starts_tried, 1);
-  EXPECT_NEAR(f.grasps[0].width_m, 0.103, 0.002);
+  EXPECT_NEAR(f.grasps[0].measures.width_m, 0.103, 0.002);
 }
 
 // sq-fit's model of the cereal box standing on its 19 x 6 cm end (true 0.19 x 0.06 x 0.24 m; the
@@ -521,7 +521,7 @@ TEST(Grasp, WeightOfTheObjectWithinTheGrip) {
   const GraspResult before = ComputeGrasps(box, table, robot, {"right", "left"}, off);
   ASSERT_GE(before.best, 0) << before.message;
   const GraspCandidate& b = before.grasps[before.best];
-  EXPECT_FALSE(b.weight_in_grip.has_value());
+  EXPECT_FALSE(b.measures.weight_in_grip.has_value());
   const Vector3d nb = b.root_from_hand.linear() * robot.FindHand(b.hand)->palm_normal_hand;
   EXPECT_GT(nb.dot(box.center - b.root_from_hand.translation()), 0.1);
   EXPECT_LT(std::abs(nb.dot(table.normal)), 0.2);  // the palm normal across gravity: held by its side
@@ -530,10 +530,10 @@ TEST(Grasp, WeightOfTheObjectWithinTheGrip) {
   ASSERT_GE(r.best, 0) << r.message;
   const GraspCandidate& g = r.grasps[r.best];
   ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable);
-  ASSERT_TRUE(g.weight_in_grip.has_value());
-  EXPECT_TRUE(*g.weight_in_grip);
+  ASSERT_TRUE(g.measures.weight_in_grip.has_value());
+  EXPECT_TRUE(*g.measures.weight_in_grip);
   EXPECT_TRUE(crosses_grip(g));
-  EXPECT_LE(g.closing_width_m, g.closing_span_m);
+  EXPECT_LE(g.measures.closing_width_m, g.closing_span_m);
   const Vector3d n = g.root_from_hand.linear() * robot.FindHand(g.hand)->palm_normal_hand;
   EXPECT_LT(n.dot(table.normal), -0.98);  // the palm faces down onto the box's top
 }
@@ -558,7 +558,7 @@ TEST(Grasp, ClosingWidthIsThePartWithinTheGrip) {
   ASSERT_GE(r.best, 0) << r.message;
   const GraspCandidate& g = r.grasps[r.best];
   ASSERT_TRUE(g.feasible && g.reach && g.reach->reachable);
-  EXPECT_LE(g.closing_width_m, g.closing_span_m);
+  EXPECT_LE(g.measures.closing_width_m, g.closing_span_m);
   EXPECT_GT(SuperquadricWidth(box, g.closing_axis_root), 0.11);
   const HandDescription& hand = *robot.FindHand(g.hand);
   Matrix3d palm;
@@ -570,7 +570,7 @@ TEST(Grasp, ClosingWidthIsThePartWithinTheGrip) {
     if (std::abs(q.y()) > 0.023 || q.z() < 0.0 || q.z() > 0.074) continue;
     lo = std::min(lo, q.x()), hi = std::max(hi, q.x());
   }
-  EXPECT_NEAR(g.closing_width_m, hi - lo, 0.004);
+  EXPECT_NEAR(g.measures.closing_width_m, hi - lo, 0.004);
   EXPECT_LT(hi - lo, 0.11);
 }
 

@@ -513,32 +513,51 @@ double ClosingWidth(const Superquadric& object, const std::vector<Vector3d>& sur
   return hi >= lo ? hi - lo : kInf;
 }
 
-// What the preference order reads of one solved pose: a start within a hand or a hand's candidate.
-struct GraspMeasures {
-  double violation = kInf;  // the largest constraint or bound violation
-  bool reachable = false;   // the arm's IK reached it (true when reachability is not checked)
-  bool view_aligned = true;
-  double width_m = kInf, closing_width_m = kInf, pregrasp_clearance_m = -kInf;
-  std::optional<bool> weight_in_grip;
-  double closing_table_fraction = 1.0;
+// The one preference order of grasps, for the starts of a hand (SolveHand) and for `best` among
+// the hands (ComputeGrasps): each flag true is preferred, in the order of Order(), then the lower cost.
+struct GraspPreference {
+  bool feasible = false;
+  double violation = kInf;   // the largest constraint or bound violation; 0 once feasible
+  bool reachable = false;    // the arm's IK reached it (true when reachability is not checked)
+  bool view_aligned = true;  // the view cone applied (true without a viewpoint)
+  bool closes = true;        // within the closing span (ClosingSpan)
+  bool clear = true;         // the open hand clear of the model and the table at the pregrasp
+  bool weighs = true;        // the weight within the grip (true when not evaluated)
+  bool fits = true;          // within the aperture
+  bool sweeps = true;        // no digit's sweep meets the table before closing_table_fraction
   double cost = kInf;
+
+  // Every preference but the view cone and the cost: the stop rule of the starts
+  // (GraspStartOptions::stop_after_reachable).
+  bool AllMet() const { return feasible && reachable && closes && clear && weighs && fits && sweeps; }
+  // The order, lexicographic, smaller first (false before true).
+  auto Order() const {
+    return std::make_tuple(!feasible, violation, !reachable, !view_aligned, !closes, !clear, !weighs, !fits, !sweeps, cost);
+  }
+  bool operator<(const GraspPreference& b) const { return Order() < b.Order(); }
 };
 
-// The one preference order of grasps, for the starts of a hand (SolveHand) and for `best` among
-// the hands (ComputeGrasps), compared lexicographically, smaller first: feasible (else the smaller
-// violation), reachable, view-aligned, within the closing span (span_m: ClosingSpan), a clear
-// pregrasp, the weight within the grip, within the aperture, the digits' sweep clear of the table,
-// then the lower cost.
-std::tuple<int, double, int, int, int, int, int, int, int, double> PreferenceKey(const GraspMeasures& m, const GraspOptions& o,
-                                                                          double span_m) {
-  const bool feasible = m.violation <= o.solver.feasibility_tolerance;
-  const bool closes = span_m <= 0.0 || m.closing_width_m <= span_m;
-  const bool clear = o.hand.pregrasp_clearance_m < 0.0 || m.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
-  const bool fits = o.hand.aperture_m <= 0.0 || m.width_m <= o.hand.aperture_m;
-  const bool sweeps = m.closing_table_fraction >= o.hand.closing_table_fraction;
-  return std::make_tuple(feasible ? 0 : 1, feasible ? 0.0 : m.violation, m.reachable ? 0 : 1, m.view_aligned ? 0 : 1,
-                         closes ? 0 : 1, clear ? 0 : 1, m.weight_in_grip.value_or(true) ? 0 : 1, fits ? 0 : 1,
-                         sweeps ? 0 : 1, m.cost);
+// Whether the arm's IK reached the pose (true when reachability is not checked).
+bool Reached(const std::optional<IkResult>& reach, const GraspOptions& o) {
+  return (reach && reach->reachable) || !o.reachability.check;
+}
+
+// The preference of a solved pose: its constraint violation, reachability, view alignment, cost and
+// measures against the options (span_m: ClosingSpan).
+GraspPreference PreferenceOf(double violation, bool reachable, bool view_aligned, double cost, const GraspMeasures& m,
+                             const GraspOptions& o, double span_m) {
+  GraspPreference p;
+  p.feasible = violation <= o.solver.feasibility_tolerance;
+  p.violation = p.feasible ? 0.0 : violation;
+  p.reachable = reachable;
+  p.view_aligned = view_aligned;
+  p.closes = span_m <= 0.0 || m.closing_width_m <= span_m;
+  p.clear = o.hand.pregrasp_clearance_m < 0.0 || m.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
+  p.weighs = m.weight_in_grip.value_or(true);
+  p.fits = o.hand.aperture_m <= 0.0 || m.width_m <= o.hand.aperture_m;
+  p.sweeps = m.closing_table_fraction >= o.hand.closing_table_fraction;
+  p.cost = cost;
+  return p;
 }
 
 // The open hand's points in the hand frame (GraspHandOptions::pregrasp_clearance_m): every 1 cm
@@ -606,7 +625,7 @@ double DigitsMeetTableAt(const Superquadric& object, const std::optional<Plane>&
 // semi-axis) fits the aperture (aperture_m > 0), each only with the start near every cone, then by
 // the smallest cone slack (the start nearest to violating a cone comes last). Between the span and
 // the aperture: whether `weight_in_grip` holds at the start's pose (its orientation, the palm at
-// StartPosition), as in PreferenceKey.
+// StartPosition), as in GraspPreference.
 std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
                                         const Superquadric& object, int count, double aperture_m, double span_m,
                                         const std::function<double(const Matrix3d&)>& closing_width,
@@ -686,27 +705,8 @@ struct StartOutcome {
   double violation = kInf;
   std::string status;
   std::optional<IkResult> reach;
-  // The choice's measures of the solved pose, computed once per start.
-  double width_m = kInf;                // the model's width along the palm normal
-  double closing_width_m = kInf;        // ... along the closing axis
-  double pregrasp_clearance_m = -kInf;  // PregraspClearance
-  double closing_table_fraction = 1.0;  // ClosingTableFraction
-  std::optional<bool> weight_in_grip;   // WeightInGrip
+  GraspMeasures measures;
 };
-
-// A start's measures for PreferenceKey; within a hand the cost is the objective the start minimised.
-GraspMeasures MeasuresOf(const StartOutcome& a, const GraspOptions& o) {
-  GraspMeasures m;
-  m.violation = a.violation;
-  m.reachable = (a.reach && a.reach->reachable) || !o.reachability.check;
-  m.width_m = a.width_m;
-  m.closing_width_m = a.closing_width_m;
-  m.pregrasp_clearance_m = a.pregrasp_clearance_m;
-  m.weight_in_grip = a.weight_in_grip;
-  m.closing_table_fraction = a.closing_table_fraction;
-  m.cost = a.cost;
-  return m;
-}
 
 double SurfaceCost(const HandProblem& p, const Matrix3d& r, const Vector3d& t) {
   double f = 0.0;
@@ -815,16 +815,14 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   std::vector<StartOutcome> outcomes;
   int best = -1;
   const std::vector<Vector3d> open_hand = OpenHandPoints(hand);
-  auto key = [&](const StartOutcome& a) { return PreferenceKey(MeasuresOf(a, o), o, span); };
+  // Within a hand the cost is the objective the starts minimised.
+  auto key = [&](const StartOutcome& a) {
+    return PreferenceOf(a.violation, Reached(a.reach, o), true, a.cost, a.measures, o, span);
+  };
   // Every preference but the cost met, the aperture and the digits' sweep too: this start ends the
   // search (GraspStartOptions::stop_after_reachable). Not without the aperture: the chain's
   // YcbGelatinBox/5-6 stopped at a first start 0.099-0.103 m wide along the palm normal, whose digits
   // toppled the standing box; trying on, the lowest-cost start is chosen and lifts it.
-  auto preferred = [&](const StartOutcome& a) {
-    const auto k = key(a);
-    return std::get<0>(k) == 0 && std::get<2>(k) == 0 && std::get<4>(k) == 0 && std::get<5>(k) == 0 &&
-           std::get<6>(k) == 0 && std::get<7>(k) == 0 && std::get<8>(k) == 0;
-  };
   std::vector<int> iterations;
   int reachable_found = 0;
   for (std::size_t s = 0; s < starts.size(); ++s) {
@@ -854,14 +852,15 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
         out.reach = SolveIk(hand.arm, target, o.reachability.ik);
       }
     }
-    out.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
-    out.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
-    out.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
-    out.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
-    out.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
+    GraspMeasures& m = out.measures;
+    m.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
+    m.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
+    m.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
+    m.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
+    m.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
     outcomes.push_back(out);
     if (best < 0 || key(out) < key(outcomes[best])) best = static_cast<int>(s);
-    if (out.reach && out.reach->reachable && preferred(out) && ++reachable_found >= o.starts.stop_after_reachable &&
+    if (out.reach && out.reach->reachable && key(out).AllMet() && ++reachable_found >= o.starts.stop_after_reachable &&
         o.starts.stop_after_reachable > 0)
       break;
   }
@@ -884,9 +883,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     const Vector3d n = b.r * hand.palm_normal_hand;
     const Vector3d d = b.t + b.r * c_hand - object.center;
     c.centre_offset_m = (d - d.dot(n) * n).norm();
-    c.width_m = b.width_m;
     c.closing_axis_root = b.r * hand.closing_axis_hand;
-    c.closing_width_m = b.closing_width_m;
     c.closing_span_m = span;
     c.max_aperture_m = hand.max_aperture_m;
   }
@@ -899,9 +896,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.hand_ellipsoid.rotation = b.r * e;
   c.root_from_pregrasp = c.root_from_hand;
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
-  c.pregrasp_clearance_m = b.pregrasp_clearance_m;
-  c.closing_table_fraction = b.closing_table_fraction;
-  c.weight_in_grip = b.weight_in_grip;
+  c.measures = b.measures;
   const double near_limit_rad = std::max(o.reachability.ik.joint_limit_margin_rad, 1e-9);
   if (c.reach) {
     c.joints_near_limit = JointsNearLimits(hand.arm, c.reach->joints_rad, near_limit_rad);
@@ -1100,17 +1095,8 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   // Among the hands the cost is Eq. 3's (the objectives differ by each hand's centring term).
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
-    GraspMeasures m;
-    m.violation = g.feasible ? 0.0 : kInf;
-    m.reachable = (g.reach && g.reach->reachable) || !o.reachability.check;
-    m.view_aligned = !view || g.view_aligned;
-    m.width_m = g.width_m;
-    m.closing_width_m = g.closing_width_m;
-    m.pregrasp_clearance_m = g.pregrasp_clearance_m;
-    m.weight_in_grip = g.weight_in_grip;
-    m.closing_table_fraction = g.closing_table_fraction;
-    m.cost = g.cost;
-    return PreferenceKey(m, o, g.closing_span_m);
+    return PreferenceOf(g.feasible ? 0.0 : kInf, Reached(g.reach, o), !view || g.view_aligned, g.cost, g.measures, o,
+                        g.closing_span_m);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -1174,8 +1160,8 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
                            {"stretched", c.stretched}};
     const Isometry3d pre = input_from_root * c.root_from_pregrasp;
     g["pregrasp"] = PoseJson(pre);
-    g["pregrasp"]["clearance_m"] = Finite(c.pregrasp_clearance_m);
-    if (c.weight_in_grip) g["weight_in_grip"] = *c.weight_in_grip;
+    g["pregrasp"]["clearance_m"] = Finite(c.measures.pregrasp_clearance_m);
+    if (c.measures.weight_in_grip) g["weight_in_grip"] = *c.measures.weight_in_grip;
     if (c.pregrasp_reach)
       g["pregrasp"]["reachability"] = ReachabilityJson(*c.pregrasp_reach, c.joint_names, c.pregrasp_joints_near_limit);
     g["cost"] = Finite(c.cost);
@@ -1184,11 +1170,11 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     g["centre_offset_m"] = c.centre_offset_m;
     if (c.max_aperture_m > 0.0) {  // the robot file declares the hand's closing axis and span
       g["closing_axis"] = ToJsonArray(Vector3d(input_from_root.linear() * c.closing_axis_root));
-      g["closing_width_m"] = c.closing_width_m;
+      g["closing_width_m"] = c.measures.closing_width_m;
       g["closing_span_m"] = c.closing_span_m > 0.0 ? nlohmann::json(c.closing_span_m) : nlohmann::json(nullptr);
       g["max_aperture_m"] = c.max_aperture_m;
     }
-    g["closing_table_fraction"] = c.closing_table_fraction;
+    g["closing_table_fraction"] = c.measures.closing_table_fraction;
     if (c.view_angle_rad)
       g["viewpoint"] = {{"aligned", c.view_aligned}, {"palm_normal_angle_rad", *c.view_angle_rad}};
     g["status"] = c.status;

@@ -227,30 +227,37 @@ struct ConeValue {
   double half_angle_rad = 0.0;  // the cone's
 };
 
+// What the preferences of GraspHandOptions read of a solved hand pose, computed once per start.
+struct GraspMeasures {
+  double width_m = 0.0;  // the model's width along the palm normal [m] (aperture_m)
+  // The model's width along the hand's closing axis [m] (within the grip box with a hand_model:
+  // GraspHandOptions::closing_span).
+  double closing_width_m = 0.0;
+  // The least clearance of the open hand's points at the pregrasp from the model (radial) and the
+  // table (GraspHandOptions::pregrasp_clearance_m) [m]; inf without table_points.
+  double pregrasp_clearance_m = 0.0;
+  // Whether gravity's line through the model's centre passes through the grip box
+  // (GraspHandOptions::weight_in_grip); unset when not evaluated (option off, no table, no grip).
+  std::optional<bool> weight_in_grip;
+  // The closing fraction at which a digit's sweep first touches the table
+  // (GraspHandOptions::closing_table_fraction); 1 when none does or the hand has no hand_model.
+  double closing_table_fraction = 1.0;
+};
+
 struct GraspCandidate {
   std::string hand;
   Isometry3d root_from_hand = Isometry3d::Identity();
   Superquadric hand_ellipsoid;  // H as posed (after stretching), root frame
   bool stretched = false;
   Isometry3d root_from_pregrasp = Isometry3d::Identity();
-  // The least clearance of the open hand's points at the pregrasp from the model (radial) and the
-  // table (GraspHandOptions::pregrasp_clearance_m) [m]; inf without table_points.
-  double pregrasp_clearance_m = 0.0;
-  // The closing fraction at which a digit's sweep first touches the table
-  // (GraspHandOptions::closing_table_fraction); 1 when none does or the hand has no hand_model.
-  double closing_table_fraction = 1.0;
-  // Whether gravity's line through the model's centre passes through the grip box
-  // (GraspHandOptions::weight_in_grip); unset when not evaluated (option off, no table, no grip).
-  std::optional<bool> weight_in_grip;
+  GraspMeasures measures;      // of the chosen start
   double cost = 0.0;           // Eq. 3 in the form named by `cost_form`, volume factor included
   double objective = 0.0;      // what Ipopt minimised: mean surface term + centring term
   double centre_offset_m = 0.0;  // H's centre from the model's, perpendicular to the palm normal
-  double width_m = 0.0;          // the model's width along the palm normal [m]
-  // The hand's closing axis as posed (root frame, unit; robot file: closing_axis), the model's width
-  // along it [m] (within the grip box with a hand_model: GraspHandOptions::closing_span), the most that may be (max_aperture_m - closing_margin_m; 0 when the hand has no
-  // span or closing_span is off) and the robot file's max_aperture_m (0: not declared).
+  // The hand's closing axis as posed (root frame, unit; robot file: closing_axis), the most the
+  // model's width along it may be (max_aperture_m - closing_margin_m; 0 when the hand has no span
+  // or closing_span is off) and the robot file's max_aperture_m (0: not declared).
   Vector3d closing_axis_root = Vector3d::UnitX();
-  double closing_width_m = 0.0;
   double closing_span_m = 0.0;
   double max_aperture_m = 0.0;
   // With a viewpoint (GraspViewpointOptions::position_root): whether the view cone was applied
