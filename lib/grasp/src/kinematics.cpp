@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 
 namespace sq {
 namespace {
@@ -53,14 +53,44 @@ Eigen::VectorXd MarginStep(const DhChain& chain, const Eigen::VectorXd& q, doubl
 }
 
 // z projected onto the null space of the task Jacobian j (exact, rank from the singular values), so
-// that it moves no joint combination the pose depends on.
+// that it moves no joint combination the pose depends on. The singular vectors of j = U S V^T come
+// from the 6 x 6 eigenproblem j j^T = U S^2 U^T: the right ones are v_r = j^T u_r / s_r, so
+// z - sum v_r v_r^T z = z - sum j^T u_r (u_r^T j z) / s_r^2 over s_r > 1e-6 max(1, s_max). Not an
+// SVD of j: it took a fifth of grasp_bench --defaults-only's CPU (perf).
 Eigen::VectorXd NullSpaceProjection(const Eigen::Matrix<double, 6, Eigen::Dynamic>& j, const Eigen::VectorXd& z) {
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j, Eigen::ComputeFullV);
-  const Eigen::VectorXd& sv = svd.singularValues();
-  Eigen::VectorXd out = z;
-  for (int r = 0; r < sv.size(); ++r)
-    if (sv[r] > 1e-6 * std::max(1.0, sv[0])) out -= svd.matrixV().col(r) * svd.matrixV().col(r).dot(z);
-  return out;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(j * j.transpose());
+  const Eigen::Matrix<double, 6, 1>& s2 = eig.eigenvalues();  // ascending
+  const Eigen::Matrix<double, 6, 1> jz = j * z;
+  Eigen::Matrix<double, 6, 1> w = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int r = 0; r < 6; ++r)
+    if (s2[r] > 1e-12 * std::max(1.0, s2[5])) w += eig.eigenvectors().col(r) * (eig.eigenvectors().col(r).dot(jz) / s2[r]);
+  return z - j.transpose() * w;
+}
+
+// The frames of a chain at q: base, base T_1, ..., base T_1 ... T_n (DhChain::Forward without the
+// tool), from which both the end pose and the Jacobian are read (one pass of DH transforms).
+std::vector<Isometry3d> ChainFrames(const DhChain& chain, const Eigen::VectorXd& q) {
+  std::vector<Isometry3d> frames;
+  frames.reserve(chain.NumJoints() + 1);
+  Isometry3d t = chain.base;
+  frames.push_back(t);
+  for (int i = 0; i < chain.NumJoints(); ++i) {
+    t = t * DhTransform(chain.links[i], q[i]);
+    frames.push_back(t);
+  }
+  return frames;
+}
+
+// Joint i turns about z of frame i-1; its column is [z x (p_end - o), z].
+Eigen::Matrix<double, 6, Eigen::Dynamic> JacobianOfFrames(const std::vector<Isometry3d>& frames, const Vector3d& p_end) {
+  const int n = static_cast<int>(frames.size()) - 1;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> j(6, n);
+  for (int i = 0; i < n; ++i) {
+    const Vector3d z = frames[i].linear().col(2);
+    j.block<3, 1>(0, i) = z.cross(p_end - frames[i].translation());
+    j.block<3, 1>(3, i) = z;
+  }
+  return j;
 }
 
 }  // namespace
@@ -83,24 +113,8 @@ std::vector<Vector3d> DhChain::JointPositions(const Eigen::VectorXd& q) const {
 }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> DhChain::Jacobian(const Eigen::VectorXd& q) const {
-  // Joint i turns about z of frame i-1; its column is [z x (p_end - o), z].
-  const int n = NumJoints();
-  std::vector<Isometry3d> frames;
-  frames.reserve(n + 1);
-  Isometry3d t = base;
-  frames.push_back(t);
-  for (int i = 0; i < n; ++i) {
-    t = t * DhTransform(links[i], q[i]);
-    frames.push_back(t);
-  }
-  const Vector3d p_end = (t * tool).translation();
-  Eigen::Matrix<double, 6, Eigen::Dynamic> j(6, n);
-  for (int i = 0; i < n; ++i) {
-    const Vector3d z = frames[i].linear().col(2);
-    j.block<3, 1>(0, i) = z.cross(p_end - frames[i].translation());
-    j.block<3, 1>(3, i) = z;
-  }
-  return j;
+  const std::vector<Isometry3d> frames = ChainFrames(*this, q);
+  return JacobianOfFrames(frames, (frames.back() * tool).translation());
 }
 
 Eigen::VectorXd DhChain::MinLimits() const {
@@ -180,7 +194,8 @@ IkResult SolveIkStarts(const DhChain& chain, const Isometry3d& target, const IkO
     int it = 0, stalled = 0;
     double last_cost = std::numeric_limits<double>::infinity();
     for (; it < o.max_iterations; ++it) {
-      const Isometry3d reached = chain.Forward(q);
+      const std::vector<Isometry3d> frames = ChainFrames(chain, q);
+      const Isometry3d reached = frames.back() * chain.tool;
       Eigen::Matrix<double, 6, 1> e;
       e.head<3>() = target.translation() - reached.translation();
       // Orientation error as the rotation vector of R_target R^T (root frame), weighted.
@@ -197,7 +212,7 @@ IkResult SolveIkStarts(const DhChain& chain, const Isometry3d& target, const IkO
         if (stalled >= 3) break;
         last_cost = std::min(last_cost, cost);
       }
-      Eigen::Matrix<double, 6, Eigen::Dynamic> j = chain.Jacobian(q);
+      Eigen::Matrix<double, 6, Eigen::Dynamic> j = JacobianOfFrames(frames, reached.translation());
       j.bottomRows<3>() *= k;
       Eigen::VectorXd dz = Eigen::VectorXd::Zero(n);
       if (z.cwiseAbs().maxCoeff() > 0.0) {
