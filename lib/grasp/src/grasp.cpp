@@ -619,19 +619,35 @@ double DigitsMeetTableAt(const Superquadric& object, const std::optional<Plane>&
   return 1.0;
 }
 
+// Palm start: outside the object along -n from its centre (n the palm normal in the root frame),
+// just beyond the surface, then clipped into the workspace.
+Vector3d StartPosition(const HandDescription& hand, const Superquadric& object, const Matrix3d& r) {
+  const Vector3d n_root = r * hand.palm_normal_hand;
+  const Vector3d dir_obj = object.rotation.transpose() * (-n_root);
+  const Vector3d surface = object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, dir_obj));
+  const Vector3d t = surface - 0.005 * n_root;
+  return t.cwiseMax(hand.workspace_min_root).cwiseMin(hand.workspace_max_root);
+}
+
 // Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
 // normal along another, ranked first by whether the object's width along the hand's closing axis
 // fits the closing span (span_m > 0), then whether its width along the palm normal (twice that
 // semi-axis) fits the aperture (aperture_m > 0), each only with the start near every cone, then by
 // the smallest cone slack (the start nearest to violating a cone comes last). Between the span and
 // the aperture: whether `weight_in_grip` holds at the start's pose (its orientation, the palm at
-// StartPosition), as in GraspPreference.
-std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
-                                        const Superquadric& object, int count, double aperture_m, double span_m,
-                                        const std::function<double(const Matrix3d&)>& closing_width,
-                                        const std::function<bool(const Matrix3d&)>& weight_in_grip) {
+// StartPosition), as in GraspPreference. closing_width and weight_in_grip are read at the hand pose
+// (r, t), t the start's StartPosition, returned with it.
+struct Start {
+  Matrix3d r;
+  Vector3d t;
+};
+std::vector<Start> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
+                                     const Superquadric& object, int count, double aperture_m, double span_m,
+                                     const std::function<double(const Matrix3d&, const Vector3d&)>& closing_width,
+                                     const std::function<bool(const Matrix3d&, const Vector3d&)>& weight_in_grip) {
   struct Scored {
     Matrix3d r;
+    Vector3d t;
     double score;
     bool fits;
     bool closes;
@@ -660,9 +676,9 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
           Matrix3d root_triad;
           root_triad << u, v, u.cross(v);
           const Matrix3d r = root_triad * hand_triad.transpose();
-          all.push_back({r, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
-                         span_m <= 0.0 || closing_width(r) <= span_m,
-                         weight_in_grip(r)});
+          const Vector3d t = StartPosition(hand, object, r);
+          all.push_back({r, t, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
+                         span_m <= 0.0 || closing_width(r, t) <= span_m, weight_in_grip(r, t)});
         }
       }
     }
@@ -679,22 +695,12 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
     if (pa != pb) return pa;
     return a.score > b.score;
   });
-  std::vector<Matrix3d> out;
+  std::vector<Start> out;
   for (const auto& s : all) {
     if (static_cast<int>(out.size()) >= count) break;
-    out.push_back(s.r);
+    out.push_back({s.r, s.t});
   }
   return out;
-}
-
-// Palm start: outside the object along -n from its centre (n the palm normal in the root frame),
-// just beyond the surface, then clipped into the workspace.
-Vector3d StartPosition(const HandDescription& hand, const Superquadric& object, const Matrix3d& r) {
-  const Vector3d n_root = r * hand.palm_normal_hand;
-  const Vector3d dir_obj = object.rotation.transpose() * (-n_root);
-  const Vector3d surface = object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, dir_obj));
-  const Vector3d t = surface - 0.005 * n_root;
-  return t.cwiseMax(hand.workspace_min_root).cwiseMin(hand.workspace_max_root);
 }
 
 struct StartOutcome {
@@ -788,8 +794,11 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   return p;
 }
 
+// One hand's candidate. surface_grid: SurfaceGrid(object, 16) when a hand's closing width needs it
+// (ClosingWidth; shared by the hands), else empty.
 GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
-                         const HandDescription& hand, const GraspOptions& o, Ipopt::IpoptApplication& app) {
+                         const HandDescription& hand, const GraspOptions& o, const std::vector<Vector3d>& surface_grid,
+                         Ipopt::IpoptApplication& app) {
   const auto t0 = Clock::now();
   GraspCandidate c;
   c.hand = hand.name;
@@ -804,14 +813,12 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Matrix3d e = hand.hand_from_ellipsoid;
 
   const double span = ClosingSpan(hand, o);
-  const std::vector<Vector3d> surface = span > 0.0 && hand.has_grip ? SurfaceGrid(object, 16) : std::vector<Vector3d>{};
-  const std::vector<Matrix3d> starts =
-      StartOrientations(
-          hand, p.cones, object, o.starts.count, o.hand.aperture_m, span,
-          [&](const Matrix3d& r) { return ClosingWidth(object, surface, hand, r, StartPosition(hand, object, r)); },
-          [&](const Matrix3d& r) {
-            return WeightInGrip(object, table, hand, o, r, StartPosition(hand, object, r)).value_or(true);
-          });
+  static const std::vector<Vector3d> kNoSurface;
+  const std::vector<Vector3d>& surface = span > 0.0 && hand.has_grip ? surface_grid : kNoSurface;
+  const std::vector<Start> starts = StartOrientations(
+      hand, p.cones, object, o.starts.count, o.hand.aperture_m, span,
+      [&](const Matrix3d& r, const Vector3d& t) { return ClosingWidth(object, surface, hand, r, t); },
+      [&](const Matrix3d& r, const Vector3d& t) { return WeightInGrip(object, table, hand, o, r, t).value_or(true); });
   std::vector<StartOutcome> outcomes;
   int best = -1;
   const std::vector<Vector3d> open_hand = OpenHandPoints(hand);
@@ -829,20 +836,20 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     const auto ts = Clock::now();
     // A fresh TNLP per start, not ReOptimizeTNLP on one object per hand: a later start inherits the
     // previous solve's state and takes 117 M instead of 41 M instructions (callgrind, BM_GraspPerHand/8).
-    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.solver.hessian);
+    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s].r, starts[s].t, o.solver.hessian);
     const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     c.solve_time_ms += MsSince(ts);
     StartOutcome out;
-    out.r = starts[s] * RotationFromRotationVector(Vector3d(nlp->x_[3], nlp->x_[4], nlp->x_[5]));
+    out.r = starts[s].r * RotationFromRotationVector(Vector3d(nlp->x_[3], nlp->x_[4], nlp->x_[5]));
     out.t = Vector3d(nlp->x_[0], nlp->x_[1], nlp->x_[2]);
     out.status = SolverReturnName(nlp->status_);
     int iters = 0;
     if (Ipopt::IsValid(app.Statistics())) iters = app.Statistics()->IterationCount();
     iterations.push_back(iters);
     (void)rs;
-    p.Evaluate(starts[s], nlp->x_, &out.cost, nullptr, nullptr, nullptr);
+    p.Evaluate(starts[s].r, nlp->x_, &out.cost, nullptr, nullptr, nullptr);
     out.surface_cost = SurfaceCost(p, out.r, out.t);
-    out.violation = std::isfinite(out.cost) ? Violation(p, starts[s], nlp->x_) : kInf;
+    out.violation = std::isfinite(out.cost) ? Violation(p, starts[s].r, nlp->x_) : kInf;
     if (out.violation <= o.solver.feasibility_tolerance) {
       ++c.starts_feasible;
       if (o.reachability.check) {
@@ -1074,9 +1081,13 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   with_view.starts.count = std::min(o.starts.count, o.viewpoint.starts);
   GraspOptions without_view = o;
   without_view.viewpoint.position_root.reset();
+  // The model's surface points for the closing width within the grip (ClosingWidth), once for all hands.
+  bool grid_needed = false;
+  for (const auto* h : chosen) grid_needed = grid_needed || (ClosingSpan(*h, o) > 0.0 && h->has_grip);
+  const std::vector<Vector3d> surface_grid = grid_needed ? SurfaceGrid(object, 16) : std::vector<Vector3d>{};
   bool any_good = false;
   for (const auto* h : chosen) {
-    result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, *app));
+    result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, surface_grid, *app));
     any_good = any_good || good(result.grasps.back());
   }
   // The view cone left no hand a feasible, reachable grasp: every hand again without it. Not only
@@ -1086,7 +1097,7 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     GraspCandidate& g = result.grasps[i];
     if (!any_good) {
       const double spent_ms = g.time_ms;
-      g = SolveHand(object, table_root, robot, *chosen[i], without_view, *app);
+      g = SolveHand(object, table_root, robot, *chosen[i], without_view, surface_grid, *app);
       g.time_ms += spent_ms;
     }
     g.view_angle_rad = std::acos(std::clamp((g.root_from_hand.linear() * chosen[i]->palm_normal_hand).dot(*view), -1.0, 1.0));

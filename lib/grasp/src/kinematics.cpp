@@ -52,13 +52,14 @@ Eigen::VectorXd MarginStep(const DhChain& chain, const Eigen::VectorXd& q, doubl
   return z;
 }
 
-// z projected onto the null space of the task Jacobian j (exact, rank from the singular values), so
+// z projected onto the null space of the task Jacobian j, jjt = j j^T (exact, rank from the singular values), so
 // that it moves no joint combination the pose depends on. The singular vectors of j = U S V^T come
 // from the 6 x 6 eigenproblem j j^T = U S^2 U^T: the right ones are v_r = j^T u_r / s_r, so
 // z - sum v_r v_r^T z = z - sum j^T u_r (u_r^T j z) / s_r^2 over s_r > 1e-6 max(1, s_max). Not an
 // SVD of j: it took a fifth of grasp_bench --defaults-only's CPU (perf).
-Eigen::VectorXd NullSpaceProjection(const Eigen::Matrix<double, 6, Eigen::Dynamic>& j, const Eigen::VectorXd& z) {
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(j * j.transpose());
+Eigen::VectorXd NullSpaceProjection(const Eigen::Matrix<double, 6, Eigen::Dynamic>& j, const Eigen::Matrix<double, 6, 6>& jjt,
+                                    const Eigen::VectorXd& z) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(jjt);
   const Eigen::Matrix<double, 6, 1>& s2 = eig.eigenvalues();  // ascending
   const Eigen::Matrix<double, 6, 1> jz = j * z;
   Eigen::Matrix<double, 6, 1> w = Eigen::Matrix<double, 6, 1>::Zero();
@@ -214,15 +215,15 @@ IkResult SolveIkStarts(const DhChain& chain, const Isometry3d& target, const IkO
       }
       Eigen::Matrix<double, 6, Eigen::Dynamic> j = JacobianOfFrames(frames, reached.translation());
       j.bottomRows<3>() *= k;
+      const Eigen::Matrix<double, 6, 6> jjt = j * j.transpose();
       Eigen::VectorXd dz = Eigen::VectorXd::Zero(n);
       if (z.cwiseAbs().maxCoeff() > 0.0) {
-        dz = NullSpaceProjection(j, z);
+        dz = NullSpaceProjection(j, jjt, z);
         // Nothing left to gain within the limits: the task pins the joints in their margins.
         if (task_done && dz.cwiseAbs().maxCoeff() < 1e-5) break;
       }
-      const Eigen::Matrix<double, 6, 6> jjt =
-          j * j.transpose() + o.damping * o.damping * Eigen::Matrix<double, 6, 6>::Identity();
-      Eigen::VectorXd dq = j.transpose() * jjt.ldlt().solve(e) + dz;
+      const Eigen::Matrix<double, 6, 6> damped = jjt + o.damping * o.damping * Eigen::Matrix<double, 6, 6>::Identity();
+      Eigen::VectorXd dq = j.transpose() * damped.ldlt().solve(e) + dz;
       // Keep steps small enough for the linearisation (0.3 rad per joint at most).
       const double m = dq.cwiseAbs().maxCoeff();
       if (m > 0.3) dq *= 0.3 / m;
