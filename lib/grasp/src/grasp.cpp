@@ -850,21 +850,26 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     p.Evaluate(starts[s].r, nlp->x_, &out.cost, nullptr, nullptr, nullptr);
     out.surface_cost = SurfaceCost(p, out.r, out.t);
     out.violation = std::isfinite(out.cost) ? Violation(p, starts[s].r, nlp->x_) : kInf;
-    if (out.violation <= o.solver.feasibility_tolerance) {
-      ++c.starts_feasible;
-      if (o.reachability.check) {
-        Isometry3d target = Isometry3d::Identity();
-        target.linear() = out.r;
-        target.translation() = out.t;
-        out.reach = SolveIk(hand.arm, target, o.reachability.ik);
-      }
-    }
     GraspMeasures& m = out.measures;
     m.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
     m.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
     m.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
     m.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
     m.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
+    if (out.violation <= o.solver.feasibility_tolerance) {
+      ++c.starts_feasible;
+      // The IK only where its answer can change the choice or end the starts: not for a start that,
+      // reached, would still rank behind a reachable best and miss a preference (the same choice).
+      const GraspPreference if_reached = PreferenceOf(out.violation, true, true, out.cost, m, o, span);
+      const bool matters = best < 0 || !Reached(outcomes[best].reach, o) || if_reached.AllMet() ||
+                           if_reached < key(outcomes[best]);
+      if (o.reachability.check && matters) {
+        Isometry3d target = Isometry3d::Identity();
+        target.linear() = out.r;
+        target.translation() = out.t;
+        out.reach = SolveIk(hand.arm, target, o.reachability.ik);
+      }
+    }
     outcomes.push_back(out);
     if (best < 0 || key(out) < key(outcomes[best])) best = static_cast<int>(s);
     if (out.reach && out.reach->reachable && key(out).AllMet() && ++reachable_found >= o.starts.stop_after_reachable &&
