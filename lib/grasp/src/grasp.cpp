@@ -513,32 +513,51 @@ double ClosingWidth(const Superquadric& object, const std::vector<Vector3d>& sur
   return hi >= lo ? hi - lo : kInf;
 }
 
-// What the preference order reads of one solved pose: a start within a hand or a hand's candidate.
-struct GraspMeasures {
-  double violation = kInf;  // the largest constraint or bound violation
-  bool reachable = false;   // the arm's IK reached it (true when reachability is not checked)
-  bool view_aligned = true;
-  double width_m = kInf, closing_width_m = kInf, pregrasp_clearance_m = -kInf;
-  std::optional<bool> weight_in_grip;
-  double closing_table_fraction = 1.0;
+// The one preference order of grasps, for the starts of a hand (SolveHand) and for `best` among
+// the hands (ComputeGrasps): each flag true is preferred, in the order of Order(), then the lower cost.
+struct GraspPreference {
+  bool feasible = false;
+  double violation = kInf;   // the largest constraint or bound violation; 0 once feasible
+  bool reachable = false;    // the arm's IK reached it (true when reachability is not checked)
+  bool view_aligned = true;  // the view cone applied (true without a viewpoint)
+  bool closes = true;        // within the closing span (ClosingSpan)
+  bool clear = true;         // the open hand clear of the model and the table at the pregrasp
+  bool weighs = true;        // the weight within the grip (true when not evaluated)
+  bool fits = true;          // within the aperture
+  bool sweeps = true;        // no digit's sweep meets the table before closing_table_fraction
   double cost = kInf;
+
+  // Every preference but the view cone and the cost: the stop rule of the starts
+  // (GraspStartOptions::stop_after_reachable).
+  bool AllMet() const { return feasible && reachable && closes && clear && weighs && fits && sweeps; }
+  // The order, lexicographic, smaller first (false before true).
+  auto Order() const {
+    return std::make_tuple(!feasible, violation, !reachable, !view_aligned, !closes, !clear, !weighs, !fits, !sweeps, cost);
+  }
+  bool operator<(const GraspPreference& b) const { return Order() < b.Order(); }
 };
 
-// The one preference order of grasps, for the starts of a hand (SolveHand) and for `best` among
-// the hands (ComputeGrasps), compared lexicographically, smaller first: feasible (else the smaller
-// violation), reachable, view-aligned, within the closing span (span_m: ClosingSpan), a clear
-// pregrasp, the weight within the grip, within the aperture, the digits' sweep clear of the table,
-// then the lower cost.
-std::tuple<int, double, int, int, int, int, int, int, int, double> PreferenceKey(const GraspMeasures& m, const GraspOptions& o,
-                                                                          double span_m) {
-  const bool feasible = m.violation <= o.solver.feasibility_tolerance;
-  const bool closes = span_m <= 0.0 || m.closing_width_m <= span_m;
-  const bool clear = o.hand.pregrasp_clearance_m < 0.0 || m.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
-  const bool fits = o.hand.aperture_m <= 0.0 || m.width_m <= o.hand.aperture_m;
-  const bool sweeps = m.closing_table_fraction >= o.hand.closing_table_fraction;
-  return std::make_tuple(feasible ? 0 : 1, feasible ? 0.0 : m.violation, m.reachable ? 0 : 1, m.view_aligned ? 0 : 1,
-                         closes ? 0 : 1, clear ? 0 : 1, m.weight_in_grip.value_or(true) ? 0 : 1, fits ? 0 : 1,
-                         sweeps ? 0 : 1, m.cost);
+// Whether the arm's IK reached the pose (true when reachability is not checked).
+bool Reached(const std::optional<IkResult>& reach, const GraspOptions& o) {
+  return (reach && reach->reachable) || !o.reachability.check;
+}
+
+// The preference of a solved pose: its constraint violation, reachability, view alignment, cost and
+// measures against the options (span_m: ClosingSpan).
+GraspPreference PreferenceOf(double violation, bool reachable, bool view_aligned, double cost, const GraspMeasures& m,
+                             const GraspOptions& o, double span_m) {
+  GraspPreference p;
+  p.feasible = violation <= o.solver.feasibility_tolerance;
+  p.violation = p.feasible ? 0.0 : violation;
+  p.reachable = reachable;
+  p.view_aligned = view_aligned;
+  p.closes = span_m <= 0.0 || m.closing_width_m <= span_m;
+  p.clear = o.hand.pregrasp_clearance_m < 0.0 || m.pregrasp_clearance_m >= o.hand.pregrasp_clearance_m;
+  p.weighs = m.weight_in_grip.value_or(true);
+  p.fits = o.hand.aperture_m <= 0.0 || m.width_m <= o.hand.aperture_m;
+  p.sweeps = m.closing_table_fraction >= o.hand.closing_table_fraction;
+  p.cost = cost;
+  return p;
 }
 
 // The open hand's points in the hand frame (GraspHandOptions::pregrasp_clearance_m): every 1 cm
@@ -600,19 +619,35 @@ double DigitsMeetTableAt(const Superquadric& object, const std::optional<Plane>&
   return 1.0;
 }
 
+// Palm start: outside the object along -n from its centre (n the palm normal in the root frame),
+// just beyond the surface, then clipped into the workspace.
+Vector3d StartPosition(const HandDescription& hand, const Superquadric& object, const Matrix3d& r) {
+  const Vector3d n_root = r * hand.palm_normal_hand;
+  const Vector3d dir_obj = object.rotation.transpose() * (-n_root);
+  const Vector3d surface = object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, dir_obj));
+  const Vector3d t = surface - 0.005 * n_root;
+  return t.cwiseMax(hand.workspace_min_root).cwiseMin(hand.workspace_max_root);
+}
+
 // Start orientations: H's stretch axis along one of the object's axes (either sign), the palm
 // normal along another, ranked first by whether the object's width along the hand's closing axis
 // fits the closing span (span_m > 0), then whether its width along the palm normal (twice that
 // semi-axis) fits the aperture (aperture_m > 0), each only with the start near every cone, then by
 // the smallest cone slack (the start nearest to violating a cone comes last). Between the span and
 // the aperture: whether `weight_in_grip` holds at the start's pose (its orientation, the palm at
-// StartPosition), as in PreferenceKey.
-std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
-                                        const Superquadric& object, int count, double aperture_m, double span_m,
-                                        const std::function<double(const Matrix3d&)>& closing_width,
-                                        const std::function<bool(const Matrix3d&)>& weight_in_grip) {
+// StartPosition), as in GraspPreference. closing_width and weight_in_grip are read at the hand pose
+// (r, t), t the start's StartPosition, returned with it.
+struct Start {
+  Matrix3d r;
+  Vector3d t;
+};
+std::vector<Start> StartOrientations(const HandDescription& hand, const std::vector<ApproachCone>& cones,
+                                     const Superquadric& object, int count, double aperture_m, double span_m,
+                                     const std::function<double(const Matrix3d&, const Vector3d&)>& closing_width,
+                                     const std::function<bool(const Matrix3d&, const Vector3d&)>& weight_in_grip) {
   struct Scored {
     Matrix3d r;
+    Vector3d t;
     double score;
     bool fits;
     bool closes;
@@ -641,9 +676,9 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
           Matrix3d root_triad;
           root_triad << u, v, u.cross(v);
           const Matrix3d r = root_triad * hand_triad.transpose();
-          all.push_back({r, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
-                         span_m <= 0.0 || closing_width(r) <= span_m,
-                         weight_in_grip(r)});
+          const Vector3d t = StartPosition(hand, object, r);
+          all.push_back({r, t, score(r), aperture_m <= 0.0 || 2.0 * object.size(j) <= aperture_m,
+                         span_m <= 0.0 || closing_width(r, t) <= span_m, weight_in_grip(r, t)});
         }
       }
     }
@@ -660,22 +695,12 @@ std::vector<Matrix3d> StartOrientations(const HandDescription& hand, const std::
     if (pa != pb) return pa;
     return a.score > b.score;
   });
-  std::vector<Matrix3d> out;
+  std::vector<Start> out;
   for (const auto& s : all) {
     if (static_cast<int>(out.size()) >= count) break;
-    out.push_back(s.r);
+    out.push_back({s.r, s.t});
   }
   return out;
-}
-
-// Palm start: outside the object along -n from its centre (n the palm normal in the root frame),
-// just beyond the surface, then clipped into the workspace.
-Vector3d StartPosition(const HandDescription& hand, const Superquadric& object, const Matrix3d& r) {
-  const Vector3d n_root = r * hand.palm_normal_hand;
-  const Vector3d dir_obj = object.rotation.transpose() * (-n_root);
-  const Vector3d surface = object.WorldFromObject(RadialSurfacePoint(object.size, object.epsilon, dir_obj));
-  const Vector3d t = surface - 0.005 * n_root;
-  return t.cwiseMax(hand.workspace_min_root).cwiseMin(hand.workspace_max_root);
 }
 
 struct StartOutcome {
@@ -686,27 +711,8 @@ struct StartOutcome {
   double violation = kInf;
   std::string status;
   std::optional<IkResult> reach;
-  // The choice's measures of the solved pose, computed once per start.
-  double width_m = kInf;                // the model's width along the palm normal
-  double closing_width_m = kInf;        // ... along the closing axis
-  double pregrasp_clearance_m = -kInf;  // PregraspClearance
-  double closing_table_fraction = 1.0;  // ClosingTableFraction
-  std::optional<bool> weight_in_grip;   // WeightInGrip
+  GraspMeasures measures;
 };
-
-// A start's measures for PreferenceKey; within a hand the cost is the objective the start minimised.
-GraspMeasures MeasuresOf(const StartOutcome& a, const GraspOptions& o) {
-  GraspMeasures m;
-  m.violation = a.violation;
-  m.reachable = (a.reach && a.reach->reachable) || !o.reachability.check;
-  m.width_m = a.width_m;
-  m.closing_width_m = a.closing_width_m;
-  m.pregrasp_clearance_m = a.pregrasp_clearance_m;
-  m.weight_in_grip = a.weight_in_grip;
-  m.closing_table_fraction = a.closing_table_fraction;
-  m.cost = a.cost;
-  return m;
-}
 
 double SurfaceCost(const HandProblem& p, const Matrix3d& r, const Vector3d& t) {
   double f = 0.0;
@@ -788,8 +794,11 @@ HandProblem BuildProblem(const Superquadric& object, const std::optional<Plane>&
   return p;
 }
 
+// One hand's candidate. surface_grid: SurfaceGrid(object, 16) when a hand's closing width needs it
+// (ClosingWidth; shared by the hands), else empty.
 GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>& table, const RobotDescription& robot,
-                         const HandDescription& hand, const GraspOptions& o, Ipopt::IpoptApplication& app) {
+                         const HandDescription& hand, const GraspOptions& o, const std::vector<Vector3d>& surface_grid,
+                         Ipopt::IpoptApplication& app) {
   const auto t0 = Clock::now();
   GraspCandidate c;
   c.hand = hand.name;
@@ -804,64 +813,66 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   const Matrix3d e = hand.hand_from_ellipsoid;
 
   const double span = ClosingSpan(hand, o);
-  const std::vector<Vector3d> surface = span > 0.0 && hand.has_grip ? SurfaceGrid(object, 16) : std::vector<Vector3d>{};
-  const std::vector<Matrix3d> starts =
-      StartOrientations(
-          hand, p.cones, object, o.starts.count, o.hand.aperture_m, span,
-          [&](const Matrix3d& r) { return ClosingWidth(object, surface, hand, r, StartPosition(hand, object, r)); },
-          [&](const Matrix3d& r) {
-            return WeightInGrip(object, table, hand, o, r, StartPosition(hand, object, r)).value_or(true);
-          });
+  static const std::vector<Vector3d> kNoSurface;
+  const std::vector<Vector3d>& surface = span > 0.0 && hand.has_grip ? surface_grid : kNoSurface;
+  const std::vector<Start> starts = StartOrientations(
+      hand, p.cones, object, o.starts.count, o.hand.aperture_m, span,
+      [&](const Matrix3d& r, const Vector3d& t) { return ClosingWidth(object, surface, hand, r, t); },
+      [&](const Matrix3d& r, const Vector3d& t) { return WeightInGrip(object, table, hand, o, r, t).value_or(true); });
   std::vector<StartOutcome> outcomes;
   int best = -1;
   const std::vector<Vector3d> open_hand = OpenHandPoints(hand);
-  auto key = [&](const StartOutcome& a) { return PreferenceKey(MeasuresOf(a, o), o, span); };
+  // Within a hand the cost is the objective the starts minimised.
+  auto key = [&](const StartOutcome& a) {
+    return PreferenceOf(a.violation, Reached(a.reach, o), true, a.cost, a.measures, o, span);
+  };
   // Every preference but the cost met, the aperture and the digits' sweep too: this start ends the
   // search (GraspStartOptions::stop_after_reachable). Not without the aperture: the chain's
   // YcbGelatinBox/5-6 stopped at a first start 0.099-0.103 m wide along the palm normal, whose digits
   // toppled the standing box; trying on, the lowest-cost start is chosen and lifts it.
-  auto preferred = [&](const StartOutcome& a) {
-    const auto k = key(a);
-    return std::get<0>(k) == 0 && std::get<2>(k) == 0 && std::get<4>(k) == 0 && std::get<5>(k) == 0 &&
-           std::get<6>(k) == 0 && std::get<7>(k) == 0 && std::get<8>(k) == 0;
-  };
   std::vector<int> iterations;
   int reachable_found = 0;
   for (std::size_t s = 0; s < starts.size(); ++s) {
     const auto ts = Clock::now();
     // A fresh TNLP per start, not ReOptimizeTNLP on one object per hand: a later start inherits the
     // previous solve's state and takes 117 M instead of 41 M instructions (callgrind, BM_GraspPerHand/8).
-    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s], StartPosition(hand, object, starts[s]), o.solver.hessian);
+    Ipopt::SmartPtr<HandNlp> nlp = new HandNlp(p, starts[s].r, starts[s].t, o.solver.hessian);
     const Ipopt::ApplicationReturnStatus rs = app.OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     c.solve_time_ms += MsSince(ts);
     StartOutcome out;
-    out.r = starts[s] * RotationFromRotationVector(Vector3d(nlp->x_[3], nlp->x_[4], nlp->x_[5]));
+    out.r = starts[s].r * RotationFromRotationVector(Vector3d(nlp->x_[3], nlp->x_[4], nlp->x_[5]));
     out.t = Vector3d(nlp->x_[0], nlp->x_[1], nlp->x_[2]);
     out.status = SolverReturnName(nlp->status_);
     int iters = 0;
     if (Ipopt::IsValid(app.Statistics())) iters = app.Statistics()->IterationCount();
     iterations.push_back(iters);
     (void)rs;
-    p.Evaluate(starts[s], nlp->x_, &out.cost, nullptr, nullptr, nullptr);
+    p.Evaluate(starts[s].r, nlp->x_, &out.cost, nullptr, nullptr, nullptr);
     out.surface_cost = SurfaceCost(p, out.r, out.t);
-    out.violation = std::isfinite(out.cost) ? Violation(p, starts[s], nlp->x_) : kInf;
+    out.violation = std::isfinite(out.cost) ? Violation(p, starts[s].r, nlp->x_) : kInf;
+    GraspMeasures& m = out.measures;
+    m.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
+    m.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
+    m.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
+    m.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
+    m.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
     if (out.violation <= o.solver.feasibility_tolerance) {
       ++c.starts_feasible;
-      if (o.reachability.check) {
+      // The IK only where its answer can change the choice or end the starts: not for a start that,
+      // reached, would still rank behind a reachable best and miss a preference (the same choice).
+      const GraspPreference if_reached = PreferenceOf(out.violation, true, true, out.cost, m, o, span);
+      const bool matters = best < 0 || !Reached(outcomes[best].reach, o) || if_reached.AllMet() ||
+                           if_reached < key(outcomes[best]);
+      if (o.reachability.check && matters) {
         Isometry3d target = Isometry3d::Identity();
         target.linear() = out.r;
         target.translation() = out.t;
         out.reach = SolveIk(hand.arm, target, o.reachability.ik);
       }
     }
-    out.width_m = SuperquadricWidth(object, out.r * hand.palm_normal_hand);
-    out.closing_width_m = ClosingWidth(object, surface, hand, out.r, out.t);
-    out.pregrasp_clearance_m = PregraspClearance(object, table, hand, open_hand, out.r, out.t);
-    out.closing_table_fraction = DigitsMeetTableAt(object, table, hand, out.r, out.t);
-    out.weight_in_grip = WeightInGrip(object, table, hand, o, out.r, out.t);
     outcomes.push_back(out);
     if (best < 0 || key(out) < key(outcomes[best])) best = static_cast<int>(s);
-    if (out.reach && out.reach->reachable && preferred(out) && ++reachable_found >= o.starts.stop_after_reachable &&
+    if (out.reach && out.reach->reachable && key(out).AllMet() && ++reachable_found >= o.starts.stop_after_reachable &&
         o.starts.stop_after_reachable > 0)
       break;
   }
@@ -884,9 +895,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     const Vector3d n = b.r * hand.palm_normal_hand;
     const Vector3d d = b.t + b.r * c_hand - object.center;
     c.centre_offset_m = (d - d.dot(n) * n).norm();
-    c.width_m = b.width_m;
     c.closing_axis_root = b.r * hand.closing_axis_hand;
-    c.closing_width_m = b.closing_width_m;
     c.closing_span_m = span;
     c.max_aperture_m = hand.max_aperture_m;
   }
@@ -899,9 +908,7 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
   c.hand_ellipsoid.rotation = b.r * e;
   c.root_from_pregrasp = c.root_from_hand;
   c.root_from_pregrasp.translation() = b.t + b.r * hand.pregrasp_offset_hand;
-  c.pregrasp_clearance_m = b.pregrasp_clearance_m;
-  c.closing_table_fraction = b.closing_table_fraction;
-  c.weight_in_grip = b.weight_in_grip;
+  c.measures = b.measures;
   const double near_limit_rad = std::max(o.reachability.ik.joint_limit_margin_rad, 1e-9);
   if (c.reach) {
     c.joints_near_limit = JointsNearLimits(hand.arm, c.reach->joints_rad, near_limit_rad);
@@ -1079,9 +1086,13 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   with_view.starts.count = std::min(o.starts.count, o.viewpoint.starts);
   GraspOptions without_view = o;
   without_view.viewpoint.position_root.reset();
+  // The model's surface points for the closing width within the grip (ClosingWidth), once for all hands.
+  bool grid_needed = false;
+  for (const auto* h : chosen) grid_needed = grid_needed || (ClosingSpan(*h, o) > 0.0 && h->has_grip);
+  const std::vector<Vector3d> surface_grid = grid_needed ? SurfaceGrid(object, 16) : std::vector<Vector3d>{};
   bool any_good = false;
   for (const auto* h : chosen) {
-    result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, *app));
+    result.grasps.push_back(SolveHand(object, table_root, robot, *h, view ? with_view : o, surface_grid, *app));
     any_good = any_good || good(result.grasps.back());
   }
   // The view cone left no hand a feasible, reachable grasp: every hand again without it. Not only
@@ -1091,7 +1102,7 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     GraspCandidate& g = result.grasps[i];
     if (!any_good) {
       const double spent_ms = g.time_ms;
-      g = SolveHand(object, table_root, robot, *chosen[i], without_view, *app);
+      g = SolveHand(object, table_root, robot, *chosen[i], without_view, surface_grid, *app);
       g.time_ms += spent_ms;
     }
     g.view_angle_rad = std::acos(std::clamp((g.root_from_hand.linear() * chosen[i]->palm_normal_hand).dot(*view), -1.0, 1.0));
@@ -1100,17 +1111,8 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
   // Among the hands the cost is Eq. 3's (the objectives differ by each hand's centring term).
   auto rank = [&](int i) {
     const auto& g = result.grasps[i];
-    GraspMeasures m;
-    m.violation = g.feasible ? 0.0 : kInf;
-    m.reachable = (g.reach && g.reach->reachable) || !o.reachability.check;
-    m.view_aligned = !view || g.view_aligned;
-    m.width_m = g.width_m;
-    m.closing_width_m = g.closing_width_m;
-    m.pregrasp_clearance_m = g.pregrasp_clearance_m;
-    m.weight_in_grip = g.weight_in_grip;
-    m.closing_table_fraction = g.closing_table_fraction;
-    m.cost = g.cost;
-    return PreferenceKey(m, o, g.closing_span_m);
+    return PreferenceOf(g.feasible ? 0.0 : kInf, Reached(g.reach, o), !view || g.view_aligned, g.cost, g.measures, o,
+                        g.closing_span_m);
   };
   for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
     if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
@@ -1174,8 +1176,8 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
                            {"stretched", c.stretched}};
     const Isometry3d pre = input_from_root * c.root_from_pregrasp;
     g["pregrasp"] = PoseJson(pre);
-    g["pregrasp"]["clearance_m"] = Finite(c.pregrasp_clearance_m);
-    if (c.weight_in_grip) g["weight_in_grip"] = *c.weight_in_grip;
+    g["pregrasp"]["clearance_m"] = Finite(c.measures.pregrasp_clearance_m);
+    if (c.measures.weight_in_grip) g["weight_in_grip"] = *c.measures.weight_in_grip;
     if (c.pregrasp_reach)
       g["pregrasp"]["reachability"] = ReachabilityJson(*c.pregrasp_reach, c.joint_names, c.pregrasp_joints_near_limit);
     g["cost"] = Finite(c.cost);
@@ -1184,11 +1186,11 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
     g["centre_offset_m"] = c.centre_offset_m;
     if (c.max_aperture_m > 0.0) {  // the robot file declares the hand's closing axis and span
       g["closing_axis"] = ToJsonArray(Vector3d(input_from_root.linear() * c.closing_axis_root));
-      g["closing_width_m"] = c.closing_width_m;
+      g["closing_width_m"] = c.measures.closing_width_m;
       g["closing_span_m"] = c.closing_span_m > 0.0 ? nlohmann::json(c.closing_span_m) : nlohmann::json(nullptr);
       g["max_aperture_m"] = c.max_aperture_m;
     }
-    g["closing_table_fraction"] = c.closing_table_fraction;
+    g["closing_table_fraction"] = c.measures.closing_table_fraction;
     if (c.view_angle_rad)
       g["viewpoint"] = {{"aligned", c.view_aligned}, {"palm_normal_angle_rad", *c.view_angle_rad}};
     g["status"] = c.status;
