@@ -9,7 +9,8 @@
 // during one fit (counted by the replacement operators below; Ipopt's and Ceres' C++ allocations
 // go through them, Fortran/C malloc inside MUMPS does not), rss_kB the process's peak resident set
 // after the run (getrusage; run one benchmark per process with --benchmark_filter for a clean
-// figure).
+// figure), final_iters the final solve's iterations and kev the fit's work in thousands of residual
+// evaluations (FitResult::point_evaluations), which the machine's load does not change.
 //
 //     build/bench/fit_bench --benchmark_filter='Ipopt' --benchmark_min_time=1
 #include <sys/resource.h>
@@ -77,6 +78,7 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool r
   if (viewpoint) options.coverage.viewpoint = kCamera;
   std::size_t peak_heap = 0;
   int iterations = 0;
+  std::size_t evaluations = 0;
   for (auto _ : state) {
     const std::size_t before = g_live.load();
     g_peak.store(before);
@@ -87,6 +89,7 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool r
     }
     peak_heap = std::max(peak_heap, g_peak.load() - before);
     iterations = fit->iterations;
+    evaluations = fit->point_evaluations;
     benchmark::DoNotOptimize(fit->superquadric.size);
   }
   rusage usage{};
@@ -94,6 +97,7 @@ void RunFit(benchmark::State& state, sq::FitSolver solver, bool restarts, bool r
   state.counters["peak_heap_kB"] = static_cast<double>(peak_heap) / 1024.0;
   state.counters["rss_kB"] = static_cast<double>(usage.ru_maxrss);
   state.counters["final_iters"] = iterations;
+  state.counters["kev"] = 1e-3 * static_cast<double>(evaluations);
 }
 
 void BM_FitIpopt(benchmark::State& s) { RunFit(s, sq::FitSolver::kIpopt, true); }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
 
@@ -201,16 +202,24 @@ double Quantile(std::vector<double>& v, double q) {
 }
 
 // `count` indices of [0, n) drawn without replacement (deterministic in seed), in increasing order.
+// A partial Fisher-Yates shuffle of the identity that stores only the entries beyond `count` a
+// swap moved, so that its work and memory are of order `count`, not n (50,000-point clouds).
 std::vector<std::size_t> RandomSubset(std::size_t n, std::size_t count, std::uint64_t seed) {
-  std::vector<std::size_t> idx(n);
+  std::vector<std::size_t> idx(std::min(count, n));
   std::iota(idx.begin(), idx.end(), 0);
   if (count >= n) return idx;
   std::mt19937_64 rng(seed);
-  for (std::size_t i = 0; i < count; ++i) {  // partial Fisher-Yates
+  std::unordered_map<std::size_t, std::size_t> moved;  // position >= count -> its entry
+  moved.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
     std::uniform_int_distribution<std::size_t> pick(i, n - 1);
-    std::swap(idx[i], idx[pick(rng)]);
+    const std::size_t j = pick(rng);
+    if (j < count) {
+      std::swap(idx[i], idx[j]);
+      continue;
+    }
+    std::swap(idx[i], moved.try_emplace(j, j).first->second);
   }
-  idx.resize(count);
   std::sort(idx.begin(), idx.end());
   return idx;
 }
@@ -256,15 +265,39 @@ std::optional<FitVector> TurnedCandidate(const FitVector& x) {
 Status ValidateFitCloud(const std::vector<Vector3d>& points) {
   if (points.size() < 11)
     return InvalidInput("too few points: " + std::to_string(points.size()) + " (a superquadric has 11 parameters)");
-  for (const Vector3d& p : points)
-    if (!p.allFinite()) return InvalidInput("non-finite point");
-  const PrincipalAxes pa = ComputePrincipalAxes(points);
+  // One pass over every point: the moments about the first point (which keep the sums exact for
+  // a far-off cloud), in scalars; a non-finite point makes them non-finite.
+  const Vector3d origin = points.front();
+  double s[3] = {0.0, 0.0, 0.0}, xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
+  for (const Vector3d& p : points) {
+    const double x = p.x() - origin.x(), y = p.y() - origin.y(), z = p.z() - origin.z();
+    s[0] += x;
+    s[1] += y;
+    s[2] += z;
+    xx += x * x;
+    xy += x * y;
+    xz += x * z;
+    yy += y * y;
+    yz += y * z;
+    zz += z * z;
+  }
+  if (!std::isfinite(s[0] + s[1] + s[2] + xx + yy + zz))
+    for (const Vector3d& p : points)
+      if (!p.allFinite()) return InvalidInput("non-finite point");
+  const double n = static_cast<double>(points.size());
+  const Vector3d mean = Vector3d(s[0], s[1], s[2]) / n;
+  Matrix3d cov;
+  cov << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  cov = cov / n - mean * mean.transpose();
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov, Eigen::EigenvaluesOnly);  // ascending
+  Vector3d std_dev;
+  for (int k = 0; k < 3; ++k) std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
   // Degenerate geometry from the spread along the principal axes, relative to the largest one.
-  const double magnitude = std::max(pa.centroid.cwiseAbs().maxCoeff(), 1e-300);
-  if (pa.std_dev[0] == 0.0 || pa.std_dev[0] < 1e-12 * magnitude)
+  const double magnitude = std::max((origin + mean).cwiseAbs().maxCoeff(), 1e-300);
+  if (std_dev[0] == 0.0 || std_dev[0] < 1e-12 * magnitude)
     return InvalidInput("all " + std::to_string(points.size()) + " points are equal");
-  if (pa.std_dev[1] < 1e-6 * pa.std_dev[0]) return InvalidInput("the points are collinear");
-  if (pa.std_dev[2] < 1e-4 * pa.std_dev[0])
+  if (std_dev[1] < 1e-6 * std_dev[0]) return InvalidInput("the points are collinear");
+  if (std_dev[2] < 1e-4 * std_dev[0])
     return InvalidInput("the points are planar (thickness below 0.01 % of their extent)");
   return Status::Ok();
 }
