@@ -959,7 +959,9 @@ if "eval" in sections_run:
         n = len(rows)
         cpu = {k: statistics.mean(r["cpu_ms"][k] for r in rows if k in r.get("cpu_ms", {}))
                for k in ("scene_cpu_ms", "fit_cpu_ms", "grasp_cpu_ms", "score_cpu_ms") if rows}
-        w(f"Random superquadrics, 1 mm noise, the fit given the scene's camera and the true table, Ceres. {n} scene lines.")
+        solvers = sorted({r.get("solver", "?") for r in rows}) or ["?"]
+        w(f"Random superquadrics, 1 mm noise, the fit given the scene's camera and the true table, "
+          f"{', '.join(solvers)}. {n} scene lines.")
         w("")
         w("| figure | value |")
         w("|---|---|")

@@ -15,7 +15,7 @@ TEST(EvalBatchParts, ScissorsGetAPartsLineThatBeatsTheSingleFit) {
   SQ_REQUIRE_SHARED_DATA();
   const std::string d = test::ScratchDir();
   const std::string mesh = test::SharedDataDir() + "/ycb/YcbScissors/textured_simple_reoriented.obj";
-  const auto r = test::Run(test::ToolPath("sq-eval") + " batch -q --objects mesh --mesh " + mesh +
+  const auto r = test::Run(test::ToolPath("sq-eval") + " batch -q --solvers ceres --objects mesh --mesh " + mesh +
                            " --count 2 --table-radius 0.15 --noise 0.002 --parts --robot " + test::IcubYamlPath() +
                            " --chamfer-samples 1000 --reference-samples 5000 --iou-samples 1000 "
                            "--workers 2 -o " + d + "/b.jsonl");

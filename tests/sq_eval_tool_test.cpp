@@ -106,7 +106,7 @@ TEST(SqEvalTool, BatchWorkersGiveTheSameBytes) {
   for (std::string la, lb; std::getline(in_a, la) && std::getline(in_b, lb); ++n) {
     auto ja = nlohmann::json::parse(la), jb = nlohmann::json::parse(lb);
     EXPECT_TRUE(ja["fit"]["time_ms"].is_number()) << la;  // the fit's own record is kept
-    EXPECT_EQ(ja["fit"]["solver"], "ceres");
+    EXPECT_EQ(ja["fit"]["solver"], "lm");  // the default, as sq-fit's
     EXPECT_TRUE(ja["fit"]["status"].is_string());
     ja.erase("cpu_ms");  // times differ; everything else is the same bytes
     jb.erase("cpu_ms");
@@ -125,6 +125,35 @@ TEST(SqEvalTool, BatchWorkersGiveTheSameBytes) {
   }
   EXPECT_EQ(n, 4);
   EXPECT_EQ(Sh(kEval + " batch --workers 0 -o " + d + "/x.jsonl").exit_code, 2);
+}
+
+// --solvers: a comma list, one line per scene and solver in the list's order; 'both' is
+// ipopt,ceres; an unknown or repeated name is a usage error (exit 2) with no output.
+TEST(SqEvalTool, BatchSolversList) {
+  const std::string d = test::ScratchDir();
+  const std::string common = " batch -q --objects paper --count 1 --chamfer-samples 300 --reference-samples 1000 "
+                             "--iou-samples 500";
+  auto solvers_of = [&](const std::string& flag) {
+    const auto r = Sh(kEval + common + flag + " -o " + d + "/s.jsonl");
+    EXPECT_EQ(r.exit_code, 0) << flag << ": " << r.err;
+    std::vector<std::string> out;
+    std::istringstream in(test::ReadText(d + "/s.jsonl"));
+    for (std::string line; std::getline(in, line);) {
+      const auto j = nlohmann::json::parse(line);
+      EXPECT_EQ(j["solver"], j["fit"]["solver"]) << line;
+      out.push_back(j["solver"].get<std::string>());
+    }
+    return out;
+  };
+  EXPECT_EQ(solvers_of(""), (std::vector<std::string>{"lm"}));
+  EXPECT_EQ(solvers_of(" --solvers ceres,lm"), (std::vector<std::string>{"ceres", "lm"}));
+  EXPECT_EQ(solvers_of(" --solvers both"), (std::vector<std::string>{"ipopt", "ceres"}));
+  for (const char* bad : {"lm,lm", "newton", "lm,", ""}) {
+    const auto r = Sh(kEval + common + " --solvers '" + bad + "' -o " + d + "/bad.jsonl");
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--solvers"), std::string::npos) << r.err;
+    EXPECT_FALSE(test::FileExists(d + "/bad.jsonl")) << bad;
+  }
 }
 
 // The batch split into shards (as GNU parallel or a Slurm array would run it, one process each)

@@ -16,6 +16,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -145,7 +146,7 @@ int ExitCodeOf(int wait_status) {
 
 // What the command line sets besides the plan's own fields.
 struct BatchFlags {
-  std::string solvers = "ceres", output = "-", robot_path, meshes;
+  std::string solvers = "lm", output = "-", robot_path, meshes;
   std::size_t workers = 1;
   bool no_above_table = false, no_fit_viewpoint = false;
 };
@@ -165,7 +166,10 @@ void DeclareBatchOptions(OptionTable& t, BatchPlan& plan, BatchFlags& flags) {
   t.Choice("objects", 0, "true shapes: the six paper objects in turn, a random superquadric per scene, or the --mesh files",
            {"paper", "random", "mesh"}, &plan.objects);
   t.String("mesh", 0, "FILE[,FILE...]", "meshes (OBJ, STL, PLY; metres, z up) for --objects mesh", &flags.meshes);
-  t.Choice("solvers", 0, "fit with ceres, ipopt or both", {"ceres", "ipopt", "both"}, &flags.solvers);
+  t.String("solvers", 0, "LIST",
+           "solvers to fit with, comma-separated, one line per scene and solver in this order: lm (sq-fit's default), "
+           "ceres, ipopt; 'both' = ipopt,ceres",
+           &flags.solvers);
   t.Double("noise", 0, "M", "Gaussian noise sigma [m]", &po.scene.noise_sigma_m, 0.0, 0.1);
   t.Double("outliers", 0, "F", "outliers as a share of the object points", &po.scene.outlier_fraction, 0.0, 0.99);
   t.Double("table-radius", 0, "M",
@@ -216,15 +220,33 @@ Status ReadBatchMeshes(const std::string& meshes, std::vector<ShapeSpec>* shapes
   return Status::Ok();
 }
 
+// --solvers: a comma-separated list of solver names, each at most once, or "both" (ipopt,ceres,
+// the order of the results documents' runs).
+Expected<std::vector<FitSolver>> ParseBatchSolvers(const std::string& list) {
+  if (list == "both") return std::vector<FitSolver>{FitSolver::kIpopt, FitSolver::kCeres};
+  std::vector<FitSolver> solvers;
+  std::istringstream in(list);
+  for (std::string name; std::getline(in, name, ',');) {
+    auto solver = ParseFitSolver(name);
+    if (!solver.ok()) return InvalidArgument("--solvers: " + solver.status().message());
+    if (std::find(solvers.begin(), solvers.end(), *solver) != solvers.end())
+      return InvalidArgument("--solvers: '" + name + "' given twice");
+    solvers.push_back(*solver);
+  }
+  if (solvers.empty() || list.back() == ',')
+    return InvalidArgument("--solvers: expected a comma-separated list of lm, ceres, ipopt (or 'both')");
+  return solvers;
+}
+
 // The flags applied to the plan and the pipeline's options validated.
 Status ApplyBatchFlags(const BatchFlags& flags, BatchPlan* plan) {
   ScenePipelineOptions& po = plan->pipeline;
   if (flags.no_fit_viewpoint) po.fit_viewpoint = false;
   po.fit_above_table = !flags.no_above_table;
   po.filter = po.scene.table_radius_m > 0.0;
-  if (flags.solvers != "ipopt") po.solvers = {FitSolver::kCeres};
-  if (flags.solvers == "ipopt") po.solvers = {FitSolver::kIpopt};
-  if (flags.solvers == "both") po.solvers = {FitSolver::kIpopt, FitSolver::kCeres};
+  auto solvers = ParseBatchSolvers(flags.solvers);
+  if (!solvers.ok()) return solvers.status();
+  po.solvers = std::move(*solvers);
   if (Status s = ValidateSceneOptions(po.scene); !s.ok()) return s;
   if (po.filter)
     if (Status s = ValidateFilterOptions(po.filter_options); !s.ok()) return s;

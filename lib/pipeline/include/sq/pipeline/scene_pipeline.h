@@ -40,8 +40,9 @@ struct ScenePipelineOptions {
   // noise the Chamfer median / p90 drops from 3.86 / 8.67 to 2.38 / 6.14 mm, about the same at 0
   // and 1 mm (sq-eval batch --first 2000 --count 300 --objects random, with --no-fit-viewpoint).
   bool fit_viewpoint = true;
-  // One fit (and its grasps and scores) per solver, in this order; at least one.
-  std::vector<FitSolver> solvers = {FitSolver::kCeres};
+  // One fit (and its grasps and scores) per solver, in this order; at least one. Default lm, as
+  // FitOptions (sq-fit).
+  std::vector<FitSolver> solvers = {FitSolver::kLm};
   FitOptions fit;  // `solve.solver` and `support.plane` are set per run
   // Also fit a multi-superquadric model per solver (FitParts, each part with that solver's
   // options, as `sq-fit --parts`), grasp it with ComputePartsGrasps and score it with
