@@ -91,8 +91,6 @@ int main(int argc, char** argv) {
   if (args.count("candidate_iterations"))
     options.candidates.iterations = std::atoi(args["candidate_iterations"].c_str());
   if (args.count("size_penalty")) options.size_prior.weight = std::atof(args["size_penalty"].c_str());
-  if (args.count("viewpoint_size_penalty"))
-    options.size_prior.viewpoint_weight = std::atof(args["viewpoint_size_penalty"].c_str());
   if (args.count("denoise_k")) options.denoise.neighbours = std::atoi(args["denoise_k"].c_str());
   if (args.count("denoise_min")) options.denoise.min_noise = std::atof(args["denoise_min"].c_str());
   if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());

@@ -28,7 +28,9 @@
 // Usage: fit_generators_bench [generators=random,table,slab,endon,flat,thin,pinched,grazing,topdown]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1] [plane=0|1]
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
-//        [diamond=E2] [sparse_factor=F] [components=S]
+//        [diamond=E2] [sparse_factor=F] [components=S] [sparse=K] [denoise_noise=X] [restarts=1|0]
+//        [candidate_points=N] [candidate_iterations=N] [candidate_tolerance=T] [size_prior=K]
+//        [max_iterations=N] [tolerance=T] [noise_tolerance=K]
 //        [seed=1]
 //        [verbose=0|1]
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane).
@@ -256,6 +258,19 @@ int main(int argc, char** argv) {
   if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
   if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("components")) options.sparse.min_component_share = std::atof(args["components"].c_str());
+  if (args.count("sparse")) options.sparse.neighbours = std::atoi(args["sparse"].c_str());
+  if (args.count("denoise_noise")) options.denoise.min_noise = std::atof(args["denoise_noise"].c_str());
+  if (args.count("restarts")) options.candidates.restarts = args["restarts"] == "1";
+  if (args.count("candidate_points"))
+    options.candidates.points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
+  if (args.count("candidate_iterations"))
+    options.candidates.iterations = std::atoi(args["candidate_iterations"].c_str());
+  if (args.count("candidate_tolerance"))
+    options.candidates.tolerance = std::atof(args["candidate_tolerance"].c_str());
+  if (args.count("size_prior")) options.size_prior.weight = std::atof(args["size_prior"].c_str());
+  if (args.count("max_iterations")) options.solve.max_iterations = std::atoi(args["max_iterations"].c_str());
+  if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
+  if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
   const bool given = args["viewpoint"] == "1", verbose = args["verbose"] == "1";
   const int views = std::atoi(args["views"].c_str());
   const std::size_t points = std::strtoul(args["points"].c_str(), nullptr, 10);

@@ -50,7 +50,8 @@ void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
   t.Choice("loss", 0, "robust loss against outliers", {"cauchy", "huber", "none"}, &a.loss);
   t.Double("loss-scale", 0, "C", "robust loss scale, share of the object's largest half-extent", &o.loss.scale, 1e-6,
            1.0);
-  t.Double("size-prior", 0, "K", "weight of the smallest-model prior (scaled by the noise level; 0 = off)",
+  t.Double("size-prior", 0, "K", "weight of the smallest-model prior (scaled by the noise level; only without a camera, "
+           "--viewpoint none; 0 = off)",
            &o.size_prior.weight, 0.0, 1e6);
   t.Choice("prior", 0, "shape prior (bounds on the exponents)", {"none", "box", "cylinder", "sphere"}, &a.prior);
   t.Double("min-epsilon", 0, "E", "lowest exponent without a prior", &o.exponents.min, 0.01, 1.99);

@@ -141,7 +141,6 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("coverage.viewpoint: expected a finite point");
   if (coverage.suggested_viewpoint.has_value() && !coverage.suggested_viewpoint->allFinite())
     return InvalidArgument("coverage.suggested_viewpoint: expected a finite point");
-  if (!(o.size_prior.viewpoint_weight >= 0.0)) return InvalidArgument("size_prior.viewpoint_weight: expected >= 0");
   if (!(coverage.weight > 0.0)) return InvalidArgument("coverage.weight: expected > 0");
   if (!(solve.clamp_factor == 0.0 || solve.clamp_factor > 1.0))
     return InvalidArgument("solve.clamp_factor: expected 0 or > 1");
@@ -704,7 +703,7 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
 }
 
 void NormalisedFit::SetSizePrior(const FitVector& best, const internal::MixtureState& mixture) {
-  const double weight = coverage_ != nullptr ? o_.size_prior.viewpoint_weight : o_.size_prior.weight;
+  const double weight = coverage_ != nullptr ? 0.0 : o_.size_prior.weight;
   if (weight > 0.0 && o_.robust.enabled) {
     problem_.size_penalty = weight * mixture.sigma * mixture.sigma;
   } else if (weight > 0.0) {

@@ -85,7 +85,8 @@ struct FitOptions {
     // Solves of the kEuclidean fixed-point iteration in the final solve (the candidates get 1);
     // >= 1.
     int euclidean_rounds = 3;
-    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1.
+    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1. A bound on
+    // the worst case: the tuning generators' fits are the same at 50 (p90 within 0.3 %).
     int max_iterations = 200;
     // Convergence tolerance of the final solve: Ipopt "tol", Ceres function and parameter
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
@@ -98,7 +99,8 @@ struct FitOptions {
     // the start over 0.455) and N the points (fit_ceres.cpp). k >= 0; 0 = `tolerance` alone.
     // Off: a speed-for-accuracy knob, 0.3 cuts the CPU time of noisy random views by about 40 % but
     // raises the median Chamfer of `sq-eval batch` table-top scenes at 2 mm noise from 2.39 to
-    // 2.73 mm (docs/results.md).
+    // 2.73 mm (docs/results.md); on the tuning generators 0.3 saves 11 % of the work and takes the
+    // endon clean p90 Chamfer from 1.94 to 9.32 mm.
     double noise_tolerance = 0.0;
     // Ipopt's Hessian (Ipopt only): the Gauss-Newton matrix 2 J^T J of the residuals, or L-BFGS.
     FitHessian ipopt_hessian = FitHessian::kGaussNewton;
@@ -137,14 +139,12 @@ struct FitOptions {
   // distance) of the points around the best candidate, in the same units. A partial view
   // constrains the hidden depth only through the curvature of the visible side; with noise the
   // data term is nearly flat along it, and the prior picks the smallest model the data allows
-  // (it vanishes on clean data).
+  // (it vanishes on clean data). Only without a camera (no `coverage.viewpoint` and no estimate):
+  // with the coverage term the prior makes noisy fits worse (docs/results.md).
   struct SizePrior {
-    // k without a viewpoint; >= 0, 0 = off. 0.1: without it noisy views fit catastrophically
+    // k; >= 0, 0 = off. 0.1: without it (and without a camera) noisy views fit catastrophically
     // (p90 Chamfer 44 mm), at 0.3 the real superquadric-lib bottle shrinks from 176 to 133 mm.
     double weight = 0.1;
-    // k when `coverage.viewpoint` is set (it replaces `weight` then); >= 0. 0: with the coverage
-    // term the prior makes noisy fits worse (docs/results.md).
-    double viewpoint_weight = 0.0;
   };
   SizePrior size_prior;
 
@@ -152,12 +152,15 @@ struct FitOptions {
   // exceeds `factor` x the median of that distance is dropped (uniform outliers are far sparser
   // than a sampled surface).
   struct SparseRejection {
-    int neighbours = 8;   // k; >= 0, 0 = off
+    // k; >= 0, 0 = off. Kept: off takes the slab bbox10 p90 Chamfer from 1.84 to 14.3 mm
+    // (fit_generators_bench tuning generators, camera not given; 15.4 mm with it).
+    int neighbours = 8;
     double factor = 3.0;  // > 1
     // Outlier clusters (fit_components.cpp): each point is linked to those of its k nearest
     // neighbours within the same threshold, and a connected component with less than this share
     // of the points is dropped (a view of one object is one connected sample; a sparse point is a
-    // component of one). [0, 1), 0 = the sparse test alone.
+    // component of one). [0, 1), 0 = the sparse test alone. Kept: 0 takes the endon sphere20 p90
+    // Chamfer from 3.02 to 4.56 mm (5.22 to 7.94 mm with the camera; tuning generators).
     double min_component_share = 0.05;
   };
   SparseRejection sparse;
@@ -173,9 +176,12 @@ struct FitOptions {
   // (tune seeds).
   struct Denoise {
     // k; 0 = off, else >= 6. 30: 16 leaves more noise (p90 7.9 mm), 40 rounds edges (median 1.8 mm).
+    // Kept: off takes the table noise2 p90 Chamfer from 2.26 to 4.72 mm (tuning generators).
     int neighbours = 30;
     // The least measured noise, as a share of the point spacing, that is denoised; >= 0. 0.3: clean
-    // views measure up to 0.18 (boxes with few points and many edges), 2 mm noise 0.6-1.1.
+    // views measure up to 0.18 (boxes with few points and many edges), 2 mm noise 0.6-1.1. Kept:
+    // 0 (always denoise) takes the endon shell10 p90 Chamfer from 2.10 to 12.8 mm (tuning
+    // generators).
     double min_noise = 0.3;
   };
   Denoise denoise;
@@ -220,11 +226,13 @@ struct FitOptions {
   // case those near ties were.
   struct Candidates {
     // Try the symmetric candidates (axis permutations, the 45 degree rotation with e2 -> 2 - e2)
-    // (true), or solve the principal-axis guess alone (false).
+    // (true), or solve the principal-axis guess alone (false). Kept: false takes the endon clean
+    // p90 Chamfer from 1.94 to 15.5 mm (tuning generators).
     bool restarts = true;
     std::size_t points = 200;  // points of the candidate solves (a random subset); >= 11
     // Iteration limit of each candidate solve; >= 1. The candidates only rank the basins, the
-    // final solve converges.
+    // final solve converges. Not 20: the endon sphere20 p90 Chamfer 3.02 -> 4.04 mm (tuning
+    // generators).
     int iterations = 50;
     // The "diamond": a final model with e2 above this (a section with concave sides and corners on
     // its x and y axes, which can imitate a box turned 45 degrees about z) is solved again from
@@ -233,7 +241,8 @@ struct FitOptions {
     // (1, 2], 2 = never.
     double diamond_epsilon2 = 1.5;
     // Convergence tolerance of the candidate solves; > 0. Not 1e-3: it cut the work of noisy views
-    // by a third but picked a worse candidate for clean table-top views (fit_coverage_test.cpp).
+    // by a third but picked a worse candidate for clean table-top views (fit_coverage_test.cpp);
+    // on the tuning generators 16-20 % less work, the endon sphere20 p90 Chamfer 3.02 -> 4.04 mm.
     double tolerance = 1e-4;
     // The exponents (e1, e2) every candidate starts from, each in (0, 2), clamped to the exponent
     // bounds. The ellipsoid (1, 1): (0.5, 1), half-way to flat ends, finds cylinders seen from the
