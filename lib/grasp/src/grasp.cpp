@@ -443,16 +443,21 @@ double ClosingSpan(const HandDescription& hand, const GraspOptions& o) {
   return std::max(hand.max_aperture_m - o.hand.closing_margin_m, 1e-6);
 }
 
+// The grip box's frame in the hand's: x the hand's x, z the palm normal, y = z x x.
+Matrix3d HandFromPalm(const HandDescription& hand) {
+  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
+  Matrix3d hand_from_palm;
+  hand_from_palm << x, n.cross(x), n;
+  return hand_from_palm;
+}
+
 // Whether gravity's line through the model's centre (along the table's normal) passes through the
 // hand's grip box at the hand pose (r, t) (GraspHandOptions::weight_in_grip): a slab test in the
 // palm frame of hand_model (x the hand's x, z the palm normal). Unset when not evaluated.
 std::optional<bool> WeightInGrip(const Superquadric& object, const std::optional<Plane>& table,
                                  const HandDescription& hand, const GraspOptions& o, const Matrix3d& r, const Vector3d& t) {
   if (!o.hand.weight_in_grip || !table || !hand.has_grip) return std::nullopt;
-  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
-  Matrix3d hand_from_palm;
-  hand_from_palm << x, n.cross(x), n;
-  const Matrix3d palm_from_root = (r * hand_from_palm).transpose();
+  const Matrix3d palm_from_root = (r * HandFromPalm(hand)).transpose();
   const Vector3d c = palm_from_root * (object.center - t), g = palm_from_root * table->normal;
   double s_lo = -kInf, s_hi = kInf;
   for (int i = 0; i < 3; ++i) {
@@ -496,9 +501,7 @@ std::vector<Vector3d> SurfaceGrid(const Superquadric& object, int n) {
 double ClosingWidth(const Superquadric& object, const std::vector<Vector3d>& surface, const HandDescription& hand,
                     const Matrix3d& r, const Vector3d& t) {
   if (!hand.has_grip || surface.empty()) return SuperquadricWidth(object, r * hand.closing_axis_hand);
-  const Vector3d x = Vector3d::UnitX(), n = hand.palm_normal_hand;
-  Matrix3d hand_from_palm;
-  hand_from_palm << x, n.cross(x), n;
+  const Matrix3d hand_from_palm = HandFromPalm(hand);
   const Matrix3d palm_from_root = (r * hand_from_palm).transpose();
   const Vector3d axis = hand_from_palm.transpose() * hand.closing_axis_hand;
   double lo = kInf, hi = -kInf;
@@ -898,6 +901,14 @@ GraspCandidate SolveHand(const Superquadric& object, const std::optional<Plane>&
     c.closing_axis_root = b.r * hand.closing_axis_hand;
     c.closing_span_m = span;
     c.max_aperture_m = hand.max_aperture_m;
+    if (hand.has_grip) {
+      const Matrix3d hand_from_palm = HandFromPalm(hand);
+      Isometry3d root_from_box = Isometry3d::Identity();
+      root_from_box.linear() = b.r * hand_from_palm;
+      root_from_box.translation() = b.t + b.r * hand_from_palm * (0.5 * (hand.grip_min_palm + hand.grip_max_palm));
+      c.root_from_grip_box = root_from_box;
+      c.grip_half_size = 0.5 * (hand.grip_max_palm - hand.grip_min_palm);
+    }
   }
   c.view_aligned = p.cones.size() > hand.cones.size();
   c.reach = b.reach;
@@ -1189,6 +1200,12 @@ nlohmann::json GraspResultToJson(const GraspResult& r, const Superquadric& objec
       g["closing_width_m"] = c.measures.closing_width_m;
       g["closing_span_m"] = c.closing_span_m > 0.0 ? nlohmann::json(c.closing_span_m) : nlohmann::json(nullptr);
       g["max_aperture_m"] = c.max_aperture_m;
+      if (c.root_from_grip_box) {
+        const Isometry3d box = input_from_root * *c.root_from_grip_box;
+        g["grip_box"] = {{"center", ToJsonArray(Vector3d(box.translation()))},
+                         {"rotation", ToJsonArray(Matrix3d(box.linear()))},
+                         {"half_size", ToJsonArray(c.grip_half_size)}};
+      }
     }
     g["closing_table_fraction"] = c.measures.closing_table_fraction;
     if (c.view_angle_rad)

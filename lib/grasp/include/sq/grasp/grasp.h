@@ -260,6 +260,12 @@ struct GraspCandidate {
   Vector3d closing_axis_root = Vector3d::UnitX();
   double closing_span_m = 0.0;
   double max_aperture_m = 0.0;
+  // The box the closed digits enclose (HandDescription::grip_min_palm), posed: root_from_grip_box
+  // maps its centred frame (x the hand's x, y across the palm, z the palm normal) to root, and
+  // grip_half_size is its half extents; unset without a hand_model. closing_width_m is measured on
+  // the model's surface within its cross-section (its y and z extent).
+  std::optional<Isometry3d> root_from_grip_box;
+  Vector3d grip_half_size = Vector3d::Zero();
   // With a viewpoint (GraspViewpointOptions::position_root): whether the view cone was applied
   // (false: dropped for this hand because it left no feasible, reachable grasp), and the palm
   // normal's angle from d [rad].
