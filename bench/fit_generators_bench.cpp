@@ -11,6 +11,13 @@
 //                     the views within 25 degrees of the thin axis (face-on), half random
 //             endon   cylinders and boxes 12-25 mm across, 35-60 mm long (half sizes), seen within
 //                     15 degrees of their long axis (a pose distribution the held-out set lacks)
+//             tower   upright bodies (half sizes 20-70 mm across, 0.5-2.5 x that high, exponents
+//                     0.1-1) off any table (no plane to give), tilted up to 10 degrees, seen 74-90
+//                     degrees from above (other proportions and a narrower band than topdown)
+//             star    pinched shapes, 15-50 mm (half sizes), one exponent pinched, the other 0.2-1.9:
+//                     half upright on the table seen 25-55 degrees from above with the pinched one
+//                     1.2-1.8, half in random poses and views with it 1.05-1.3 or 1.8-1.9 (pose
+//                     distribution or exponent range other than pinched's)
 //   held-out: flat    boxes and rounded boxes 4-7.5 mm thick, 20-60 mm wide, random poses and views
 //             thin    cylinders and ellipsoids 8-15 mm across, 60-120 mm long, random poses and views
 //             pinched exponents 1.2-1.8 (pinched, star-like sections), random sizes, poses and views
@@ -25,10 +32,10 @@
 //   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
 //             as stereo gives), bbox20 / bbox40 (20 / 40 %), clusters10 (10 % outliers in 5 blobs
 //             of 4 mm spread, uniform in the box)
-// Usage: fit_generators_bench [generators=random,table,slab,endon,flat,thin,pinched,grazing,topdown]
+// Usage: fit_generators_bench [generators=random,table,slab,endon,tower,star,flat,thin,pinched,grazing,topdown]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1] [plane=0|1]
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
-//        [diamond=E2] [sparse_factor=F] [components=S]
+//        [diamond=E2] [pinched=E] [sparse_factor=F] [components=S]
 //        [seed=1]
 //        [verbose=0|1]
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane).
@@ -137,6 +144,16 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
       const double r = uniform(0.012, 0.025);
       t.size = Vector3d(r, k % 2 == 0 ? r : r * uniform(0.7, 1.0), uniform(0.035, 0.06));
       t.epsilon = Eigen::Vector2d(0.1, k % 2 == 0 ? 1.0 : 0.15);
+    } else if (name == "tower") {
+      const double w = uniform(0.02, 0.07);
+      t.size = Vector3d(w, w * uniform(0.7, 1.0), w * uniform(0.5, 2.5));
+      t.epsilon = Eigen::Vector2d(uniform(0.1, 1.0), uniform(0.1, 1.0));
+    } else if (name == "star") {
+      t.size = Vector3d(uniform(0.015, 0.05), uniform(0.015, 0.05), uniform(0.015, 0.05));
+      // On the table: the held-out pinched range in another pose distribution; else other ranges.
+      const double pinch = k % 8 < 4 ? uniform(1.2, 1.8) : k % 4 < 2 ? uniform(1.05, 1.3) : uniform(1.8, 1.9);
+      t.epsilon = Eigen::Vector2d(uniform(0.2, 1.9), pinch);
+      if (k % 2 == 1) std::swap(t.epsilon[0], t.epsilon[1]);
     } else if (name == "grazing" || name == "topdown") {
       t.size = Vector3d(uniform(0.02, 0.06), uniform(0.02, 0.06), uniform(0.02, 0.08));
       t.epsilon = Eigen::Vector2d(uniform(0.1, 1.0), uniform(0.1, 1.0));
@@ -145,6 +162,17 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
     }
     if (name == "grazing" || name == "topdown") {
       PutOnTable(&sc, rng, name == "grazing" ? 8.0 : 70.0, name == "grazing" ? 20.0 : 88.0);
+    } else if (name == "star" && k % 8 < 4) {
+      PutOnTable(&sc, rng, 25.0, 55.0);
+    } else if (name == "tower") {
+      PutOnTable(&sc, rng, 74.0, 90.0);
+      const double tilt = 10.0 * M_PI / 180.0 * unit(rng), azimuth = 2.0 * M_PI * unit(rng);
+      const Vector3d axis(std::cos(azimuth), std::sin(azimuth), 0.0);
+      t.rotation = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * t.rotation;
+      const Vector3d offset(uniform(-0.1, 0.1), uniform(-0.1, 0.1), uniform(-0.1, 0.1));
+      t.center += offset;
+      sc.camera += offset;
+      sc.on_table = false;
     } else if ((name == "slab" && k % 4 < 2) || name == "endon") {
       // Seen within `cone` of the object's z axis (either end), from a random azimuth.
       const double cone = (name == "slab" ? 25.0 : 15.0) * M_PI / 180.0;
@@ -235,7 +263,7 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {
-      {"generators", "random,table,slab,endon,flat,thin,pinched,grazing,topdown"},
+      {"generators", "random,table,slab,endon,tower,star,flat,thin,pinched,grazing,topdown"},
       {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
       {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
   if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;
@@ -253,6 +281,7 @@ int main(int argc, char** argv) {
   }
   if (args.count("denoise")) options.denoise.neighbours = std::atoi(args["denoise"].c_str());
   if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
+  if (args.count("pinched")) options.candidates.pinched_start = std::atof(args["pinched"].c_str());
   if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
   if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("components")) options.sparse.min_component_share = std::atof(args["components"].c_str());

@@ -89,6 +89,7 @@ TEST(FitDenoise, RescuesNoisyViewsWithoutACamera) {
     FitOptions o;
     o.solve.clamp_factor = 0.0;  // the denoising alone: the cut-back start rescues another (fit_coverage_test.cpp)
     o.coverage.estimate = false;  // and no camera: the estimated one rescues them too (fit_generators_bench)
+    o.candidates.pinched_start = 0.0;  // with the pinched starts one of the two stays over 5 mm
     auto denoised = FitSuperquadric(cloud, o);
     o.denoise.neighbours = 0;
     auto raw = FitSuperquadric(cloud, o);

@@ -137,6 +137,8 @@ TEST(Fit, CandidatesStartHalfWayToFlatEnds) {
     const PointCloud cloud = AccuracyBenchView(scene, 1000, 0.002).cloud;
     FitOptions o;
     o.coverage.viewpoint = scene.camera;
+    // The (1, 1) start alone: the pinched starts find the cylinder too (1.6 and 1.3 mm).
+    o.candidates.pinched_start = 0.0;
     auto ellipsoid = FitSuperquadric(cloud, o);
     o.candidates.start_epsilon1 = 0.5;
     auto half_way = FitSuperquadric(cloud, o);

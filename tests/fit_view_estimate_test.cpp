@@ -1,5 +1,6 @@
 // The fit without a camera on views whose viewing side is hard to tell from the points
-// (docs/method.md 2.9.1): an end-on cylinder and a flat box seen face-on with noise.
+// (docs/method.md 2.9.1): an end-on cylinder and a flat box seen face-on with noise; pinched
+// shapes and a tall box seen from above (2.6, 2.9.2).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -101,3 +102,86 @@ TEST(FitViewEstimate, FlatBoxFaceOnWithNoiseWithoutCameraStaysThin) {
 
 }  // namespace
 }  // namespace sq::fit_view_estimate_test
+
+// Pinched shapes (an exponent above 1) and the pinched candidate starts
+// (FitOptions::candidates.pinched_start, docs/method.md 2.6), and a tall box seen from above
+// without a table (docs/method.md 2.9.2).
+namespace sq::fit_pinched_test {
+namespace {
+
+struct View {
+  Superquadric truth;
+  Vector3d camera;
+  double noise = 0.0;
+};
+
+// The fit of `v` with `options` (camera not given) and its full-surface Chamfer [mm].
+double ChamferMm(const View& v, const FitOptions& options, Superquadric* fitted = nullptr) {
+  PartialViewOptions view;
+  view.camera_position = v.camera;
+  view.noise_sigma_m = v.noise;
+  view.seed = 7;
+  const PointCloud cloud = MakePartialView(v.truth, view).cloud;
+  const auto fit = FitSuperquadric(cloud, options);
+  EXPECT_TRUE(fit.ok()) << fit.status().message();
+  if (!fit.ok()) return 1e3;
+  if (fitted != nullptr) *fitted = fit->superquadric;
+  return 1e3 * SuperquadricChamfer(fit->superquadric, v.truth, 4000, 20000).symmetric;
+}
+
+// A star-like section (e2 = 1.5) with unequal sizes, upright, seen 30 degrees from above.
+View PinchedView() {
+  View v;
+  v.truth.size = Vector3d(0.016, 0.024, 0.038);
+  v.truth.epsilon = Eigen::Vector2d(0.6, 1.5);
+  const double elevation = 30.0 * M_PI / 180.0, azimuth = 0.0;
+  v.truth.rotation = Eigen::AngleAxisd(0.4, Vector3d(0.0, 1.0, 1.0).normalized()).toRotationMatrix();
+  v.truth.center = Vector3d(0.02, -0.01, 0.038);
+  v.camera = v.truth.center + 0.4 * Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                             std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+  return v;
+}
+
+TEST(FitPinched, PinchedShapeKeepsItsExponent) {
+  const View v = PinchedView();
+  Superquadric fitted;
+  const double c = ChamferMm(v, FitOptions{}, &fitted);
+  std::printf("pinched e = (0.6, 1.5): Chamfer %.2f mm (fitted e %.2f %.2f)\n", c, fitted.epsilon[0], fitted.epsilon[1]);
+  EXPECT_LT(c, 0.6);
+  EXPECT_NEAR(fitted.epsilon[1], 1.5, 0.05);
+}
+
+TEST(FitPinched, PinchedStartKeepsABox) {
+  View v;
+  v.truth.size = Vector3d(0.03, 0.02, 0.015);
+  v.truth.epsilon = Eigen::Vector2d(0.1, 0.1);
+  v.truth.rotation = Eigen::AngleAxisd(0.4, Vector3d(0.3, 1.0, 0.2).normalized()).toRotationMatrix();
+  v.truth.center = Vector3d(0.0, 0.0, 0.0);
+  v.camera = Vector3d(0.25, -0.2, 0.2);
+  Superquadric fitted;
+  const double c = ChamferMm(v, FitOptions{}, &fitted);
+  std::printf("box: Chamfer %.2f mm, fitted e %.2f %.2f\n", c, fitted.epsilon[0], fitted.epsilon[1]);
+  EXPECT_LT(c, 1.0);
+  EXPECT_LT(fitted.epsilon.maxCoeff(), 0.5);
+}
+
+// A 40 x 40 x 120 mm box standing upright, seen 80 degrees from above, no table: the near wall is
+// seen to the bottom, and the height comes out of the points.
+TEST(FitPinched, TallBoxFromAboveWithoutTableKeepsItsHeight) {
+  View v;
+  v.truth.size = Vector3d(0.02, 0.02, 0.06);
+  v.truth.epsilon = Eigen::Vector2d(0.1, 0.1);
+  v.truth.center = Vector3d(0.0, 0.0, 0.06);
+  const double elevation = 80.0 * M_PI / 180.0, azimuth = 0.5;
+  v.camera = v.truth.center + 0.4 * Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                             std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+  Superquadric fitted;
+  const double c = ChamferMm(v, FitOptions{}, &fitted);
+  const double height_mm = 2e3 * fitted.size.maxCoeff();
+  std::printf("40 x 40 x 120 mm box from 80 degrees: Chamfer %.2f mm, height %.1f mm\n", c, height_mm);
+  EXPECT_NEAR(height_mm, 120.0, 3.0);
+  EXPECT_LT(c, 1.0);
+}
+
+}  // namespace
+}  // namespace sq::fit_pinched_test

@@ -113,6 +113,8 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (!(o.denoise.neighbours == 0 || o.denoise.neighbours >= 6))
     return InvalidArgument("denoise.neighbours: expected 0 (off) or >= 6");
   if (!(o.denoise.min_noise >= 0.0)) return InvalidArgument("denoise.min_noise: expected >= 0");
+  if (!(candidates.pinched_start == 0.0 || (candidates.pinched_start > 1.0 && candidates.pinched_start < 2.0)))
+    return InvalidArgument("candidates.pinched_start: expected 0 or a value in (1, 2)");
   if (!(candidates.diamond_epsilon2 > 1.0 && candidates.diamond_epsilon2 <= 2.0))
     return InvalidArgument("candidates.diamond_epsilon2: expected a value in (1, 2]");
   if (!(o.size_prior.weight >= 0.0)) return InvalidArgument("size_prior.weight: expected >= 0");
@@ -589,6 +591,15 @@ CandidateRanking NormalisedFit::RankCandidates(FitResult* result) {
     const internal::SolveOutcome s = consider(StartForAxis(k));
     if (!s.usable || o_.exponents.prior == FitPrior::kSphere) continue;
     if (const auto turned = TurnedCandidate(s.x)) consider(*turned);
+    // A pinched section (e > 1) is not reached from (1, 1): the solve turns to the box-like
+    // basin (FitOptions::candidates.pinched_start).
+    if (co.pinched_start > 0.0) {
+      FitVector pinched = StartForAxis(k);
+      pinched.segment<2>(kFitEpsilon) =
+          Eigen::Vector2d::Constant(co.pinched_start).cwiseMax(problem_.lower.segment<2>(kFitEpsilon)).cwiseMin(
+              problem_.upper.segment<2>(kFitEpsilon));
+      if (!pinched.segment<2>(kFitEpsilon).isApprox(eps_start_)) consider(pinched);
+    }
   }
   // Stable order by cost (ties by index) so that the choice is deterministic.
   std::stable_sort(ranked.begin(), ranked.end(), CheaperCandidate);

@@ -241,6 +241,14 @@ struct FitOptions {
     // 12-21) but is worse elsewhere (report seeds, noise + outliers: p90 2.28 -> 4.80 mm).
     double start_epsilon1 = 1.0;
     double start_epsilon2 = 1.0;
+    // A second start per principal axis from the pinched exponents (e, e) (clamped to the
+    // exponent bounds): from (1, 1) the candidate solves of a pinched shape (an exponent 1.2-1.9)
+    // turn to the box-like basin, with an axis permutation or e2 -> 2 - e2, which the turned
+    // candidate does not undo when the section's sizes differ. (1, 2), or 0 = off. 1.5: tuning
+    // generator star, clean, median / p90 Chamfer 0.43 / 3.31 -> 0.40 / 1.48 mm (camera not
+    // given), 0.42 / 1.92 -> 0.39 / 0.67 mm (given); 1.6: 2.39 / 0.92 mm. Costs three candidate
+    // solves (fit_generators_bench median work +40 %).
+    double pinched_start = 1.5;
   };
   Candidates candidates;
 
