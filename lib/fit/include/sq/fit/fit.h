@@ -247,7 +247,8 @@ struct FitOptions {
     // candidate does not undo when the section's sizes differ. (1, 2), or 0 = off. 1.5: tuning
     // generator star, clean, median / p90 Chamfer 0.43 / 3.31 -> 0.40 / 1.48 mm (camera not
     // given), 0.42 / 1.92 -> 0.39 / 0.67 mm (given); 1.6: 2.39 / 0.92 mm. Costs three candidate
-    // solves (fit_generators_bench median work +40 %).
+    // solves: median work +40-90 % (fit_generators_bench med_kev, random clean 18 -> 32), CPU time
+    // of fit_bench BM_FitLm/1000 15.4 -> 18.7 ms (both under load).
     double pinched_start = 1.5;
   };
   Candidates candidates;
