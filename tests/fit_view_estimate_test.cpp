@@ -115,6 +115,13 @@ struct View {
   double noise = 0.0;
 };
 
+// The options with the pinched starts on (off by default).
+FitOptions PinchedStarts() {
+  FitOptions o;
+  o.candidates.pinched_start = 1.5;
+  return o;
+}
+
 // The fit of `v` with `options` (camera not given) and its full-surface Chamfer [mm].
 double ChamferMm(const View& v, const FitOptions& options, Superquadric* fitted = nullptr) {
   PartialViewOptions view;
@@ -145,7 +152,7 @@ View PinchedView() {
 TEST(FitPinched, PinchedShapeKeepsItsExponent) {
   const View v = PinchedView();
   Superquadric fitted;
-  const double c = ChamferMm(v, FitOptions{}, &fitted);
+  const double c = ChamferMm(v, PinchedStarts(), &fitted);
   std::printf("pinched e = (0.6, 1.5): Chamfer %.2f mm (fitted e %.2f %.2f)\n", c, fitted.epsilon[0], fitted.epsilon[1]);
   EXPECT_LT(c, 0.6);
   EXPECT_NEAR(fitted.epsilon[1], 1.5, 0.05);
@@ -159,7 +166,7 @@ TEST(FitPinched, PinchedStartKeepsABox) {
   v.truth.center = Vector3d(0.0, 0.0, 0.0);
   v.camera = Vector3d(0.25, -0.2, 0.2);
   Superquadric fitted;
-  const double c = ChamferMm(v, FitOptions{}, &fitted);
+  const double c = ChamferMm(v, PinchedStarts(), &fitted);
   std::printf("box: Chamfer %.2f mm, fitted e %.2f %.2f\n", c, fitted.epsilon[0], fitted.epsilon[1]);
   EXPECT_LT(c, 1.0);
   EXPECT_LT(fitted.epsilon.maxCoeff(), 0.5);
