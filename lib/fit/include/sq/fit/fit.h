@@ -256,9 +256,9 @@ struct FitOptions {
     // candidate does not undo when the section's sizes differ. (1, 2), or 0 = off. 1.5: tuning
     // generator star, clean, median / p90 Chamfer 0.43 / 3.31 -> 0.40 / 1.48 mm (camera not
     // given), 0.42 / 1.92 -> 0.39 / 0.67 mm (given); 1.6: 2.39 / 0.92 mm. Costs three candidate
-    // solves: median work +40-90 % (fit_generators_bench med_kev, random clean 18 -> 32), CPU time
-    // of fit_bench BM_FitLm/1000 9.6 -> 12.0 ms. Off by default: not worth a third more time on
-    // the non-pinched tuning generators, where it moves no p90 by more than 0.2 mm but slab noise2's
+    // solves: median work +40-90 % (fit_generators_bench med_kev, random clean 18 -> 32; fit_bench
+    // BM_FitLm/1000 22.6k -> 30.4k evaluations). Off by default: not worth a third more time on the
+    // non-pinched tuning generators, where it moves no p90 by more than 0.2 mm but slab noise2's
     // (12.83 -> 13.50 mm).
     double pinched_start = 0.0;
   };
