@@ -1224,7 +1224,7 @@ if "generators" in sections_run:
                     header = f
                 elif header and len(f) == len(header) and not line.startswith("#"):
                     rows.setdefault((f[0], f[1]), {})[cam] = dict(zip(header, f))
-        tuning_gen, tuning_cond = ("random", "table", "slab", "endon"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
+        tuning_gen, tuning_cond = ("random", "table", "slab", "plate", "endon", "tower", "star"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
         w("| generator | condition | set | camera given: med / p90 / max mm | not given: med / p90 / max mm | work (k evaluations) | wrong view |")
         w("|---|---|---|---|---|---|---|")
         for (g, c), v in rows.items():
