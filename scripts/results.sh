@@ -1206,7 +1206,7 @@ if "generators" in sections_run:
         for rid in ("generators_v1", "generators_v0"):
             if rid in ran:
                 command(rid)
-        w("Scene generators split into a tuning set (random, table, slab, plate, endon; clean, noise1, noise2, bbox10, shell10, sphere20),")
+        w("Scene generators split into a tuning set (random, table, slab, plate, endon, tower, star; clean, noise1, noise2, bbox10, shell10, sphere20),")
         w("on which the defaults were chosen, and a held-out set nobody tuned on (flat, thin, pinched, grazing,")
         w("topdown; noise3, depthnoise, bbox20, bbox40, clusters10); the generators are listed in")
         w("`bench/fit_generators_bench.cpp`. 1,000 points, default flags, the table not given. Median / p90 / max")
