@@ -235,6 +235,38 @@ TEST_F(GraspScoreTest, WidthWithinTheGripBoxWhenTheCandidateCarriesIt) {
   EXPECT_FALSE(beside.passed);
 }
 
+// A candidate's grip_box is read as docs/sq-grasp.md writes it, and a bad one names its field.
+TEST(GripBoxJson, ReadAndBadBoxesAreNamedErrors) {
+  nlohmann::json c = {{"hand", "right"},
+                      {"position", {0.0, 0.0, 0.0}},
+                      {"rotation", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
+                      {"hand_ellipsoid", {{"size", {0.03, 0.06, 0.03}}, {"center", {0, 0, 0.03}},
+                                          {"rotation", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}}}},
+                      {"closing_axis", {1, 0, 0}},
+                      {"max_aperture_m", 0.12},
+                      {"grip_box", {{"center", {0, 0, 0.037}},
+                                    {"rotation", {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}},
+                                    {"half_size", {0.037, 0.023, 0.037}}}}};
+  auto h = HandPoseFromJson(c, "grasp.json.grasps[0]");
+  ASSERT_TRUE(h.ok()) << h.status().message();
+  ASSERT_TRUE(h->grip_box.has_value());
+  EXPECT_NEAR(h->grip_box->half_size.y(), 0.023, 1e-15);
+  EXPECT_TRUE(h->grip_box->InCrossSection({0.5, 0.02, 0.07}));  // x is not a limit
+  EXPECT_FALSE(h->grip_box->InCrossSection({0.0, 0.03, 0.037}));
+  EXPECT_FALSE(h->grip_box->InCrossSection({0.0, 0.0, 0.08}));
+  nlohmann::json flat = c;
+  flat["grip_box"]["half_size"][1] = 0.0;
+  auto e1 = HandPoseFromJson(flat, "grasp.json.grasps[0]");
+  ASSERT_FALSE(e1.ok());
+  EXPECT_NE(e1.status().message().find("grasp.json.grasps[0].grip_box.half_size"), std::string::npos)
+      << e1.status().message();
+  nlohmann::json skew = c;
+  skew["grip_box"]["rotation"][0][0] = 2.0;
+  auto e2 = HandPoseFromJson(skew, "grasp.json.grasps[0]");
+  ASSERT_FALSE(e2.ok());
+  EXPECT_NE(e2.status().message().find("grip_box.rotation"), std::string::npos) << e2.status().message();
+}
+
 // The hand ellipsoid's table clearance is exact: it matches the minimum over 200,000 surface
 // samples (a lower bound the samples approach from above) for a tilted hand, both when the lowest
 // point is on the palm side and when it is on the fingers' side (then the palm-side half is higher).
