@@ -126,10 +126,7 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
     s.checks.push_back({std::move(name), passed, value, limit, passed ? std::string() : std::move(reason)});
   };
   const Superquadric& h = hand.ellipsoid;
-  // The palm normal: from the palm towards the ellipsoid's centre, which the hand model places in
-  // front of the palm (method.md section 4); the hand frame's z axis when the two coincide.
-  Vector3d normal = h.center - hand.position;
-  normal = normal.norm() > 1e-6 ? Vector3d(normal.normalized()) : Vector3d(hand.rotation.col(2));
+  const Vector3d normal = score_internal::PalmNormal(hand);
 
   // Table clearance of the palm-side half of the posed ellipsoid (the half whose points the grasp
   // cost samples, paper section III-B), and of the whole ellipsoid for the record.
@@ -178,26 +175,13 @@ GraspCandidateScore ScoreHand(const TrueShape& truth, const Plane& table, const 
   add("centred", s.offset_m <= o.max_offset_m, s.offset_m, o.max_offset_m,
       "hand centre is " + std::to_string(s.offset_m * 1000.0) + " mm off the centroid across the palm");
 
-  // Width of the object along the closing direction against the hand's aperture: the hand's closing
-  // axis and span when the candidate carries them (within its grip box when it carries one: where
-  // the digits close), else the palm normal and o.aperture_m.
-  const bool closing = hand.closing_axis && hand.max_aperture_m;
-  const Vector3d across = closing ? Vector3d(hand.closing_axis->normalized()) : normal;
-  const double aperture = closing ? *hand.max_aperture_m : o.aperture_m;
-  const GripBox* grip = closing && hand.grip_box ? &*hand.grip_box : nullptr;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& p : surface) {
-    if (grip != nullptr && !grip->InCrossSection(p)) continue;
-    lo = std::min(lo, across.dot(p));
-    hi = std::max(hi, across.dot(p));
-  }
-  s.width_m = hi >= lo ? hi - lo : std::numeric_limits<double>::infinity();
-  add("width", s.width_m <= aperture, s.width_m, aperture,
-      hi < lo ? std::string("no true surface lies within the grip box")
-              : "object is " + std::to_string(s.width_m * 1000.0) + " mm wide along the " +
-                    (closing ? grip ? "closing axis within the grip box, span " : "closing axis, span "
-                             : "palm normal, aperture ") +
-                    std::to_string(aperture * 1000.0) + " mm");
+  // Width of the object along the closing direction against the hand's aperture (ClosingDirectionOf).
+  const score_internal::ClosingDirection across = score_internal::ClosingDirectionOf(hand, normal, o.aperture_m);
+  const std::optional<double> width = score_internal::WidthAlong(surface, across);
+  s.width_m = width.value_or(std::numeric_limits<double>::infinity());
+  add("width", s.width_m <= across.aperture_m, s.width_m, across.aperture_m,
+      width ? score_internal::WidthReason("object", s.width_m, across)
+            : std::string("no true surface lies within the grip box"));
 
   add("feasible", hand.feasible, hand.feasible ? 1.0 : 0.0, 1.0, "sq-grasp reports the candidate infeasible");
 
@@ -333,6 +317,44 @@ bool GripBox::InCrossSection(const Vector3d& p) const {
   const Vector3d q = rotation.transpose() * (p - center);
   return std::abs(q.y()) <= half_size.y() && std::abs(q.z()) <= half_size.z();
 }
+
+namespace score_internal {
+
+Vector3d PalmNormal(const HandPose& hand) {
+  const Vector3d normal = hand.ellipsoid.center - hand.position;
+  return normal.norm() > 1e-6 ? Vector3d(normal.normalized()) : Vector3d(hand.rotation.col(2));
+}
+
+ClosingDirection ClosingDirectionOf(const HandPose& hand, const Vector3d& palm_normal, double aperture_m) {
+  ClosingDirection c;
+  c.closing = hand.closing_axis && hand.max_aperture_m;
+  c.axis = c.closing ? Vector3d(hand.closing_axis->normalized()) : palm_normal;
+  c.aperture_m = c.closing ? *hand.max_aperture_m : aperture_m;
+  c.grip = c.closing && hand.grip_box ? &*hand.grip_box : nullptr;
+  return c;
+}
+
+std::optional<double> WidthAlong(const std::vector<Vector3d>& surface, const ClosingDirection& c,
+                                 const std::function<bool(std::size_t)>& keep) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (std::size_t j = 0; j < surface.size(); ++j) {
+    if (keep && !keep(j)) continue;
+    if (c.grip != nullptr && !c.grip->InCrossSection(surface[j])) continue;
+    lo = std::min(lo, c.axis.dot(surface[j]));
+    hi = std::max(hi, c.axis.dot(surface[j]));
+  }
+  if (!(hi >= lo)) return std::nullopt;
+  return hi - lo;
+}
+
+std::string WidthReason(const std::string& subject, double width_m, const ClosingDirection& c) {
+  return subject + " is " + std::to_string(width_m * 1000.0) + " mm wide along the " +
+         (c.closing ? c.grip ? "closing axis within the grip box, span " : "closing axis, span "
+                    : "palm normal, aperture ") +
+         std::to_string(c.aperture_m * 1000.0) + " mm";
+}
+
+}  // namespace score_internal
 
 namespace {
 Expected<GraspScore> ScoreGraspDocumentUnchecked(const TrueShape& truth, const Plane& table, const nlohmann::json& doc,

@@ -112,43 +112,32 @@ Expected<GraspScore> ScorePartsGraspDocument(const TrueShape& truth, const Plane
     k.part = part;
     Expected<HandPose> hand = HandPoseFromJson(c, context + ".grasps[" + std::to_string(i) + "]");
     if (!hand.ok()) continue;  // an infeasible candidate without a pose: already failed
-    // The palm normal as ScoreHand takes it: from the palm to the hand ellipsoid's centre.
-    Vector3d normal = hand->ellipsoid.center - hand->position;
-    normal = normal.norm() > 1e-6 ? Vector3d(normal.normalized()) : Vector3d(hand->rotation.col(2));
-    // The width the hand closes on, as ScoreHand measures it: along the closing axis against the
-    // span when the grasp states them, else along the palm normal against the aperture.
-    const bool closing = hand->closing_axis && hand->max_aperture_m;
-    const Vector3d across = closing ? Vector3d(hand->closing_axis->normalized()) : normal;
-    const double aperture = closing ? *hand->max_aperture_m : o.aperture_m;
-    const GripBox* grip = closing && hand->grip_box ? &*hand->grip_box : nullptr;
+    const Vector3d normal = score_internal::PalmNormal(*hand);  // as ScoreHand takes it
+    // The width the hand closes on, as ScoreHand measures it (ClosingDirectionOf), on the part's region.
+    const score_internal::ClosingDirection across = score_internal::ClosingDirectionOf(*hand, normal, o.aperture_m);
     Vector3d sum = Vector3d::Zero();
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     for (std::size_t j = 0; j < surface.size(); ++j) {
       if (label[j] != part) continue;
       ++k.part_region_samples;
       sum += surface[j];
-      if (grip != nullptr && !grip->InCrossSection(surface[j])) continue;
-      lo = std::min(lo, across.dot(surface[j]));
-      hi = std::max(hi, across.dot(surface[j]));
     }
+    const std::string subject = "part " + std::to_string(part);
     if (k.part_region_samples == 0) {
       k.offset_m = k.width_m = std::numeric_limits<double>::infinity();
-      SetCheck(k, "centred", false, k.offset_m, "part " + std::to_string(part) + " models no true surface");
-      SetCheck(k, "width", false, k.width_m, "part " + std::to_string(part) + " models no true surface");
+      SetCheck(k, "centred", false, k.offset_m, subject + " models no true surface");
+      SetCheck(k, "width", false, k.width_m, subject + " models no true surface");
     } else {
       const Vector3d delta = hand->ellipsoid.center - sum / static_cast<double>(k.part_region_samples);
       k.offset_along_normal_m = delta.dot(normal);
       k.offset_m = (delta - k.offset_along_normal_m * normal).norm();
-      k.width_m = hi >= lo ? hi - lo : std::numeric_limits<double>::infinity();  // none within the grip box
+      // +inf when none of the region lies within the grip box.
+      k.width_m = score_internal::WidthAlong(surface, across, [&](std::size_t j) { return label[j] == part; })
+                      .value_or(std::numeric_limits<double>::infinity());
       SetCheck(k, "centred", k.offset_m <= o.max_offset_m, k.offset_m,
-               "hand centre is " + std::to_string(k.offset_m * 1000.0) + " mm off the centroid of part " +
-                   std::to_string(part) + "'s true region across the palm");
-      SetCheck(k, "width", k.width_m <= aperture, k.width_m,
-               "part " + std::to_string(part) + "'s true region is " + std::to_string(k.width_m * 1000.0) +
-                   " mm wide along the " +
-                   (closing ? grip ? "closing axis within the grip box, span " : "closing axis, span "
-                            : "palm normal, aperture ") +
-                   std::to_string(aperture * 1000.0) + " mm");
+               "hand centre is " + std::to_string(k.offset_m * 1000.0) + " mm off the centroid of " + subject +
+                   "'s true region across the palm");
+      SetCheck(k, "width", k.width_m <= across.aperture_m, k.width_m,
+               score_internal::WidthReason(subject + "'s true region", k.width_m, across));
     }
     k.passed = std::all_of(k.checks.begin(), k.checks.end(), [](const ScoreCheck& x) { return x.passed; });
   }
