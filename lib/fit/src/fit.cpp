@@ -160,6 +160,53 @@ namespace {
 // without); clean views the bound cuts lower it by a factor 5 or more.
 constexpr double kDepthEvidence = 0.5;
 
+// The points' mean and covariance (divided by n), from one pass over every point: the moments about
+// the first point (which keep the sums exact for a far-off cloud), in scalars. `finite` is false
+// when a sum is not finite, which a non-finite point makes happen.
+struct CloudMoments {
+  Vector3d mean;
+  Matrix3d covariance;
+  bool finite = true;
+};
+
+CloudMoments ComputeMoments(const std::vector<Vector3d>& points) {
+  const Vector3d origin = points.empty() ? Vector3d::Zero() : points.front();  // none: NaN moments
+  double s[3] = {0.0, 0.0, 0.0}, xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
+  for (const Vector3d& p : points) {
+    const double x = p.x() - origin.x(), y = p.y() - origin.y(), z = p.z() - origin.z();
+    s[0] += x;
+    s[1] += y;
+    s[2] += z;
+    xx += x * x;
+    xy += x * y;
+    xz += x * z;
+    yy += y * y;
+    yz += y * z;
+    zz += z * z;
+  }
+  CloudMoments m;
+  m.finite = std::isfinite(s[0] + s[1] + s[2] + xx + yy + zz);
+  const double n = static_cast<double>(points.size());
+  const Vector3d mean = Vector3d(s[0], s[1], s[2]) / n;
+  m.covariance << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+  m.covariance = m.covariance / n - mean * mean.transpose();
+  m.mean = origin + mean;
+  return m;
+}
+
+// The standard deviations along the principal axes of `covariance`, decreasing; with `axes`, those
+// axes (columns, signs as the eigensolver leaves them).
+Vector3d PrincipalSpread(const Matrix3d& covariance, Matrix3d* axes = nullptr) {
+  const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(
+      covariance, axes != nullptr ? Eigen::ComputeEigenvectors : Eigen::EigenvaluesOnly);  // ascending
+  Vector3d std_dev;
+  for (int k = 0; k < 3; ++k) {
+    std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
+    if (axes != nullptr) axes->col(k) = eig.eigenvectors().col(2 - k);
+  }
+  return std_dev;
+}
+
 struct PrincipalAxes {
   Vector3d centroid;
   Matrix3d axes;         // columns: principal directions, decreasing variance, det +1
@@ -168,28 +215,18 @@ struct PrincipalAxes {
 
 PrincipalAxes ComputePrincipalAxes(const std::vector<Vector3d>& points) {
   PrincipalAxes pa;
-  pa.centroid = Vector3d::Zero();
-  for (const Vector3d& p : points) pa.centroid += p;
-  pa.centroid /= static_cast<double>(points.size());
-  Matrix3d cov = Matrix3d::Zero();
-  for (const Vector3d& p : points) {
-    const Vector3d d = p - pa.centroid;
-    cov += d * d.transpose();
-  }
-  cov /= static_cast<double>(points.size());
-  Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov);  // ascending eigenvalues
-  for (int k = 0; k < 3; ++k) {
-    Vector3d v = eig.eigenvectors().col(2 - k);
+  const CloudMoments m = ComputeMoments(points);
+  pa.centroid = m.mean;
+  pa.std_dev = PrincipalSpread(m.covariance, &pa.axes);
+  for (int k = 0; k < 2; ++k) {
     // A sign that turns with the cloud (so the start, and the result, do not depend on the
     // frame): the third moment along the axis positive.
     double skew = 0.0;
     for (const Vector3d& p : points) {
-      const double t = v.dot(p - pa.centroid);
+      const double t = pa.axes.col(k).dot(p - pa.centroid);
       skew += t * t * t;
     }
-    if (skew < 0.0) v = -v;
-    pa.axes.col(k) = v;
-    pa.std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
+    if (skew < 0.0) pa.axes.col(k) = -pa.axes.col(k);
   }
   pa.axes.col(2) = pa.axes.col(0).cross(pa.axes.col(1));
   return pa;
@@ -266,35 +303,13 @@ std::optional<FitVector> TurnedCandidate(const FitVector& x) {
 Status ValidateFitCloud(const std::vector<Vector3d>& points) {
   if (points.size() < 11)
     return InvalidInput("too few points: " + std::to_string(points.size()) + " (a superquadric has 11 parameters)");
-  // One pass over every point: the moments about the first point (which keep the sums exact for
-  // a far-off cloud), in scalars; a non-finite point makes them non-finite.
-  const Vector3d origin = points.front();
-  double s[3] = {0.0, 0.0, 0.0}, xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
-  for (const Vector3d& p : points) {
-    const double x = p.x() - origin.x(), y = p.y() - origin.y(), z = p.z() - origin.z();
-    s[0] += x;
-    s[1] += y;
-    s[2] += z;
-    xx += x * x;
-    xy += x * y;
-    xz += x * z;
-    yy += y * y;
-    yz += y * z;
-    zz += z * z;
-  }
-  if (!std::isfinite(s[0] + s[1] + s[2] + xx + yy + zz))
+  const CloudMoments m = ComputeMoments(points);  // one pass over every point
+  if (!m.finite)
     for (const Vector3d& p : points)
       if (!p.allFinite()) return InvalidInput("non-finite point");
-  const double n = static_cast<double>(points.size());
-  const Vector3d mean = Vector3d(s[0], s[1], s[2]) / n;
-  Matrix3d cov;
-  cov << xx, xy, xz, xy, yy, yz, xz, yz, zz;
-  cov = cov / n - mean * mean.transpose();
-  const Eigen::SelfAdjointEigenSolver<Matrix3d> eig(cov, Eigen::EigenvaluesOnly);  // ascending
-  Vector3d std_dev;
-  for (int k = 0; k < 3; ++k) std_dev[k] = std::sqrt(std::max(0.0, eig.eigenvalues()[2 - k]));
+  const Vector3d std_dev = PrincipalSpread(m.covariance);
   // Degenerate geometry from the spread along the principal axes, relative to the largest one.
-  const double magnitude = std::max((origin + mean).cwiseAbs().maxCoeff(), 1e-300);
+  const double magnitude = std::max(m.mean.cwiseAbs().maxCoeff(), 1e-300);
   if (std_dev[0] == 0.0 || std_dev[0] < 1e-12 * magnitude)
     return InvalidInput("all " + std::to_string(points.size()) + " points are equal");
   if (std_dev[1] < 1e-6 * std_dev[0]) return InvalidInput("the points are collinear");
