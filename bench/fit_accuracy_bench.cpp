@@ -15,6 +15,9 @@
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
 //        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
+// The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_generators_bench,
+// which also spells denoise_k, denoise_min, size_penalty and sparse_k as denoise, denoise_noise,
+// size_prior and sparse; an unknown key or a value its field does not take exits 2.
 // seeds: tune (seed 1, what the defaults were tuned on), report (seed 1000, held out from tuning),
 // or a comma-separated list of seeds and ranges (seeds=2-6: five more draws of the 24 shapes, 120
 // views, tuned on by nobody); the rows pool every view of every seed.
@@ -64,61 +67,14 @@ double OutlierFraction(const std::string& cond) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::map<std::string, std::string> args = {{"seeds", "tune"},  {"points", "200,1000,5000"},
-                                             {"solver", "lm"}, {"cost", "fe1"},
-                                             {"loss", "cauchy"},  {"restarts", "1"},
-                                             {"conditions", "clean,noise,outliers"}, {"verbose", "0"},
-                                             {"scenes", "random"}, {"plane", "0"}};
+  std::map<std::string, std::string> args = {{"seeds", "tune"},   {"points", "200,1000,5000"},
+                                             {"conditions", "clean,noise,outliers"},
+                                             {"verbose", "0"},      {"scenes", "random"},
+                                             {"plane", "0"}};
   sq::FitOptions options;
-  if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;
-  auto check = [](auto e) {
-    if (!e.ok()) {
-      std::fprintf(stderr, "%s\n", e.status().message().c_str());
-      std::exit(2);
-    }
-    return *e;
-  };
-  options.solve.solver = check(sq::ParseFitSolver(args["solver"]));
-  options.solve.cost = check(sq::ParseFitCost(args["cost"]));
-  options.loss.kind = check(sq::ParseFitLoss(args["loss"]));
-  options.candidates.restarts = args["restarts"] != "0";
-  if (args.count("loss_scale")) options.loss.scale = std::atof(args["loss_scale"].c_str());
-  if (args.count("max_points")) options.sampling.max_points = std::strtoul(args["max_points"].c_str(), nullptr, 10);
-  if (args.count("candidate_points"))
-    options.candidates.points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
-  if (args.count("start_e1")) options.candidates.start_epsilon1 = std::atof(args["start_e1"].c_str());
-  if (args.count("start_e2")) options.candidates.start_epsilon2 = std::atof(args["start_e2"].c_str());
-  if (args.count("candidate_iterations"))
-    options.candidates.iterations = std::atoi(args["candidate_iterations"].c_str());
-  if (args.count("size_penalty")) options.size_prior.weight = std::atof(args["size_penalty"].c_str());
-  if (args.count("denoise_k")) options.denoise.neighbours = std::atoi(args["denoise_k"].c_str());
-  if (args.count("denoise_min")) options.denoise.min_noise = std::atof(args["denoise_min"].c_str());
-  if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
-  if (args.count("sparse_k")) options.sparse.neighbours = std::atoi(args["sparse_k"].c_str());
-  if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
-  if (args.count("rounds")) options.solve.euclidean_rounds = std::atoi(args["rounds"].c_str());
-  if (args.count("hessian")) options.solve.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
-  if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
-  if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
-  if (args.count("candidate_tolerance")) options.candidates.tolerance = std::atof(args["candidate_tolerance"].c_str());
-  if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
-  if (args.count("robust_rounds")) options.robust.rounds = std::atoi(args["robust_rounds"].c_str());
-  if (args.count("robust_iterations")) options.robust.iterations = std::atoi(args["robust_iterations"].c_str());
-  if (args.count("core_factor")) options.robust.core_factor = std::atof(args["core_factor"].c_str());
-  if (args.count("core_k")) options.robust.core_neighbours = std::atoi(args["core_k"].c_str());
-  if (args.count("core_min")) options.robust.core_min_share = std::atof(args["core_min"].c_str());
-  if (args.count("keep_loss")) options.robust.keep_loss = args["keep_loss"] == "1";
-  if (args.count("switch")) options.robust.switch_candidates = std::atoi(args["switch"].c_str());
+  if (!sq::bench::ParseBenchArgs(argc, argv, {"viewpoint", "shapes", "quick", "only"}, &args, &options)) return 2;
   // viewpoint=1 (default): every fit gets its scene's camera (FitOptions::coverage.viewpoint).
   const bool use_viewpoint = !args.count("viewpoint") || args["viewpoint"] == "1";
-  if (args.count("coverage_weight")) options.coverage.weight = std::atof(args["coverage_weight"].c_str());
-  if (args.count("coverage_samples")) options.coverage.samples = std::atoi(args["coverage_samples"].c_str());
-  if (args.count("coverage_dead_zone")) options.coverage.dead_zone = std::atof(args["coverage_dead_zone"].c_str());
-  if (args.count("coverage_cap")) options.coverage.cap = std::atof(args["coverage_cap"].c_str());
-  if (args.count("clamp")) options.solve.clamp_factor = std::atof(args["clamp"].c_str());
-  if (args.count("estimate")) options.coverage.estimate = args["estimate"] == "1";
-  if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";
-  if (args.count("touch")) options.support.touch = args["touch"] == "1";
   const bool verbose = args["verbose"] == "1";
   // Tuning and reporting use disjoint seeds (scenes and views); a list pools several draws.
   std::vector<std::uint64_t> seeds;

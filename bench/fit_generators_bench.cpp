@@ -42,6 +42,8 @@
 //        [max_iterations=N] [tolerance=T] [noise_tolerance=K]
 //        [seed=1]
 //        [verbose=0|1]
+// The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_accuracy_bench (its
+// solver, loss, hessian, robust_* ... too); an unknown key or a value its field does not take exits 2.
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane). viewpoint=truedir
 // gives the fit the estimated camera turned to the true direction (the estimate's distance),
 // viewpoint=truesign the estimated camera with its side flipped to the true one where it was on
@@ -278,38 +280,8 @@ int main(int argc, char** argv) {
       {"generators", "random,table,slab,plate,endon,tower,star,flat,thin,pinched,grazing,topdown"},
       {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
       {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
-  if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;
   sq::FitOptions options;
-  if (args.count("estimate")) options.coverage.estimate = args["estimate"] == "1";
-  if (args.count("depth_bound")) options.solve.depth_bound = args["depth_bound"] == "1";
-  if (args.count("touch")) options.support.touch = args["touch"] == "1";
-  if (args.count("cost")) {
-    const auto cost = sq::ParseFitCost(args["cost"]);
-    if (!cost.ok()) {
-      std::fprintf(stderr, "%s\n", cost.status().message().c_str());
-      return 2;
-    }
-    options.solve.cost = *cost;
-  }
-  if (args.count("denoise")) options.denoise.neighbours = std::atoi(args["denoise"].c_str());
-  if (args.count("robust")) options.robust.enabled = args["robust"] == "1";
-  if (args.count("pinched")) options.candidates.pinched_start = std::atof(args["pinched"].c_str());
-  if (args.count("diamond")) options.candidates.diamond_epsilon2 = std::atof(args["diamond"].c_str());
-  if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
-  if (args.count("components")) options.sparse.min_component_share = std::atof(args["components"].c_str());
-  if (args.count("sparse")) options.sparse.neighbours = std::atoi(args["sparse"].c_str());
-  if (args.count("denoise_noise")) options.denoise.min_noise = std::atof(args["denoise_noise"].c_str());
-  if (args.count("restarts")) options.candidates.restarts = args["restarts"] == "1";
-  if (args.count("candidate_points"))
-    options.candidates.points = std::strtoul(args["candidate_points"].c_str(), nullptr, 10);
-  if (args.count("candidate_iterations"))
-    options.candidates.iterations = std::atoi(args["candidate_iterations"].c_str());
-  if (args.count("candidate_tolerance"))
-    options.candidates.tolerance = std::atof(args["candidate_tolerance"].c_str());
-  if (args.count("size_prior")) options.size_prior.weight = std::atof(args["size_prior"].c_str());
-  if (args.count("max_iterations")) options.solve.max_iterations = std::atoi(args["max_iterations"].c_str());
-  if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
-  if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
+  if (!sq::bench::ParseBenchArgs(argc, argv, {}, &args, &options)) return 2;
   const std::string mode = args["viewpoint"];
   const bool given = mode == "1", verbose = args["verbose"] == "1";
   const int views = std::atoi(args["views"].c_str());
