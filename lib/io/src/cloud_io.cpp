@@ -11,6 +11,7 @@
 
 
 #include "cloud_readers.h"
+#include "field_table.h"
 #include "cloud_writers.h"
 #include "sq/io/file_io.h"
 
@@ -40,11 +41,8 @@ Expected<PointCloud> ParseText(const std::string& bytes, const std::string& name
   std::vector<double> values;
   std::size_t columns = 0, rows = 0, line_no = 0, pos = 0;
   while (pos < bytes.size()) {
-    std::size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos) end = bytes.size();
     ++line_no;
-    std::string line = bytes.substr(pos, end - pos);
-    pos = end + 1;
+    std::string line = internal::NextLine(bytes, &pos);
     if (line.find('\0') != std::string::npos)
       return InvalidInput(name + ": line " + std::to_string(line_no) + ": binary data in a text cloud");
     std::size_t first = line.find_first_not_of(" \t\r,;");

@@ -44,6 +44,14 @@ AsciiToken NextAsciiNumber(const char** cursor, const char* end, std::string* to
   return stop != token->c_str() && *stop == '\0' ? AsciiToken::kNumber : AsciiToken::kNotANumber;
 }
 
+std::string NextLine(const std::string& bytes, std::size_t* pos) {
+  std::size_t end = bytes.find('\n', *pos);
+  if (end == std::string::npos) end = bytes.size();
+  std::string line = bytes.substr(*pos, end - *pos);
+  *pos = end + 1;
+  return line;
+}
+
 std::vector<std::string> SplitWords(const std::string& line) {
   std::vector<std::string> words;
   std::size_t i = 0;

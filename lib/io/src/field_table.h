@@ -50,6 +50,9 @@ Expected<PointCloud> CloudFromColumns(std::vector<FieldColumn>& columns, std::si
 enum class AsciiToken { kNumber, kNotANumber, kEnd };
 AsciiToken NextAsciiNumber(const char** cursor, const char* end, std::string* token, double* value);
 
+// The line of `bytes` that starts at *pos, without its '\n'; *pos moves past the '\n' (or to
+// bytes.size() + 1 at the last line without one).
+std::string NextLine(const std::string& bytes, std::size_t* pos);
 // Splits a header line into words (spaces and tabs).
 std::vector<std::string> SplitWords(const std::string& line);
 // Parses a non-negative decimal integer in full; false if it is not one or exceeds `max`.

@@ -59,10 +59,7 @@ Expected<PcdHeaderLines> ReadPcdHeaderLines(const std::string& bytes, const std:
     return InvalidInput(name + ": PCD header line " + std::to_string(line_no) + ": " + what);
   };
   while (pos < bytes.size() && h.data_kind.empty()) {
-    std::size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos) end = bytes.size();
-    const std::string line = bytes.substr(pos, end - pos);
-    pos = end + 1;
+    const std::string line = NextLine(bytes, &pos);
     ++line_no;
     const auto words = SplitWords(line);
     if (words.empty() || words[0][0] == '#') continue;

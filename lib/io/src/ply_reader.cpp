@@ -80,10 +80,7 @@ Expected<ParsedCloud> ParsePly(const std::string& bytes, const std::string& name
     return InvalidInput(name + ": PLY header line " + std::to_string(line_no) + ": " + what);
   };
   while (pos < bytes.size()) {
-    std::size_t end = bytes.find('\n', pos);
-    if (end == std::string::npos) end = bytes.size();
-    const std::string line = bytes.substr(pos, end - pos);
-    pos = end + 1;
+    const std::string line = NextLine(bytes, &pos);
     ++line_no;
     const auto w = SplitWords(line);
     if (line_no == 1) {
