@@ -15,6 +15,7 @@
 #include "sq/core/mesh.h"
 #include "sq/io/json_io.h"
 #include "sq/solver/ipopt_dense_solver.h"
+#include "grasp_internal.h"
 
 namespace sq {
 namespace {
@@ -1125,15 +1126,9 @@ GraspResult ComputeGrasps(const Superquadric& object, const std::optional<Plane>
     return PreferenceOf(g.feasible ? 0.0 : kInf, Reached(g.reach, o), !view || g.view_aligned, g.cost, g.measures, o,
                         g.closing_span_m);
   };
-  for (int i = 0; i < static_cast<int>(result.grasps.size()); ++i)
-    if (result.grasps[i].feasible && (result.best < 0 || rank(i) < rank(result.best))) result.best = i;
-  if (result.best < 0) {
-    result.status = Infeasible("no feasible grasp: no start of any hand met every constraint (palm outside the "
-                               "object, hand ellipsoid above the table, approach cones, workspace)");
-    result.message = result.status.message();
-  } else if (o.reachability.check && !(result.grasps[result.best].reach && result.grasps[result.best].reach->reachable)) {
-    result.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
-  }
+  grasp_internal::ChooseBest(&result, rank, o.reachability.check,
+                             "no feasible grasp: no start of any hand met every constraint (palm outside the "
+                             "object, hand ellipsoid above the table, approach cones, workspace)");
   result.time_ms = MsSince(t0);
   return result;
 }

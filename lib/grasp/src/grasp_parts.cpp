@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "sq/io/json_io.h"
+#include "grasp_internal.h"
 
 namespace sq {
 
@@ -92,15 +93,9 @@ PartsGraspResult ComputePartsGrasps(const std::vector<Superquadric>& parts, cons
     const bool fits = out.candidate_width_m[i] <= aperture_m;
     return std::make_tuple(g.feasible ? 0 : 1, reachable ? 0 : 1, fits ? 0 : 1, g.objective);
   };
-  for (int i = 0; i < static_cast<int>(r.grasps.size()); ++i)
-    if (r.grasps[i].feasible && (r.best < 0 || rank(i) < rank(r.best))) r.best = i;
-  if (r.best < 0) {
-    r.status = Infeasible("no feasible grasp on any part within the aperture (palm outside the part, hand clear of "
-                          "the other parts and above the table, approach cones, workspace)");
-    r.message = r.status.message();
-  } else if (options.reachability.check && !(r.grasps[r.best].reach && r.grasps[r.best].reach->reachable)) {
-    r.message = "the best feasible grasp is not reachable by the arm (IK residuals above the thresholds)";
-  }
+  grasp_internal::ChooseBest(&r, rank, options.reachability.check,
+                             "no feasible grasp on any part within the aperture (palm outside the part, hand clear "
+                             "of the other parts and above the table, approach cones, workspace)");
   if (!skipped.empty()) r.message += (r.message.empty() ? "" : "; ") + std::string("parts not offered: ") + skipped;
   return finish();
 }
