@@ -20,6 +20,15 @@ Expected<Vector3d> Vec3(const YAML::Node& n, const std::string& path, bool unit)
   return unit ? yaml::UnitVector(n, path) : yaml::Vector(n, path);
 }
 
+// n[key], when present, into *out: a number > 0 (an error naming p.key otherwise).
+Status OptionalPositive(const YAML::Node& n, const char* key, const std::string& p, double* out) {
+  if (!n[key]) return Status::Ok();
+  auto v = Positive(n[key], p + "." + key);
+  if (!v.ok()) return v.status();
+  *out = *v;
+  return Status::Ok();
+}
+
 Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
   if (!n.IsMap()) return InvalidInput(p + ": expected a map {name, joint, base, direction, ...}");
   d->name = n["name"] && n["name"].IsScalar() ? n["name"].Scalar() : p;
@@ -43,11 +52,7 @@ Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
   auto effort = Positive(n["effort"], p + ".effort");
   if (!effort.ok()) return effort.status();
   d->effort = *effort;
-  if (n["radius"]) {
-    auto r = Positive(n["radius"], p + ".radius");
-    if (!r.ok()) return r.status();
-    d->radius_m = *r;
-  }
+  SQ_RETURN_IF_ERROR(OptionalPositive(n, "radius", p, &d->radius_m));
   if (d->slide) {
     for (const char* key : {"length", "slide_axis"})
       if (!n[key]) return InvalidInput(p + "." + key + ": missing");
@@ -57,11 +62,7 @@ Status ParseDigit(const YAML::Node& n, const std::string& p, DigitModel* d) {
     auto axis = Vec3(n["slide_axis"], p + ".slide_axis", true);
     if (!axis.ok()) return axis.status();
     d->slide_axis = *axis;
-    if (n["half_width"]) {
-      auto w = Positive(n["half_width"], p + ".half_width");
-      if (!w.ok()) return w.status();
-      d->half_width_m = *w;
-    }
+    SQ_RETURN_IF_ERROR(OptionalPositive(n, "half_width", p, &d->half_width_m));
     return Status::Ok();
   }
   if (!n["phalanges"]) return InvalidInput(p + ".phalanges: missing");
@@ -102,16 +103,8 @@ Status ParseHandModelNode(const YAML::Node& h, const std::string& hp, HandModel*
       m->palm_center_m = *c;
     }
   }
-  if (n["mass_kg"]) {
-    auto mass = Positive(n["mass_kg"], p + ".mass_kg");
-    if (!mass.ok()) return mass.status();
-    m->mass_kg = *mass;
-  }
-  if (n["closing_time_s"]) {
-    auto t = Positive(n["closing_time_s"], p + ".closing_time_s");
-    if (!t.ok()) return t.status();
-    m->closing_time_s = *t;
-  }
+  SQ_RETURN_IF_ERROR(OptionalPositive(n, "mass_kg", p, &m->mass_kg));
+  SQ_RETURN_IF_ERROR(OptionalPositive(n, "closing_time_s", p, &m->closing_time_s));
   const YAML::Node ds = n["digits"];
   if (!ds || !ds.IsSequence() || ds.size() == 0) return InvalidInput(p + ".digits: expected a list of digits");
   for (std::size_t i = 0; i < ds.size(); ++i) {
