@@ -40,7 +40,8 @@
 #   bigcloud  scripts/big_cloud.sh (10^7 points; about 1 GB of memory, 360 MB in /tmp)    ~1 min
 #   makeeval  make -C scripts eval: the paper's six objects x 10 trials, both solvers      ~3 min
 #   generators fit_generators_bench: tuning and held-out scene generators x corruptions,
-#             24 views each, with / without camera, side by side                       ~25 min
+#             24 views each, with / without camera, side by side; --robust at 20 / 40 %
+#             outliers                                                                 ~25 min
 # Google Benchmark programs run three repetitions and the document gives their medians.
 set -euo pipefail
 
@@ -361,6 +362,7 @@ run_generators() {
   b=$(bench fit_generators_bench)
   need "$b" || return 0
   both_cameras generators "$b" views=24
+  run generators_robust "$b" views=24 viewpoint=0 robust=1 conditions=bbox20,bbox40
 }
 
 run_bigcloud() {
@@ -1202,6 +1204,7 @@ if "makeeval" in sections_run:
 
 if "generators" in sections_run:
     section_head("generators", "sq-fit on held-out generators (`--full`)")
+    tuning_gen, tuning_cond = ("random", "table", "slab", "plate", "endon", "tower", "star"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
     if "generators_v1" in ran or "generators_v0" in ran:
         for rid in ("generators_v1", "generators_v0"):
             if rid in ran:
@@ -1224,7 +1227,6 @@ if "generators" in sections_run:
                     header = f
                 elif header and len(f) == len(header) and not line.startswith("#"):
                     rows.setdefault((f[0], f[1]), {})[cam] = dict(zip(header, f))
-        tuning_gen, tuning_cond = ("random", "table", "slab", "plate", "endon", "tower", "star"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
         w("| generator | condition | set | camera given: med / p90 / max mm | not given: med / p90 / max mm | work (k evaluations) | wrong view |")
         w("|---|---|---|---|---|---|---|")
         for (g, c), v in rows.items():
@@ -1234,6 +1236,25 @@ if "generators" in sections_run:
             wrong = f"{no['wrong_view']} ({no['wrong_mm']} mm)" if no else "-"
             work = no.get("med_kev", "-") if no else "-"
             w(f"| {g} | {c} | {tag} | {cell(v.get('1'))} | {cell(no)} | {work} | {wrong} |")
+        w("")
+    if "generators_robust" in ran:
+        w("### `--robust` with 20 and 40 % outliers in the bounding box")
+        w("")
+        command("generators_robust")
+        w("Every generator, camera not given, the outlier mixture on (FitOptions::robust). Median / p90 / max")
+        w("full-surface Chamfer [mm], median fit time [ms] and work (thousands of point evaluations) per fit.")
+        w("")
+        w("| generator | condition | set | med / p90 / max mm | fit ms | work (k evaluations) |")
+        w("|---|---|---|---|---|---|")
+        header = None
+        for line in (read("generators_robust.out", "") or "").splitlines():
+            f = line.split()
+            if line.startswith("gen "):
+                header = f
+            elif header and len(f) == len(header) and not line.startswith("#"):
+                r = dict(zip(header, f))
+                tag = "tuning" if r["gen"] in tuning_gen and r["condition"] in tuning_cond else "held-out"
+                w(f"| {r['gen']} | {r['condition']} | {tag} | {r['med_mm']} / {r['p90_mm']} / {r['max_mm']} | {r['med_ms']} | {r['med_kev']} |")
         w("")
 
 DEFAULT = ["startup", "fitspeed", "accuracy", "grasp", "filter", "stereo", "eval", "sim", "real"]
