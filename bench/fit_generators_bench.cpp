@@ -16,6 +16,9 @@
 //             tower   upright bodies (half sizes 20-70 mm across, 0.5-2.5 x that high, exponents
 //                     0.1-1) off any table (no plane to give), tilted up to 10 degrees, seen 74-90
 //                     degrees from above (other proportions and a narrower band than topdown)
+//             squat   upright bodies wider than high (half sizes 25-70 mm across, 0.25-0.8 x that
+//                     high, exponents 0.1-1) off any table, tilted up to 10 degrees, seen 58-72 degrees
+//                     from above (a lower band and flatter bodies than topdown)
 //             star    pinched shapes, 15-50 mm (half sizes), one exponent pinched, the other 0.2-1.9:
 //                     half upright on the table seen 25-55 degrees from above with the pinched one
 //                     1.2-1.8, half in random poses and views with it 1.05-1.3 or 1.8-1.9 (pose
@@ -34,7 +37,7 @@
 //   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
 //             as stereo gives), bbox20 / bbox40 (20 / 40 %), clusters10 (10 % outliers in 5 blobs
 //             of 4 mm spread, uniform in the box)
-// Usage: fit_generators_bench [generators=random,table,slab,plate,endon,tower,star,flat,thin,pinched,grazing,topdown]
+// Usage: fit_generators_bench [generators=random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1|truedir|truesign] [plane=0|1]
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
 //        [diamond=E2] [pinched=E] [sparse_factor=F] [components=S] [sparse=K] [denoise_noise=X] [restarts=1|0]
@@ -160,6 +163,10 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
       const double w = uniform(0.02, 0.07);
       t.size = Vector3d(w, w * uniform(0.7, 1.0), w * uniform(0.5, 2.5));
       t.epsilon = Eigen::Vector2d(uniform(0.1, 1.0), uniform(0.1, 1.0));
+    } else if (name == "squat") {
+      const double w = uniform(0.025, 0.07);
+      t.size = Vector3d(w, w * uniform(0.7, 1.0), w * uniform(0.25, 0.8));
+      t.epsilon = Eigen::Vector2d(uniform(0.1, 1.0), uniform(0.1, 1.0));
     } else if (name == "star") {
       t.size = Vector3d(uniform(0.015, 0.05), uniform(0.015, 0.05), uniform(0.015, 0.05));
       // On the table: the held-out pinched range in another pose distribution; else other ranges.
@@ -176,8 +183,9 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
       PutOnTable(&sc, rng, name == "grazing" ? 8.0 : 70.0, name == "grazing" ? 20.0 : 88.0);
     } else if (name == "star" && k % 8 < 4) {
       PutOnTable(&sc, rng, 25.0, 55.0);
-    } else if (name == "tower") {
-      PutOnTable(&sc, rng, 74.0, 90.0);
+    } else if (name == "tower" || name == "squat") {
+      if (name == "tower") PutOnTable(&sc, rng, 74.0, 90.0);
+      else PutOnTable(&sc, rng, 58.0, 72.0);
       const double tilt = 10.0 * M_PI / 180.0 * unit(rng), azimuth = 2.0 * M_PI * unit(rng);
       const Vector3d axis(std::cos(azimuth), std::sin(azimuth), 0.0);
       t.rotation = Eigen::AngleAxisd(tilt, axis).toRotationMatrix() * t.rotation;
@@ -275,7 +283,7 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {
-      {"generators", "random,table,slab,plate,endon,tower,star,flat,thin,pinched,grazing,topdown"},
+      {"generators", "random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown"},
       {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
       {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
   if (!sq::bench::ParseKeyValueArgs(argc, argv, &args)) return 2;

@@ -1206,7 +1206,7 @@ if "generators" in sections_run:
         for rid in ("generators_v1", "generators_v0"):
             if rid in ran:
                 command(rid)
-        w("Scene generators split into a tuning set (random, table, slab, plate, endon, tower, star; clean, noise1, noise2, bbox10, shell10, sphere20),")
+        w("Scene generators split into a tuning set (random, table, slab, plate, endon, tower, squat, star; clean, noise1, noise2, bbox10, shell10, sphere20),")
         w("on which the defaults were chosen, and a held-out set nobody tuned on (flat, thin, pinched, grazing,")
         w("topdown; noise3, depthnoise, bbox20, bbox40, clusters10); the generators are listed in")
         w("`bench/fit_generators_bench.cpp`. 1,000 points, default flags, the table not given. Median / p90 / max")
@@ -1224,7 +1224,7 @@ if "generators" in sections_run:
                     header = f
                 elif header and len(f) == len(header) and not line.startswith("#"):
                     rows.setdefault((f[0], f[1]), {})[cam] = dict(zip(header, f))
-        tuning_gen, tuning_cond = ("random", "table", "slab", "plate", "endon", "tower", "star"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
+        tuning_gen, tuning_cond = ("random", "table", "slab", "plate", "endon", "tower", "squat", "star"), ("clean", "noise1", "noise2", "bbox10", "shell10", "sphere20")
         w("| generator | condition | set | camera given: med / p90 / max mm | not given: med / p90 / max mm | work (k evaluations) | wrong view |")
         w("|---|---|---|---|---|---|---|")
         for (g, c), v in rows.items():
