@@ -30,20 +30,39 @@ void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, doubl
   const double e1 = frame.epsilon[0], e2 = frame.epsilon[1];
   const double px = 2.0 / e2, pz = 2.0 / e1;
   // The inside-outside function F and its derivatives (FastInsideOutsideWithDerivatives).
-  BatchArray l[3], pw[3], over[3];
+  // A zero coordinate contributes nothing (BatchWhere); Eigen 3.4's select is not vectorised, so
+  // a batch without one (almost every batch) skips it, with the same values.
+  BatchArray s[3], l[3], pw[3], over[3];
+  bool positive = true;
   for (int k = 0; k < 3; ++k) {
-    const BatchArray s = p[k].abs() / a[k];
-    const Eigen::Array<bool, kFitBatch, 1> positive = s > 0.0;
-    l[k] = BatchWhere(positive, s.log());
+    s[k] = p[k].abs() / a[k];
+    positive = positive && (s[k] > 0.0).all();
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (positive) {
+      l[k] = s[k].log();
+      pw[k] = ((k == 2 ? pz : px) * l[k]).exp();
+      over[k] = pw[k] / p[k];
+      continue;
+    }
+    const Eigen::Array<bool, kFitBatch, 1> nonzero = s[k] > 0.0;
+    l[k] = BatchWhere(nonzero, s[k].log());
     const BatchArray power = ((k == 2 ? pz : px) * l[k]).exp();
-    pw[k] = BatchWhere(positive, power);
-    over[k] = BatchWhere(positive, power / p[k]);
+    pw[k] = BatchWhere(nonzero, power);
+    over[k] = BatchWhere(nonzero, power / p[k]);
   }
   const BatchArray g = pw[0] + pw[1];
-  const Eigen::Array<bool, kFitBatch, 1> g_positive = g > 0.0;
-  const BatchArray log_g = BatchWhere(g_positive, g.log());
-  const BatchArray gq = BatchWhere(g_positive, ((e2 / e1) * log_g).exp());
-  const BatchArray gq_over_g = BatchWhere(g_positive, gq / g);
+  BatchArray log_g, gq, gq_over_g;
+  if ((g > 0.0).all()) {
+    log_g = g.log();
+    gq = ((e2 / e1) * log_g).exp();
+    gq_over_g = gq / g;
+  } else {
+    const Eigen::Array<bool, kFitBatch, 1> g_positive = g > 0.0;
+    log_g = BatchWhere(g_positive, g.log());
+    gq = BatchWhere(g_positive, ((e2 / e1) * log_g).exp());
+    gq_over_g = BatchWhere(g_positive, gq / g);
+  }
   const BatchArray value = gq + pw[2];
   // r = sqrt(V) (F^e1 - 1).
   const double sv = frame.sqrt_volume;
@@ -72,6 +91,7 @@ void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, doubl
   const Matrix3d& jr = frame.right_jacobian;
   for (int c = 0; c < 3; ++c)
     j.col(kFitRotation + c) = (cross[0] * jr(0, c) + cross[1] * jr(1, c) + cross[2] * jr(2, c)).matrix();
+  if (j.allFinite()) return;
   for (int i = 0; i < count; ++i)
     if (!j.row(i).allFinite()) j.row(i).setZero();  // a point at the very centre: no usable direction
 }
@@ -86,12 +106,16 @@ void CauchyBatch(double scale, int count, double* residuals, FitBatchJacobian* j
   const BatchArray x = r.square() / c2;
   const BatchArray u = 1.0 + x;
   const Eigen::Array<bool, kFitBatch, 1> rounds_to_one = u == 1.0;
-  const BatchArray log1p = rounds_to_one.select(x, u.log() * x / (u - 1.0));
+  // The log materialised before the select: Eigen 3.4's Select is evaluated one coefficient at a
+  // time, and a log inside it calls the scalar std::log (callgrind).
+  const BatchArray ratio = u.log() * x / (u - 1.0);
+  const BatchArray log1p = rounds_to_one.select(x, ratio);
   const BatchArray root = (c2 * log1p).sqrt();
   for (int i = 0; i < count; ++i) residuals[i] = std::copysign(root[i], r[i]);
   if (jacobian == nullptr) return;
-  const BatchArray factor = (root > 1e-150).select(r.abs() / (u * root), 1.0);
-  for (int i = 0; i < count; ++i) jacobian->row(i) *= factor[i];
+  const BatchArray slope = r.abs() / (u * root);
+  const BatchArray factor = (root > 1e-150).select(slope, 1.0);
+  jacobian->array().colwise() *= factor;
 }
 
 }  // namespace sq::internal

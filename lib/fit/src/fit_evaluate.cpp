@@ -42,8 +42,8 @@ double EvaluateFit(const FitProblem& problem, const FitVector& x, Eigen::VectorX
       const double rt = r[t] * weight;
       sum += rt * rt;
       if (residuals != nullptr) (*residuals)[b + t] = rt;
-      if (rows != nullptr) jacobian->row(b + t) = weight * rows->row(t);
     }
+    if (rows != nullptr) jacobian->middleRows(b, count) = weight * rows->topRows(count);
   };
   FitJacobianRow row;
   if (problem.cost == FitCost::kFe1) {

@@ -50,10 +50,12 @@ struct Linearisation {
   bool Evaluate(const FitProblem& problem, const FitVector& at) {
     x = at;
     cost = 0.5 * EvaluateFit(problem, x, &residuals, &jacobian);
-    valid = std::isfinite(cost) && residuals.allFinite() && jacobian.allFinite();
-    if (!valid) return false;
+    // A non-finite residual makes the cost non-finite, and a non-finite Jacobian entry the
+    // gradient (inf x 0 is NaN): checking those two is checking every entry, without scanning the
+    // N x 11 Jacobian again.
     gradient.noalias() = jacobian.transpose() * residuals;
-    return true;
+    valid = std::isfinite(cost) && gradient.allFinite();
+    return valid;
   }
   void FormNormalMatrix() {
     jtj.setZero();

@@ -67,7 +67,9 @@ struct SolveOutcome {
 // FitResidual(FitCost::kFe1, frame, q[i], row i) for the `count` (1 to kFitBatch) points from
 // q, kFitBatch at a time with vectorised log and exp (fit_batch.cpp); `jacobian` may be null.
 constexpr int kFitBatch = 16;
-using FitBatchJacobian = Eigen::Matrix<double, kFitBatch, kFitParameterCount, Eigen::RowMajor>;
+// Column-major: each column is one kFitBatch array, so that the batch's formulas are vectorised
+// (into a row-major block they were strided scalar stores, callgrind).
+using FitBatchJacobian = Eigen::Matrix<double, kFitBatch, kFitParameterCount, Eigen::ColMajor>;
 void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, double* residuals,
                       FitBatchJacobian* jacobian);
 // RobustifyResidual(FitLoss::kCauchy, scale, ...) on the `count` residuals and rows, vectorised.
