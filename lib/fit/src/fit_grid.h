@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -113,12 +114,16 @@ struct PointGrid {
     for (int a = 0; a < 3; ++a) r0 = std::max({r0, -c[a], c[a] - (dims[a] - 1)});
     const int r_max = r0 + dims.maxCoeff();
     int found = 0;
-    auto visit_cell = [&](int x, int y, int z) {
-      const int id = (z * dims.y() + y) * dims.x() + x;
-      const int end = start[static_cast<std::size_t>(id) + 1];
-      for (int m = start[static_cast<std::size_t>(id)]; m < end; ++m) {
+    // The k-th least squared distance so far (infinite until k are found).
+    double worst = std::numeric_limits<double>::infinity();
+    // The points of cells x0..x1 of row (y, z): contiguous in `sorted`, as cells are x-fastest
+    // (one range per row rather than a call per cell, most of them empty: callgrind).
+    auto visit_cells = [&](int x0, int x1, int y, int z) {
+      const int row = (z * dims.y() + y) * dims.x();
+      const int end = start[static_cast<std::size_t>(row + x1) + 1];
+      for (int m = start[static_cast<std::size_t>(row + x0)]; m < end; ++m) {
         const double d2 = (sorted[static_cast<std::size_t>(m)] - q).squaredNorm();
-        if (found == count && d2 > best[count - 1].first) continue;
+        if (d2 > worst) continue;
         const int i = order[static_cast<std::size_t>(m)];
         if (i == skip) continue;
         const std::pair<double, int> candidate(d2, i);
@@ -126,6 +131,7 @@ struct PointGrid {
         int slot = found < count ? found++ : count - 1;
         for (; slot > 0 && candidate < best[slot - 1]; --slot) best[slot] = best[slot - 1];
         best[slot] = candidate;
+        if (found == count) worst = best[count - 1].first;
       }
     };
     // Only the shell of ring r (cells at Chebyshev distance exactly r from c), clipped to the grid.
@@ -135,10 +141,10 @@ struct PointGrid {
         const bool z_face = std::abs(z - c.z()) == r;
         for (int y = lo.y(); y <= hi.y(); ++y) {
           if (z_face || std::abs(y - c.y()) == r) {
-            for (int x = lo.x(); x <= hi.x(); ++x) visit_cell(x, y, z);
+            visit_cells(lo.x(), hi.x(), y, z);
           } else {
-            if (c.x() - r >= 0) visit_cell(c.x() - r, y, z);
-            if (r > 0 && c.x() + r <= dims.x() - 1) visit_cell(c.x() + r, y, z);
+            if (c.x() - r >= 0) visit_cells(c.x() - r, c.x() - r, y, z);
+            if (r > 0 && c.x() + r <= dims.x() - 1) visit_cells(c.x() + r, c.x() + r, y, z);
           }
         }
       }
