@@ -14,7 +14,7 @@
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
-//        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
+//        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
 // seeds: tune (seed 1, what the defaults were tuned on), report (seed 1000, held out from tuning),
 // or a comma-separated list of seeds and ranges (seeds=2-6: five more draws of the 24 shapes, 120
 // views, tuned on by nobody); the rows pool every view of every seed.
@@ -98,7 +98,6 @@ int main(int argc, char** argv) {
   if (args.count("sparse_factor")) options.sparse.factor = std::atof(args["sparse_factor"].c_str());
   if (args.count("rounds")) options.solve.euclidean_rounds = std::atoi(args["rounds"].c_str());
   if (args.count("hessian")) options.solve.ipopt_hessian = check(sq::ParseFitHessian(args["hessian"]));
-  if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
   if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
   if (args.count("candidate_tolerance")) options.candidates.tolerance = std::atof(args["candidate_tolerance"].c_str());
   if (args.count("robust")) options.robust.enabled = args["robust"] == "1";

@@ -39,7 +39,7 @@
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
 //        [diamond=E2] [pinched=E] [sparse_factor=F] [components=S] [sparse=K] [denoise_noise=X] [restarts=1|0]
 //        [candidate_points=N] [candidate_iterations=N] [candidate_tolerance=T] [size_prior=K]
-//        [max_iterations=N] [tolerance=T] [noise_tolerance=K]
+//        [max_iterations=N] [tolerance=T]
 //        [seed=1]
 //        [verbose=0|1]
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane). viewpoint=truedir
@@ -309,7 +309,6 @@ int main(int argc, char** argv) {
   if (args.count("size_prior")) options.size_prior.weight = std::atof(args["size_prior"].c_str());
   if (args.count("max_iterations")) options.solve.max_iterations = std::atoi(args["max_iterations"].c_str());
   if (args.count("tolerance")) options.solve.tolerance = std::atof(args["tolerance"].c_str());
-  if (args.count("noise_tolerance")) options.solve.noise_tolerance = std::atof(args["noise_tolerance"].c_str());
   const std::string mode = args["viewpoint"];
   const bool given = mode == "1", verbose = args["verbose"] == "1";
   const int views = std::atoi(args["views"].c_str());

@@ -71,10 +71,6 @@ void DeclareFitOptions(cli::OptionTable& t, Arguments& a) {
             2, &a.start_epsilon);
   t.Int("max-iterations", 0, "N", "iteration limit of the final solve", &o.solve.max_iterations, 1, 100000);
   t.Double("tolerance", 0, "T", "convergence tolerance of the solver", &o.solve.tolerance, 1e-14, 1.0);
-  t.Double("noise-tolerance", 0, "K",
-           "also stop the final Ceres solve when an iteration gains less than K x the noise level / N "
-           "(speed for accuracy: 0.3 cuts the time of noisy fits by about 40 %, docs/sq-fit.md)",
-           &o.solve.noise_tolerance, 0.0, 100.0);
   t.Choice("hessian", 0, "Ipopt Hessian: Gauss-Newton matrix or L-BFGS", {"gauss-newton", "lbfgs"}, &a.hessian);
   t.String("table", 0, "FILE",
            "support plane JSON {\"plane\": [a,b,c,d]} (sq-filter output): keep the model above the table",

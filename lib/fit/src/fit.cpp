@@ -134,7 +134,6 @@ Status ValidateFitOptions(const FitOptions& o) {
     return InvalidArgument("robust.core_min_share: expected a value in [0, 1)");
   if (solve.max_iterations < 1) return InvalidArgument("solve.max_iterations: expected >= 1");
   if (!(solve.tolerance > 0.0)) return InvalidArgument("solve.tolerance: expected > 0");
-  if (!(solve.noise_tolerance >= 0.0)) return InvalidArgument("solve.noise_tolerance: expected >= 0");
   if (!(o.support.weight > 0.0)) return InvalidArgument("support.weight: expected > 0");
   if (o.support.plane.has_value() && !(o.support.plane->normal.allFinite() && std::isfinite(o.support.plane->offset) &&
                                        std::abs(o.support.plane->normal.norm() - 1.0) < 1e-6))
@@ -739,7 +738,6 @@ internal::SolveOutcome NormalisedFit::SolveFinal(const CandidateRanking& candida
   SetSizePrior(best, mixture_);
   problem_.max_iterations = o_.solve.max_iterations;
   problem_.tolerance = o_.solve.tolerance;
-  problem_.noise_tolerance = o_.robust.enabled ? 0.0 : o_.solve.noise_tolerance;
   internal::SolveOutcome final_solve = Solve(best, o_.solve.euclidean_rounds);
   final_solve = TryAlternatives(final_solve, result);
   result->point_evaluations = problem_.point_evaluations;

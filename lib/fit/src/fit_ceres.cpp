@@ -48,26 +48,6 @@ class FitCostFunction : public ceres::CostFunction {
 
 }  // namespace
 
-double FunctionTolerance(const FitProblem& problem, const FitVector& x) {
-  if (!(problem.noise_tolerance > 0.0)) return problem.tolerance;
-  // Stop when an iteration lowers the objective C = (1/N) sum rho(r_i^2) by less than
-  // k s^2 / N: with per-point noise of level s^2 a change of s^2 / N moves the parameters by
-  // about one standard error, and smaller changes only crawl along the noise. s^2 is the median
-  // robustified squared data residual at the start over 0.455 (the median of chi-square with one
-  // degree of freedom), so that outliers, the plane and the coverage terms do not count as
-  // noise; the test is relative, |dC| / C < tol, hence the division by the start cost.
-  Eigen::VectorXd r;
-  const double cost = EvaluateFit(problem, x, &r, nullptr);
-  const Eigen::Index n = static_cast<Eigen::Index>(problem.points->size());
-  std::vector<double> r2(static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) r2[static_cast<std::size_t>(i)] = r[i] * r[i] * static_cast<double>(n);
-  std::nth_element(r2.begin(), r2.begin() + n / 2, r2.end());
-  const double noise = r2[static_cast<std::size_t>(n / 2)] / 0.455;
-  if (cost > 0.0 && std::isfinite(noise))
-    return std::max(problem.tolerance, problem.noise_tolerance * noise / static_cast<double>(n) / cost);
-  return problem.tolerance;
-}
-
 SolveOutcome SolveWithCeres(const FitProblem& problem) {
   FitVector x = problem.start.cwiseMax(problem.lower).cwiseMin(problem.upper);
   ceres::Problem::Options problem_options;
@@ -85,7 +65,7 @@ SolveOutcome SolveWithCeres(const FitProblem& problem) {
   // the Levenberg-Marquardt damping keeps the small system well conditioned.
   options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
   options.max_num_iterations = problem.max_iterations;
-  options.function_tolerance = FunctionTolerance(problem, x);
+  options.function_tolerance = problem.tolerance;
   options.gradient_tolerance = problem.tolerance * 1e-2;
   options.parameter_tolerance = problem.tolerance;
   options.num_threads = 1;

@@ -126,7 +126,7 @@ SolveOutcome SolveWithLevenbergMarquardt(const FitProblem& problem) {
     return out;
   }
   at.FormNormalMatrix();
-  const double function_tolerance = FunctionTolerance(problem, out.x);
+  const double function_tolerance = problem.tolerance;
   const double gradient_tolerance = problem.tolerance * 1e-2;
   const double parameter_tolerance = problem.tolerance;
   // Jacobi scaling 1 / (1 + |column|), fixed at the start.

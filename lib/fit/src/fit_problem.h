@@ -25,9 +25,6 @@ struct FitProblem {
   FitVector lower, upper, start;
   int max_iterations = 200;
   double tolerance = 1e-7;
-  // Levenberg-Marquardt only: stop when an iteration lowers the objective by less than this many times the
-  // data's noise level over N (FitOptions::solve.noise_tolerance, fit_ceres.cpp); 0 = `tolerance` only.
-  double noise_tolerance = 0.0;
   FitHessian hessian = FitHessian::kGaussNewton;  // Ipopt only
   double size_penalty = 0.0;  // lambda: one extra residual sqrt(lambda) (a1 + a2 + a3) / 3
   // Per-point factors on the raw residuals (the cosines of FitCost::kEuclidean); empty = 1.
@@ -120,8 +117,5 @@ SolveOutcome SolveWithIpopt(const FitProblem& problem);
 SolveOutcome SolveWithCeres(const FitProblem& problem);
 // The same trust region as SolveWithCeres without Ceres (fit_lm.cpp, FitSolver::kLm).
 SolveOutcome SolveWithLevenbergMarquardt(const FitProblem& problem);
-// The relative function tolerance of a solve from x: `tolerance`, or the noise-level rule of
-// `noise_tolerance` (fit_ceres.cpp).
-double FunctionTolerance(const FitProblem& problem, const FitVector& x);
 
 }  // namespace sq::internal

@@ -92,16 +92,6 @@ struct FitOptions {
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
     // noisy views for no measured accuracy.
     double tolerance = 1e-6;
-    // Levenberg-Marquardt (lm, ceres) final solve only, and not with `robust` (there it raised the
-    // median Chamfer with 2 mm noise from 1.94 to 2.41 mm, report seeds): also stop when an
-    // iteration lowers the objective by
-    // less than k s^2 / N, s^2 the data's noise level (the median robustified squared residual at
-    // the start over 0.455) and N the points (fit_ceres.cpp). k >= 0; 0 = `tolerance` alone.
-    // Off: a speed-for-accuracy knob, 0.3 cuts the CPU time of noisy random views by about 40 % but
-    // raises the median Chamfer of `sq-eval batch` table-top scenes at 2 mm noise from 2.39 to
-    // 2.73 mm (docs/results.md); on the tuning generators 0.3 saves 11 % of the work and takes the
-    // endon clean p90 Chamfer from 1.94 to 9.32 mm.
-    double noise_tolerance = 0.0;
     // Ipopt's Hessian (Ipopt only): the Gauss-Newton matrix 2 J^T J of the residuals, or L-BFGS.
     FitHessian ipopt_hessian = FitHessian::kGaussNewton;
     // Cut-back second start: when the final model reaches more than this many times the points'
