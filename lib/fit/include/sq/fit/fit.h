@@ -85,9 +85,10 @@ struct FitOptions {
     // Solves of the kEuclidean fixed-point iteration in the final solve (the candidates get 1);
     // >= 1.
     int euclidean_rounds = 3;
-    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1. A bound on
-    // the worst case: the tuning generators' fits are the same at 50 (p90 within 0.3 %).
-    int max_iterations = 200;
+    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1. 50, not
+    // 200: a bound on the worst case (tuning generators: p90 and max within 0.6 %, plate noise2's
+    // median work 92 -> 81 thousand evaluations; fit_generators_bench max_iterations=50).
+    int max_iterations = 50;
     // Convergence tolerance of the final solve: Ipopt "tol", Ceres function and parameter
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
     // noisy views for no measured accuracy.
