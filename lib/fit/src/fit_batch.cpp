@@ -85,13 +85,25 @@ void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, doubl
   const BatchArray dp[3] = {dr_df * (pz * gq_over_g * over[0]), dr_df * (pz * gq_over_g * over[1]),
                        dr_df * (pz * over[2])};
   // dp/dt = -R^T; dp/dw = [p]x J_r(w): the row (dr/dp x p)^T J_r.
-  for (int c = 0; c < 3; ++c)
-    j.col(kFitCenter + c) = -(rotation(c, 0) * dp[0] + rotation(c, 1) * dp[1] + rotation(c, 2) * dp[2]).matrix();
+  // The sums accumulated in arrays, in the same order: as one expression each packet went through
+  // a call (callgrind).
+  BatchArray sum;
+  for (int c = 0; c < 3; ++c) {
+    sum = rotation(c, 0) * dp[0];
+    sum += rotation(c, 1) * dp[1];
+    sum += rotation(c, 2) * dp[2];
+    j.col(kFitCenter + c) = -sum.matrix();
+  }
   const BatchArray cross[3] = {dp[1] * p[2] - dp[2] * p[1], dp[2] * p[0] - dp[0] * p[2], dp[0] * p[1] - dp[1] * p[0]};
   const Matrix3d& jr = frame.right_jacobian;
-  for (int c = 0; c < 3; ++c)
-    j.col(kFitRotation + c) = (cross[0] * jr(0, c) + cross[1] * jr(1, c) + cross[2] * jr(2, c)).matrix();
-  if (j.allFinite()) return;
+  for (int c = 0; c < 3; ++c) {
+    sum = cross[0] * jr(0, c);
+    sum += cross[1] * jr(1, c);
+    sum += cross[2] * jr(2, c);
+    j.col(kFitRotation + c) = sum.matrix();
+  }
+  // allFinite() as one vectorised sum: x - x is 0 for every finite x and NaN otherwise.
+  if ((j.array() - j.array()).sum() == 0.0) return;
   for (int i = 0; i < count; ++i)
     if (!j.row(i).allFinite()) j.row(i).setZero();  // a point at the very centre: no usable direction
 }
