@@ -100,7 +100,6 @@ inline const std::vector<FitKnob>& FitKnobs() {
       Knob({"rounds"}, &O::solve, &O::Solve::euclidean_rounds),
       Knob({"max_iterations"}, &O::solve, &O::Solve::max_iterations),
       Knob({"tolerance"}, &O::solve, &O::Solve::tolerance),
-      Knob({"noise_tolerance"}, &O::solve, &O::Solve::noise_tolerance),
       Knob({"clamp"}, &O::solve, &O::Solve::clamp_factor),
       Knob({"depth_bound"}, &O::solve, &O::Solve::depth_bound),
       Knob({"loss"}, &O::loss, &O::Loss::kind),

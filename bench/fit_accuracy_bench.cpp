@@ -14,7 +14,7 @@
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
 //        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
-//        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [noise_tolerance=0.3] [scenes=random|table] [plane=0|1]
+//        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
 // The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_generators_bench,
 // which also spells denoise_k, denoise_min, size_penalty and sparse_k as denoise, denoise_noise,
 // size_prior and sparse; an unknown key or a value its field does not take exits 2.

@@ -42,7 +42,7 @@
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
 //        [diamond=E2] [pinched=E] [sparse_factor=F] [components=S] [sparse=K] [denoise_noise=X] [restarts=1|0]
 //        [candidate_points=N] [candidate_iterations=N] [candidate_tolerance=T] [size_prior=K]
-//        [max_iterations=N] [tolerance=T] [noise_tolerance=K]
+//        [max_iterations=N] [tolerance=T]
 //        [seed=1]
 //        [verbose=0|1]
 // The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_accuracy_bench (its

@@ -25,9 +25,6 @@ struct FitProblem {
   FitVector lower, upper, start;
   int max_iterations = 200;
   double tolerance = 1e-7;
-  // Levenberg-Marquardt only: stop when an iteration lowers the objective by less than this many times the
-  // data's noise level over N (FitOptions::solve.noise_tolerance, fit_ceres.cpp); 0 = `tolerance` only.
-  double noise_tolerance = 0.0;
   FitHessian hessian = FitHessian::kGaussNewton;  // Ipopt only
   double size_penalty = 0.0;  // lambda: one extra residual sqrt(lambda) (a1 + a2 + a3) / 3
   // Per-point factors on the raw residuals (the cosines of FitCost::kEuclidean); empty = 1.
@@ -67,7 +64,9 @@ struct SolveOutcome {
 // FitResidual(FitCost::kFe1, frame, q[i], row i) for the `count` (1 to kFitBatch) points from
 // q, kFitBatch at a time with vectorised log and exp (fit_batch.cpp); `jacobian` may be null.
 constexpr int kFitBatch = 16;
-using FitBatchJacobian = Eigen::Matrix<double, kFitBatch, kFitParameterCount, Eigen::RowMajor>;
+// Column-major: each column is one kFitBatch array, so that the batch's formulas are vectorised
+// (into a row-major block they were strided scalar stores, callgrind).
+using FitBatchJacobian = Eigen::Matrix<double, kFitBatch, kFitParameterCount, Eigen::ColMajor>;
 void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, double* residuals,
                       FitBatchJacobian* jacobian);
 // RobustifyResidual(FitLoss::kCauchy, scale, ...) on the `count` residuals and rows, vectorised.
@@ -118,8 +117,5 @@ SolveOutcome SolveWithIpopt(const FitProblem& problem);
 SolveOutcome SolveWithCeres(const FitProblem& problem);
 // The same trust region as SolveWithCeres without Ceres (fit_lm.cpp, FitSolver::kLm).
 SolveOutcome SolveWithLevenbergMarquardt(const FitProblem& problem);
-// The relative function tolerance of a solve from x: `tolerance`, or the noise-level rule of
-// `noise_tolerance` (fit_ceres.cpp).
-double FunctionTolerance(const FitProblem& problem, const FitVector& x);
 
 }  // namespace sq::internal
