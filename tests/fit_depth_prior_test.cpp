@@ -1,8 +1,10 @@
 // The prior for the hidden side of a single view (FitOptions::solve.depth_bound, docs/method.md
 // 2.9.2): it holds what the view does not show and gives way where the points show a deeper body:
-// an end-on cylinder keeps its length, an object seen from above reaches down to its table.
+// an end-on cylinder keeps its length, a noisy face seen head-on stays a slab, an object seen from
+// above reaches down to its table.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -90,6 +92,41 @@ TEST(FitDepthPrior, EndOnCylinderWithOutliersIsFreed) {
   EXPECT_GT(length_mm, 70.0);
   EXPECT_LT(length_mm, 92.0);
   EXPECT_LT(chamfer_mm, 2.5);
+}
+
+// A disc 90 x 80 mm across and 5.4 mm thick, seen 45 degrees off its face from 0.4 m with 2 mm of
+// noise, the camera given along the face's normal (45 degrees off the true one, as an estimate
+// that looks along a flat patch's normal places it). Seen from there the disc is a face head-on:
+// its depth is the prior's. The fit with the bound lifted halves the fe1 cost by growing the
+// thickness (the residual of noise on a face falls as the axis across it grows), but the points
+// lie no nearer to the grown surface; with the evidence judged in distance every fit stays a
+// slab. Without: two of these twelve views fitted 158 and 167 mm deep, Chamfer 38 and 41 mm.
+TEST(FitDepthPrior, FaceOnDiscWithNoiseDoesNotRunAway) {
+  for (int seed = 1; seed <= 12; ++seed) {
+    Superquadric truth;
+    truth.size = Vector3d(0.045, 0.04, 0.0027);
+    truth.epsilon = Eigen::Vector2d(0.1, 1.0);
+    truth.rotation = Eigen::AngleAxisd(0.3 * seed, Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+    truth.center = Vector3d(0.01, -0.02, 0.03);
+    const Vector3d normal = truth.rotation.col(2), across = truth.rotation.col(0);
+    const double off = 45.0 * M_PI / 180.0;
+    PartialViewOptions view;
+    view.camera_position = truth.center + 0.4 * (std::cos(off) * normal + std::sin(off) * across);
+    view.noise_sigma_m = 0.002;
+    view.seed = static_cast<std::uint64_t>(seed);
+    const PointCloud cloud = MakePartialView(truth, view).cloud;
+    FitOptions o;
+    o.coverage.viewpoint = truth.center + 0.4 * normal;
+    auto fit = FitSuperquadric(cloud, o);
+    ASSERT_TRUE(fit.ok()) << fit.status().message();
+    const Superquadric& m = fit->superquadric;
+    const double depth_mm = 2e3 * SupportFunction(m.size, m.epsilon, m.rotation.transpose() * normal);
+    const double chamfer_mm = 1e3 * SuperquadricChamfer(m, truth, 4000, 20000).symmetric;
+    SCOPED_TRACE("seed " + std::to_string(seed) + ": depth along the given view " + std::to_string(depth_mm) +
+                 " mm, Chamfer " + std::to_string(chamfer_mm) + " mm");
+    EXPECT_LT(depth_mm, 25.0);
+    EXPECT_LT(chamfer_mm, 6.0);
+  }
 }
 
 // A box 6 x 4 x 10 cm standing on the table z = 0, seen 80 degrees from above: the top face and a

@@ -154,11 +154,17 @@ Status ValidateFitOptions(const FitOptions& o) {
 
 namespace {
 
-// The share by which the fit with the hidden depth freed must lower the cost of the bounded one to
-// replace it (NormalisedFit::FreeDepthIfEvident). Not 0.1: at 2 mm noise the freed depth grows with
-// the noise (fit_accuracy_bench seeds=report, noise p90 3.28 -> 3.90 mm with the camera, 5.52 mm
-// without); clean views the bound cuts lower it by a factor 5 or more.
-constexpr double kDepthEvidence = 0.5;
+// The share by which the fit with the hidden depth freed must lower the evidence cost (the points'
+// distances plus coverage) of the bounded one to replace it (NormalisedFit::FreeDepthIfEvident).
+// Not 0.5: end-on and top-down views with 20 % outliers in the ball stay bounded (tuning
+// generators endon / tower, sphere20, camera not given: p90 4.56 / 8.33 mm against 3.02 / 6.16);
+// 0.4 changes no other tuning p90 but the towers' at 1 mm noise with the camera given (19.87 ->
+// 8.90 mm), and the face-on plates at 2 mm noise, which a fit freed in fe1 ran away on, stay
+// bounded (fit_generators_bench, tuning generators x clean,noise1,noise2,bbox10,shell10,sphere20).
+constexpr double kDepthEvidence = 0.4;
+// A freed solve is repeated from its result, with the visible samples refreshed, while that halves
+// its cost again (NormalisedFit::FreeDepthIfEvident).
+constexpr double kFreedRepeatGain = 0.5;
 
 struct PrincipalAxes {
   Vector3d centroid;
@@ -481,9 +487,12 @@ class NormalisedFit {
   // The final solve again without the hidden-depth bound, kept when the points show the depth
   // (FreeDepthIfEvident in fit.cpp).
   internal::SolveOutcome FreeDepthIfEvident(const internal::SolveOutcome& bounded);
-  // The part of the data cost at a and at b that comes from the points 3 loss scales or more from
-  // both surfaces (their mean robust loss over all the points, as in the cost).
-  void OutlierPedestals(const FitVector& a, const FitVector& b, double* pedestal_a, double* pedestal_b) const;
+  // The data cost at a and at b in distance: the mean robust loss of the points' first-order
+  // Euclidean distances (radial distance times the cosine of EuclideanWeights), without the points
+  // 3 loss scales or more from both surfaces.
+  void EvidenceCosts(const FitVector& a, const FitVector& b, double* cost_a, double* cost_b) const;
+  // The coverage term at x with the samples frozen by the last Refresh (0 without a viewpoint).
+  double CoverageCost(const FitVector& x) const;
 
   const FitOptions& o_;
   const NormalisedPoints& n_;
@@ -533,13 +542,16 @@ NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n, con
   size_start_ = n.half.cwiseMax(Vector3d::Constant(0.1)).cwiseMin(Vector3d::Constant(1.0));
 }
 
-// The rule of FitOptions::solve.depth_bound: with v the unit direction from the points' centroid
-// (the normalised origin) to the camera, the centre's height v . t along it is at least the least
-// height of the points (2 % quantile; with a plane, of the points and their feet on it) less the
-// perspective gap r^2 / D, r the points' largest distance across v (symmetry: the hidden half no
-// deeper than the visible one). The model's front is held at the visible surface by the data, so
-// every semi-axis that reaches along the view is bounded by the visible depth; a deeper body the
-// points show is freed by FreeDepthIfEvident.
+// The rule of FitOptions::solve.depth_bound, no semi-axis along the view runs away: with v the
+// unit direction from the points' centroid (the normalised origin) to the camera, the centre's
+// height v . t along it is at least the least height of the points (2 % quantile; with a plane, of
+// the points and their feet on it) less the perspective gap r^2 / D, r the points' largest distance
+// across v. A superquadric is centrally symmetric, so its far side lies as far below the centre as
+// its near side above it (the support function h(R^T v) both ways); the data hold the near side at
+// the visible front, so the model's reach along v, whichever semi-axes make it, is at most the
+// visible depth reflected about that floor. The bound is lifted only where the points lie clearly
+// nearer a deeper surface (their distance cost under 0.6 of the bounded one's, FreeDepthIfEvident),
+// and never past the size bounds.
 void NormalisedFit::SetDepthBound(const Vector3d& camera) {
   const double distance = camera.norm();
   if (!(distance > 0.0)) return;
@@ -772,8 +784,12 @@ internal::SolveOutcome NormalisedFit::TryAlternatives(internal::SolveOutcome fin
 // The hidden-depth bound is a prior for what the view does not show; where the points do show a
 // deeper body (an end-on cylinder's rim and side wall, a tall object seen from above), the fit with
 // the depth freed explains them clearly better and wins: tried when the bound holds the centre at
-// its floor, kept when it lowers the data-plus-coverage cost by more than kDepthEvidence (half),
-// the loss of the points off both surfaces (OutlierPedestals) left out of both costs.
+// its floor, kept when it lowers the evidence cost (EvidenceCosts: the points' distances, plus
+// coverage) by more than kDepthEvidence. In distance, not in the fit's fe1 residual: the fe1
+// residual of noise n on a face across axis 3 is about 2 n sqrt(a1 a2 / a3), so a body grown away
+// from the camera halves the fe1 cost of any noisy face seen head-on with its points no nearer
+// (tuning generator plate, noise2, camera not given: a 5 mm disc freed to 181 mm deep, max Chamfer
+// 44.99 mm, fit_generators_bench generators=plate conditions=noise2 verbose=1).
 // The report seeds' end-on cylinder_3 (60 x 30 x 90 mm, clean, camera given): 11.1 mm of Chamfer
 // held at 51.5 mm deep, 0.39 mm freed (fit_accuracy_bench seeds=report only=cylinder_3). The
 // candidates keep the bound: solved without it, the real find-superquadric cylinder ran away to
@@ -786,43 +802,45 @@ internal::SolveOutcome NormalisedFit::FreeDepthIfEvident(const internal::SolveOu
   problem_.depth_weight = 0.0;
   internal::SolveOutcome free = Solve(bounded.x, o_.solve.euclidean_rounds);
   if (problem_.coverage != nullptr) coverage_->Refresh(bounded.x);
-  const double bounded_cost = internal::EvaluateFit(problem_, bounded.x, nullptr, nullptr);
-  // Points off both models (outliers, 3 loss scales or more from either surface) witness
-  // neither depth: their loss, a pedestal that 10 % outliers make larger than the surface's own
-  // (end-on bodies freed to 0.6-0.7 of the bounded cost, tuning generator endon), is left out.
-  double pedestal_bounded = 0.0, pedestal_free = 0.0;
-  if (free.usable) OutlierPedestals(bounded.x, free.x, &pedestal_bounded, &pedestal_free);
-  const bool evident =
-      free.usable && free.cost - pedestal_free < (1.0 - kDepthEvidence) * (bounded_cost - pedestal_bounded);
+  // Points off both models (outliers, 3 loss scales or more from either surface) witness neither
+  // depth: their loss, a pedestal that 10 % outliers make larger than the surface's own, is left out.
+  double data_bounded = 0.0, data_free = 0.0;
+  if (free.usable) EvidenceCosts(bounded.x, free.x, &data_bounded, &data_free);
+  const double evidence_bounded = data_bounded + CoverageCost(bounded.x), evidence_free = data_free + CoverageCost(free.x);
+  const bool evident = free.usable && evidence_free < (1.0 - kDepthEvidence) * evidence_bounded;
   // The visible samples are frozen within a solve: a body that grew far behind the bounded one
   // sees surface the samples of the bounded one did not, so the freed solve is repeated from it
-  // while that again lowers the cost by kDepthEvidence (at most twice more).
+  // while that halves the cost again (kFreedRepeatGain, at most twice more).
   for (int k = 0; evident && k < 2; ++k) {
     const internal::SolveOutcome next = Solve(free.x, o_.solve.euclidean_rounds);
-    if (!(next.usable && next.cost < (1.0 - kDepthEvidence) * free.cost)) break;
+    if (!(next.usable && next.cost < (1.0 - kFreedRepeatGain) * free.cost)) break;
     free = next;
   }
   problem_.depth_weight = weight;
   return evident ? free : bounded;
 }
 
-void NormalisedFit::OutlierPedestals(const FitVector& a, const FitVector& b, double* pedestal_a,
-                                     double* pedestal_b) const {
+void NormalisedFit::EvidenceCosts(const FitVector& a, const FitVector& b, double* cost_a, double* cost_b) const {
   const std::vector<Vector3d>& q = *problem_.points;
   const FitFrame frame_a(a), frame_b(b);
-  const FitCost form = problem_.cost == FitCost::kEuclidean ? FitCost::kRadial : problem_.cost;
+  const std::vector<double> cos_a = internal::EuclideanWeights(q, a), cos_b = internal::EuclideanWeights(q, b);
   const double threshold = 3.0 * problem_.loss_scale;
   double sum_a = 0.0, sum_b = 0.0;
   for (std::size_t i = 0; i < q.size(); ++i) {
     const double w = problem_.weights.empty() ? 1.0 : problem_.weights[i];
-    const double ra = w * FitResidual(form, frame_a, q[i], nullptr), rb = w * FitResidual(form, frame_b, q[i], nullptr);
-    if (!(std::abs(ra) >= threshold && std::abs(rb) >= threshold)) continue;
+    const double ra = w * cos_a[i] * FitResidual(FitCost::kRadial, frame_a, q[i], nullptr);
+    const double rb = w * cos_b[i] * FitResidual(FitCost::kRadial, frame_b, q[i], nullptr);
+    if (std::abs(ra) >= threshold && std::abs(rb) >= threshold) continue;
     sum_a += RobustLoss(problem_.loss, problem_.loss_scale, ra);
     sum_b += RobustLoss(problem_.loss, problem_.loss_scale, rb);
   }
-  problem_.point_evaluations += 2 * q.size();
-  *pedestal_a = sum_a / static_cast<double>(q.size());
-  *pedestal_b = sum_b / static_cast<double>(q.size());
+  problem_.point_evaluations += 4 * q.size();  // two residuals and two normals a point
+  *cost_a = sum_a / static_cast<double>(q.size());
+  *cost_b = sum_b / static_cast<double>(q.size());
+}
+
+double NormalisedFit::CoverageCost(const FitVector& x) const {
+  return problem_.coverage != nullptr ? coverage_->Evaluate(FitFrame(x), 0, nullptr, nullptr) : 0.0;
 }
 
 // The camera of the fit in the normalised frame, q = A^T (p - c0) / s: the given one, else the

@@ -111,17 +111,16 @@ struct FitOptions {
     // (ratio 2); without a viewpoint it takes the 2 mm noise p90 Chamfer from 17.8 to 7.2 mm (tune
     // seeds).
     double clamp_factor = 2.5;
-    // The hidden-depth bound (docs/method.md section 2), with a viewpoint (given or estimated):
-    // the model's centre lies no farther from the camera than the deepest observed point (with a
-    // support plane: than the deepest observed point or its foot on the plane), or than the
-    // visible front less the visible half-width across the view, whichever is deeper. A
-    // superquadric is convex and centrally symmetric, so the boundary of what a camera sees of it
-    // passes on both sides of its centre, and the hidden half is no deeper than the visible one;
-    // perspective sees less than that half (the floor is lowered by r^2 / D, r the points' largest
-    // distance across the view direction, D the camera's distance: the gap for a sphere), and a
-    // flat face seen head-on shows no depth at all (the half-width r then bounds it). A one-sided
-    // penalty of weight support.weight in the final solve; a prior that gives way where the points
-    // show a deeper body: the solve repeated without it wins when it halves the cost.
+    // The hidden-depth bound (docs/method.md section 2.9.2), with a viewpoint (given or estimated):
+    // no semi-axis along the view runs away. The model's centre lies no farther from the camera
+    // than the deepest observed point (2 % quantile; with a support plane, of the points and their
+    // feet on it), less the perspective gap r^2 / D (r the points' largest distance across the view
+    // direction, D the camera's distance: the gap for a sphere). A superquadric is convex and
+    // centrally symmetric: its far side lies as far behind the centre as its near side, which the
+    // points hold at the visible front, lies before it, so its reach along the view is bounded by
+    // the visible depth. A one-sided penalty of weight support.weight in the final solve; a prior
+    // that gives way where the points show a deeper body: the solve repeated without it wins when
+    // the points' distances to its surface (plus coverage) cost less than 0.6 as much.
     bool depth_bound = true;
   };
   Solve solve;
