@@ -157,10 +157,11 @@ namespace {
 // The share by which the fit with the hidden depth freed must lower the evidence cost (the points'
 // distances plus coverage) of the bounded one to replace it (NormalisedFit::FreeDepthIfEvident).
 // Not 0.5: end-on and top-down views with 20 % outliers in the ball stay bounded (tuning
-// generators endon / tower, sphere20, camera not given: p90 4.56 / 8.33 mm against 3.02 / 6.16);
-// 0.4 changes no other tuning p90 but the towers' at 1 mm noise with the camera given (19.87 ->
-// 8.90 mm), and the face-on plates at 2 mm noise, which a fit freed in fe1 ran away on, stay
-// bounded (fit_generators_bench, tuning generators x clean,noise1,noise2,bbox10,shell10,sphere20).
+// generators endon / tower, sphere20, p90 4.56 / 8.33 mm against 3.02 / 6.16 camera not given,
+// tower 10.67 against 6.73 given). Judged in the fe1 cost at 0.5 instead, the tuning p90 differ
+// only for the face-on plates at 2 mm noise (6.86 mm against 6.72, max 44.99 against 7.78, camera
+// not given) and the towers at 1 mm noise (19.87 mm against 8.90, camera given) (fit_generators_bench,
+// tuning generators x clean,noise1,noise2,bbox10,shell10,sphere20, viewpoint=0 and 1).
 constexpr double kDepthEvidence = 0.4;
 // A freed solve is repeated from its result, with the visible samples refreshed, while that halves
 // its cost again (NormalisedFit::FreeDepthIfEvident).
