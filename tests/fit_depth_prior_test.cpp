@@ -100,7 +100,8 @@ TEST(FitDepthPrior, EndOnCylinderWithOutliersIsFreed) {
 // its depth is the prior's. The fit with the bound lifted halves the fe1 cost by growing the
 // thickness (the residual of noise on a face falls as the axis across it grows), but the points
 // lie no nearer to the grown surface; with the evidence judged in distance every fit stays a
-// slab. Without: two of these twelve views fitted 158 and 167 mm deep, Chamfer 38 and 41 mm.
+// slab. Judged in fe1, two of these twelve views were fitted 158 and 167 mm deep (Chamfer 38 and
+// 41 mm).
 TEST(FitDepthPrior, FaceOnDiscWithNoiseDoesNotRunAway) {
   for (int seed = 1; seed <= 12; ++seed) {
     Superquadric truth;
