@@ -85,10 +85,11 @@ struct FitOptions {
     // Solves of the kEuclidean fixed-point iteration in the final solve (the candidates get 1);
     // >= 1.
     int euclidean_rounds = 3;
-    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1. 50, not
-    // 200: a bound on the worst case (tuning generators: p90 and max within 0.6 %, plate noise2's
-    // median work 92 -> 81 thousand evaluations; fit_generators_bench max_iterations=50).
-    int max_iterations = 50;
+    // Iteration limit of the final solve (and of its diamond and cut-back solves); >= 1. A bound on
+    // the worst case. Not 50: lm's tuning fits are the same there (p90 and max within 0.6 %), but
+    // Ceres and Ipopt final solves reach 50 iterations on 13 and 18 of 60 paper scenes (`sq-eval
+    // batch --objects paper --solvers both --noise 0.002`; toy_car Ipopt p90 Chamfer 1.05 -> 16.46 mm).
+    int max_iterations = 200;
     // Convergence tolerance of the final solve: Ipopt "tol", Ceres function and parameter
     // tolerance (gradient tolerance 1e-2 x this); > 0. Not 1e-7: 60 % more final iterations on
     // noisy views for no measured accuracy.
