@@ -1,17 +1,30 @@
 #include "sq/eval/synthetic_view.h"
 
 #include <algorithm>
+#include <cmath>
 #include <random>
+#include <utility>
 
 namespace sq {
 
-PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions& o) {
-  PartialView view;
+namespace {
+
+std::size_t OutlierCount(const PartialViewOptions& o) {
   const std::size_t n = std::max<std::size_t>(o.num_points, 1);
-  const std::size_t outliers = std::min(n - 1, static_cast<std::size_t>(o.outlier_fraction * n + 0.5));
+  return std::min(n - 1, static_cast<std::size_t>(o.outlier_fraction * n + 0.5));
+}
+
+// Noise on the surface points `visible`, `outliers` uniform outliers in their grown box (around
+// `fallback_center` when there are none), shuffled together.
+PartialView Corrupt(std::vector<Vector3d> visible, const PartialViewOptions& o, std::size_t outliers,
+                    const Vector3d& fallback_center);
+
+}  // namespace
+
+PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions& o) {
+  const std::size_t n = std::max<std::size_t>(o.num_points, 1);
+  const std::size_t outliers = OutlierCount(o);
   const std::size_t inliers = n - outliers;
-  std::mt19937_64 rng(o.seed);
-  std::normal_distribution<double> gauss(0.0, 1.0);
 
   // Draw surface samples in batches until enough face the camera (about half of them do).
   std::vector<Vector3d> visible;
@@ -25,6 +38,16 @@ PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions&
     }
     if (batch_seed > o.seed * 7919 + 1000) break;  // camera inside the object: nothing is visible
   }
+  return Corrupt(std::move(visible), o, outliers, truth.center);
+}
+
+namespace {
+
+PartialView Corrupt(std::vector<Vector3d> visible, const PartialViewOptions& o, std::size_t outliers,
+                    const Vector3d& fallback_center) {
+  PartialView view;
+  std::mt19937_64 rng(o.seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
   // Every draw is its own statement, in the order GCC evaluated the original one-expression form
   // (arguments right to left: z first), so the views are the same with every compiler and the
   // figures measured on them stand (C++ leaves the order of draws within one expression open).
@@ -40,14 +63,14 @@ PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions&
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
-  if (visible.empty()) lo = hi = truth.center;
+  if (visible.empty()) lo = hi = fallback_center;
   const double grow = o.outlier_margin * (hi - lo).maxCoeff();
   lo.array() -= grow;
   hi.array() += grow;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
 
-  view.cloud.points = visible;
-  view.is_outlier.assign(visible.size(), false);
+  view.cloud.points = std::move(visible);
+  view.is_outlier.assign(view.cloud.points.size(), false);
   for (std::size_t k = 0; k < outliers; ++k) {
     const double uz = unit(rng), uy = unit(rng), ux = unit(rng);
     view.cloud.points.push_back(lo + Vector3d(ux, uy, uz).cwiseProduct(hi - lo));
@@ -63,6 +86,95 @@ PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions&
   for (std::size_t i : order) shuffled.is_outlier.push_back(view.is_outlier[i]);
   shuffled.cloud.frame = "world";
   return shuffled;
+}
+
+// The exact crossing of the ray origin + t d (t near `range`) with the superquadric's surface, the
+// first one before `range` when the mesh hit is inside, else the first one after it; false when
+// there is none within 5 mm.
+bool RefineOnSuperquadric(const Superquadric& truth, const Vector3d& origin, const Vector3d& d, double range,
+                          double* refined) {
+  const double step = 2.5e-4, reach = 5e-3;
+  auto outside = [&](double t) { return InsideOutside(truth, origin + t * d) > 1.0; };
+  double t_out = range, t_in = range;
+  if (outside(range)) {
+    for (t_in = range + step; t_in <= range + reach && outside(t_in); t_in += step) {}
+    if (t_in > range + reach) return false;
+    t_out = t_in - step;
+  } else {
+    for (t_out = range - step; t_out >= range - reach && !outside(t_out); t_out -= step) {}
+    if (t_out < range - reach) return false;
+    t_in = t_out + step;
+  }
+  for (int i = 0; i < 60 && t_in - t_out > 1e-10; ++i) {
+    const double mid = 0.5 * (t_out + t_in);
+    (outside(mid) ? t_out : t_in) = mid;
+  }
+  *refined = 0.5 * (t_out + t_in);
+  return true;
+}
+
+}  // namespace
+
+std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3d& camera_position,
+                                           std::size_t min_hits, const ProjectedViewOptions& p,
+                                           PinholeCamera* camera_out) {
+  const TriangleMesh& mesh = truth.surface();
+  double bound = 0.0;
+  for (const Vector3d& v : mesh.vertices) bound = std::max(bound, (v - p.target).norm());
+  const double distance = (camera_position - p.target).norm();
+  std::vector<Vector3d> hits;
+  if (bound <= 0.0 || distance <= bound) return hits;  // no surface, or the camera is inside its bound
+  // Half the angle the bounding sphere subtends; its tangent at unit depth is the image half-width.
+  const double half_width = std::tan(std::asin(bound / distance));
+  for (int doubling = 0; doubling <= p.max_doublings; ++doubling) {
+    const int radius = std::max(1, p.radius_px) << doubling;
+    PinholeCamera intrinsics;
+    intrinsics.width = intrinsics.height = 2 * radius + 2;
+    intrinsics.fx = intrinsics.fy = radius / half_width;
+    intrinsics.cx = intrinsics.cy = radius + 1.0;
+    const PinholeCamera camera = PinholeCamera::LookAt(camera_position, p.target, p.up, intrinsics);
+    const std::vector<RayHit> rays = RaycastMesh(mesh, camera);
+    hits.clear();
+    for (int v = 0; v < camera.height; ++v) {
+      for (int u = 0; u < camera.width; ++u) {
+        const RayHit& h = rays[std::size_t(v) * camera.width + u];
+        if (h.triangle < 0) continue;
+        const Vector3d d = camera.RayDirection(u, v);
+        double range = h.range_m;
+        if (truth.kind() == TrueShape::Kind::kSuperquadric &&
+            !RefineOnSuperquadric(truth.superquadric(), camera_position, d, h.range_m, &range))
+          continue;
+        hits.push_back(camera_position + range * d);
+      }
+    }
+    if (camera_out != nullptr) *camera_out = camera;
+    if (static_cast<double>(hits.size()) >= p.min_hits_per_point * static_cast<double>(min_hits)) break;
+  }
+  return hits;
+}
+
+PartialView MakeProjectedView(const TrueShape& truth, const PartialViewOptions& o, const ProjectedViewOptions& p) {
+  const std::size_t n = std::max<std::size_t>(o.num_points, 1);
+  const std::size_t outliers = OutlierCount(o);
+  const std::size_t inliers = n - outliers;
+  const std::vector<Vector3d> hits = ProjectedSurfaceHits(truth, o.camera_position, inliers, p);
+  std::vector<Vector3d> visible;
+  visible.reserve(inliers);
+  std::mt19937_64 rng(o.seed * 7919 + 1);
+  if (hits.size() >= inliers) {
+    // A partial Fisher-Yates shuffle: the first `inliers` of a uniform permutation.
+    std::vector<std::size_t> order(hits.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    for (std::size_t i = 0; i < inliers; ++i) {
+      std::uniform_int_distribution<std::size_t> pick(i, order.size() - 1);
+      std::swap(order[i], order[pick(rng)]);
+      visible.push_back(hits[order[i]]);
+    }
+  } else if (!hits.empty()) {
+    std::uniform_int_distribution<std::size_t> pick(0, hits.size() - 1);
+    for (std::size_t i = 0; i < inliers; ++i) visible.push_back(hits[pick(rng)]);
+  }
+  return Corrupt(std::move(visible), o, outliers, truth.Centroid());
 }
 
 }  // namespace sq

@@ -9,6 +9,8 @@
 
 #include "sq/core/cloud.h"
 #include "sq/core/superquadric.h"
+#include "sq/eval/raycast.h"
+#include "sq/eval/true_shape.h"
 
 namespace sq {
 
@@ -35,5 +37,35 @@ struct PartialView {
 // Visible surface points are drawn uniformly by area over the part of the surface whose outward
 // normal faces the camera.
 PartialView MakePartialView(const Superquadric& truth, const PartialViewOptions& options);
+
+// How MakeProjectedView images the surface.
+struct ProjectedViewOptions {
+  // The camera looks at this point (world frame) with image "up" near `up`.
+  Vector3d target = Vector3d::Zero();
+  Vector3d up = Vector3d::UnitZ();
+  // First resolution: the focal length makes the surface's bounding sphere about `target` span this
+  // radius in pixels (the image is just large enough to hold it), >= 1.
+  int radius_px = 40;
+  // The resolution is doubled (up to `max_doublings` times) until the image has at least this many
+  // hits per point wanted, so that drawing the points from the hits is close to uniform per pixel.
+  double min_hits_per_point = 3.0;
+  int max_doublings = 3;
+};
+
+// Every pixel's hit of the camera at `camera_position` on `truth`'s surface, world frame: exact ray
+// casting of truth.surface() (real self-occlusion). A superquadric's hits are then moved along
+// their ray onto its exact surface (bisection on the inside-outside function; a pixel whose ray
+// misses the exact surface within 5 mm of the mesh hit is dropped). `camera` (optional) receives
+// the camera of the last resolution.
+std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3d& camera_position,
+                                           std::size_t min_hits, const ProjectedViewOptions& projection,
+                                           PinholeCamera* camera = nullptr);
+
+// A view as a depth sensor samples it: options.num_points (minus the outliers) points drawn
+// uniformly from ProjectedSurfaceHits (without replacement when there are enough hits), so the
+// density per area falls with the cosine of the incidence angle and with depth, followed by the
+// same noise and outliers as MakePartialView. Empty cloud when nothing is hit.
+PartialView MakeProjectedView(const TrueShape& truth, const PartialViewOptions& options,
+                              const ProjectedViewOptions& projection);
 
 }  // namespace sq
