@@ -29,6 +29,18 @@
 //             grazing random shapes upright on the table seen 8-20 degrees above it
 //             topdown random shapes upright on the table seen 70-88 degrees from above (the sides
 //                     barely, the bottom never)
+//             projected  half sizes 15-60 mm, exponents 0.2-1.6, random poses and views, the points
+//                     drawn per pixel of an exact ray cast (MakeProjectedView) as a depth sensor
+//                     samples: density falls with the incidence cosine, grazing walls are sparse
+//             ycb     the YCB meshes grasp_bench fits (../shared/data/ycb; one line "skipped" when
+//                     absent), in turn, half upright on the table seen 20-70 degrees from above, half
+//                     in random poses and views, ray cast as projected. Scored by the symmetric
+//                     Chamfer distance between the fitted superquadric's and the mesh's closed
+//                     surfaces (same sample counts): a mesh is not a superquadric, so even a perfect
+//                     fit has a floor of some millimetres (the banana, the drill)
+// The other generators draw the points uniformly by area over the camera-facing surface
+// (MakePartialView); sampling=projected ray casts every generator's shapes, sampling=area draws
+// projected's by area (ycb is always ray cast).
 // Conditions (corruption generators):
 //   tuning:   clean, noise1 / noise2 (1, 2 mm isotropic Gaussian), bbox10 (10 % outliers uniform
 //             in the visible points' box grown by 25 %), shell10 (10 % outliers 3-15 mm off the
@@ -37,13 +49,13 @@
 //   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
 //             as stereo gives), bbox20 / bbox40 (20 / 40 %), clusters10 (10 % outliers in 5 blobs
 //             of 4 mm spread, uniform in the box)
-// Usage: fit_generators_bench [generators=random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown]
+// Usage: fit_generators_bench [generators=random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown,projected,ycb]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1|truedir|truesign] [plane=0|1]
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
 //        [diamond=E2] [pinched=E] [sparse_factor=F] [components=S] [sparse=K] [denoise_noise=X] [restarts=1|0]
 //        [candidate_points=N] [candidate_iterations=N] [candidate_tolerance=T] [size_prior=K]
 //        [max_iterations=N] [tolerance=T] [noise_tolerance=K]
-//        [seed=1]
+//        [seed=1] [sampling=own|area|projected]
 //        [verbose=0|1]
 // The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_accuracy_bench (its
 // solver, loss, hessian, robust_* ... too); an unknown key or a value its field does not take exits 2.
@@ -61,7 +73,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <map>
+#include <memory>
+#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -73,7 +88,9 @@
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/eval/synthetic_view.h"
+#include "sq/eval/true_shape.h"
 #include "sq/fit/fit.h"
+#include "sq/io/mesh_io.h"
 #include "sq/metrics/metrics.h"
 
 namespace {
@@ -82,13 +99,6 @@ using sq::bench::Percentile;
 using sq::bench::Split;
 
 using sq::Vector3d;
-
-struct Scene {
-  sq::Superquadric truth;
-  Vector3d camera;
-  bool on_table = false;
-  std::uint64_t view_seed = 0;
-};
 
 Eigen::Matrix3d RandomRotation(std::mt19937_64& rng) {
   std::normal_distribution<double> gauss;
@@ -100,6 +110,89 @@ Vector3d RandomDirection(std::mt19937_64& rng) {
   std::normal_distribution<double> gauss;
   const double x = gauss(rng), y = gauss(rng), z = gauss(rng);
   return Vector3d(x, y, z).normalized();
+}
+
+struct Scene {
+  sq::Superquadric truth;  // ycb: only its centre (the mesh's centroid) and its size (its box) are set
+  Vector3d camera;
+  bool on_table = false;
+  std::uint64_t view_seed = 0;
+  // Meshed truth, set when the view is ray cast (MakeProjectedView); a mesh for ycb.
+  std::shared_ptr<const sq::TrueShape> shape;
+};
+
+bool IsMesh(const Scene& sc) { return sc.shape && sc.shape->kind() == sq::TrueShape::Kind::kMesh; }
+
+struct YcbObject {
+  std::string name;
+  sq::TriangleMesh mesh;  // object frame
+};
+
+// The YCB meshes grasp_bench fits (FitShapes("ycb")) that are present, read once.
+const std::vector<YcbObject>& YcbObjects() {
+  static const std::vector<YcbObject> objects = [] {
+    std::vector<YcbObject> out;
+    for (const char* name : {"YcbCrackerBox", "YcbGelatinBox", "YcbMasterChefCan", "YcbMustardBottle",
+                             "YcbPottedMeatCan", "YcbFoamBrick", "YcbPowerDrill", "YcbBanana"}) {
+      const std::string path = std::string(SQ_SHARED_DATA_DIR) + "/ycb/" + name + "/textured_simple_reoriented.obj";
+      if (!std::filesystem::exists(path)) continue;
+      auto mesh = sq::ReadMesh(path);
+      if (mesh.ok()) out.push_back({name, std::move(*mesh)});
+    }
+    return out;
+  }();
+  return objects;
+}
+
+// `views` scenes of the YCB objects in turn: even ones upright on the table z = 0 (turned about z)
+// seen 20-70 degrees from above, odd ones in random poses and views; camera 0.3-0.5 m away.
+void MakeYcbScenes(int views, std::uint64_t seed, std::vector<Scene>* out) {
+  const std::vector<YcbObject>& objects = YcbObjects();
+  if (objects.empty()) return;
+  std::mt19937_64 rng(977 * 7919 + seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int k = 0; k < views; ++k) {
+    const YcbObject& object = objects[static_cast<std::size_t>(k) % objects.size()];
+    Vector3d lo = Vector3d::Constant(1e300), hi = Vector3d::Constant(-1e300);
+    for (const Vector3d& v : object.mesh.vertices) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    }
+    Scene sc;
+    sq::Isometry3d world_from_object = sq::Isometry3d::Identity();
+    const bool upright = k % 2 == 0;
+    const Eigen::Matrix3d rotation =
+        upright ? Eigen::AngleAxisd(2.0 * M_PI * unit(rng), Vector3d::UnitZ()).toRotationMatrix() : RandomRotation(rng);
+    world_from_object.linear() = rotation;
+    const Vector3d place(0.2 * (unit(rng) - 0.5), 0.2 * (unit(rng) - 0.5), 0.2 * (unit(rng) - 0.5));
+    world_from_object.translation() = place - rotation * (0.5 * (lo + hi));
+    if (upright) world_from_object.translation().z() = -lo.z();  // resting on z = 0 (z up in the mesh)
+    sc.shape = std::make_shared<sq::TrueShape>(
+        sq::TrueShape::FromMesh(object.mesh, world_from_object, object.name, object.name));
+    sc.truth.center = sc.shape->Centroid();
+    sc.truth.size = sc.shape->box_size();
+    sc.truth.rotation = sc.shape->box_rotation();
+    const double distance = 0.3 + 0.2 * unit(rng);
+    if (upright) {
+      const double azimuth = 2.0 * M_PI * unit(rng), elevation = (20.0 + 50.0 * unit(rng)) * M_PI / 180.0;
+      sc.camera = sc.truth.center + distance * Vector3d(std::cos(elevation) * std::cos(azimuth),
+                                                        std::cos(elevation) * std::sin(azimuth), std::sin(elevation));
+      sc.on_table = true;
+    } else {
+      sc.camera = sc.truth.center + RandomDirection(rng) * distance;
+    }
+    sc.view_seed = 977 * 1000 + seed * 100 + k;
+    out->push_back(std::move(sc));
+  }
+}
+
+// Symmetric Chamfer distance [m] between the fitted superquadric's and the truth mesh's closed
+// surfaces, with SuperquadricChamfer's sample counts and seeds.
+double MeshChamfer(const sq::Superquadric& fit, const sq::TrueShape& truth) {
+  const auto ab = sq::NearestNeighbourDistances(truth.SampleSurface(20000, 8), sq::SampleSurfaceUniform(fit, 4000, 7));
+  const auto ba = sq::NearestNeighbourDistances(sq::SampleSurfaceUniform(fit, 20000, 9), truth.SampleSurface(4000, 10));
+  return 0.5 * (std::accumulate(ab.begin(), ab.end(), 0.0) / static_cast<double>(ab.size()) +
+                std::accumulate(ba.begin(), ba.end(), 0.0) / static_cast<double>(ba.size()));
 }
 
 // A shape of family `family` on the table z = 0 seen from `elevation` degrees (uniform in
@@ -118,6 +211,10 @@ void PutOnTable(Scene* sc, std::mt19937_64& rng, double lo_deg, double hi_deg) {
 
 // `views` scenes of generator `name` (false: unknown name).
 bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vector<Scene>* out) {
+  if (name == "ycb") {
+    MakeYcbScenes(views, seed, out);
+    return true;
+  }
   if (name == "random" || name == "table") {
     // Seeds 2000 + (tuning): neither the accuracy bench's tune (1) nor report (1000) draw.
     for (std::uint64_t s = 2000 + seed; static_cast<int>(out->size()) < views; ++s) {
@@ -178,6 +275,9 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
     } else if (name == "grazing" || name == "topdown") {
       t.size = Vector3d(uniform(0.02, 0.06), uniform(0.02, 0.06), uniform(0.02, 0.08));
       t.epsilon = Eigen::Vector2d(uniform(0.1, 1.0), uniform(0.1, 1.0));
+    } else if (name == "projected") {
+      t.size = Vector3d(uniform(0.015, 0.06), uniform(0.015, 0.06), uniform(0.015, 0.06));
+      t.epsilon = Eigen::Vector2d(uniform(0.2, 1.6), uniform(0.2, 1.6));
     } else {
       return false;
     }
@@ -210,6 +310,7 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
       sc.camera = t.center + RandomDirection(rng) * uniform(0.3, 0.5);
     }
     sc.view_seed = family_seed * 1000 + seed * 100 + k;
+    if (name == "projected") sc.shape = std::make_shared<sq::TrueShape>(sq::TrueShape::FromSuperquadric(t, name));
     out->push_back(sc);
   }
   return true;
@@ -230,7 +331,9 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
   else if (cond != "clean" && cond != "depthnoise" && cond != "shell10" && cond != "clusters10" &&
            cond != "sphere20")
     return false;
-  sq::PartialView pv = sq::MakePartialView(sc.truth, view);
+  sq::ProjectedViewOptions projection;
+  if (sc.shape) projection.target = sc.shape->Centroid();
+  sq::PartialView pv = sc.shape ? sq::MakeProjectedView(*sc.shape, view, projection) : sq::MakePartialView(sc.truth, view);
   std::mt19937_64 rng(sc.view_seed * 31 + 5);
   std::normal_distribution<double> gauss;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -244,7 +347,8 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
   }
   const std::size_t n_out = cond == "shell10" || cond == "clusters10" ? p.size() / 10 : 0;
   if (cond == "shell10") {
-    const std::vector<Vector3d> surface = sq::SampleSurfaceUniform(sc.truth, n_out, sc.view_seed + 3);
+    const std::vector<Vector3d> surface = IsMesh(sc) ? sc.shape->SampleSurface(n_out, sc.view_seed + 3)
+                                                     : sq::SampleSurfaceUniform(sc.truth, n_out, sc.view_seed + 3);
     for (std::size_t i = 0; i < n_out; ++i) {
       const Vector3d r = surface[i] - sc.truth.center;
       p[i * 10] = sc.truth.center + r * (1.0 + (0.003 + 0.012 * unit(rng)) / r.norm());
@@ -285,9 +389,10 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> args = {
-      {"generators", "random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown"},
+      {"generators", "random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown,projected,ycb"},
       {"conditions", "clean,noise1,noise2,noise3,depthnoise,bbox10,bbox20,bbox40,shell10,sphere20,clusters10"},
-      {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"}};
+      {"views", "24"}, {"points", "1000"}, {"viewpoint", "0"}, {"plane", "0"}, {"seed", "1"}, {"verbose", "0"},
+      {"sampling", "own"}};
   sq::FitOptions options;
   if (!sq::bench::ParseBenchArgs(argc, argv, {}, &args, &options)) return 2;
   const std::string mode = args["viewpoint"];
@@ -295,8 +400,13 @@ int main(int argc, char** argv) {
   const int views = std::atoi(args["views"].c_str());
   const std::size_t points = std::strtoul(args["points"].c_str(), nullptr, 10);
   const std::uint64_t seed = std::strtoull(args["seed"].c_str(), nullptr, 10);
-  std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%s plane=%s seed=%llu\n", views, points,
-              mode.c_str(), args["plane"].c_str(), static_cast<unsigned long long>(seed));
+  const std::string sampling = args["sampling"];
+  if (sampling != "own" && sampling != "area" && sampling != "projected") {
+    std::fprintf(stderr, "sampling: expected own, area or projected, got '%s'\n", sampling.c_str());
+    return 2;
+  }
+  std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%s plane=%s seed=%llu sampling=%s\n", views,
+              points, mode.c_str(), args["plane"].c_str(), static_cast<unsigned long long>(seed), sampling.c_str());
   std::printf("%-8s %-10s %8s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm",
               "med_ms", "med_kev", "wrong_view", "wrong_mm");
   for (const std::string& gen : Split(args["generators"])) {
@@ -304,6 +414,16 @@ int main(int argc, char** argv) {
     if (!MakeScenes(gen, views, seed, &scenes)) {
       std::fprintf(stderr, "unknown generator '%s'\n", gen.c_str());
       return 2;
+    }
+    if (scenes.empty()) {
+      std::printf("%-8s skipped: no YCB meshes in %s/ycb\n", gen.c_str(), SQ_SHARED_DATA_DIR);
+      continue;
+    }
+    for (Scene& sc : scenes) {
+      // The mesh of a YCB scene is its truth: ray cast whatever `sampling` says.
+      if (sampling == "area" && !IsMesh(sc)) sc.shape.reset();
+      if (sampling == "projected" && !sc.shape)
+        sc.shape = std::make_shared<sq::TrueShape>(sq::TrueShape::FromSuperquadric(sc.truth, gen));
     }
     for (const std::string& cond : Split(args["conditions"])) {
       std::vector<double> chamfer, ms, work, wrong_mm;
@@ -337,7 +457,8 @@ int main(int argc, char** argv) {
           if (verbose) std::printf("  %s %zu: %s\n", gen.c_str(), k, fit.status().message().c_str());
           continue;
         }
-        const double c = 1e3 * sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric;
+        const double c = 1e3 * (IsMesh(sc) ? MeshChamfer(fit->superquadric, *sc.shape)
+                                           : sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric);
         chamfer.push_back(c);
         ms.push_back(fit->time_ms);
         work.push_back(1e-3 * static_cast<double>(fit->point_evaluations));
