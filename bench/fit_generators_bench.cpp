@@ -36,8 +36,10 @@
 //                     absent), in turn, half upright on the table seen 20-70 degrees from above, half
 //                     in random poses and views, ray cast as projected. Scored by the symmetric
 //                     Chamfer distance between the fitted superquadric's and the mesh's closed
-//                     surfaces (same sample counts): a mesh is not a superquadric, so even a perfect
-//                     fit has a floor of some millimetres (the banana, the drill)
+//                     surfaces (same sample counts): a mesh is not a superquadric, so the score has a
+//                     floor; condition full with viewpoint=1 (views=16) measures the defaults' fit to
+//                     the whole mesh at 0.6 mm (gelatin box) to 1.9 (cracker box), 2.8 (mustard),
+//                     4.8-5.1 (banana), 8.9-9.1 (drill), median 1.45
 // The other generators draw the points uniformly by area over the camera-facing surface
 // (MakePartialView); sampling=projected ray casts every generator's shapes, sampling=area draws
 // projected's by area (ycb is always ray cast).
@@ -49,6 +51,8 @@
 //   held-out: noise3 (3 mm), depthnoise (Gaussian along the camera ray, sigma 2.5 mm (z / 0.4 m)^2,
 //             as stereo gives), bbox20 / bbox40 (20 / 40 %), clusters10 (10 % outliers in 5 blobs
 //             of 4 mm spread, uniform in the box)
+//   diagnostic (not in the default list): full (the points uniform by area over the whole closed true
+//             surface, no view: with viewpoint=1 the score's floor for that shape family)
 // Usage: fit_generators_bench [generators=random,table,slab,plate,endon,tower,squat,star,flat,thin,pinched,grazing,topdown,projected,ycb]
 //        [conditions=clean,noise2,bbox10,...] [views=24] [points=1000] [viewpoint=0|1|truedir|truesign] [plane=0|1]
 //        [estimate=1|0] [depth_bound=1|0] [cost=fe1|radial|euclidean|eq2] [denoise=K] [touch=1|0] [robust=0|1]
@@ -318,6 +322,12 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
 
 // The view of `sc` under condition `cond` (false: unknown condition).
 bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::PointCloud* cloud) {
+  if (cond == "full") {
+    cloud->points = IsMesh(sc) ? sc.shape->SampleSurface(points, sc.view_seed)
+                               : sq::SampleSurfaceUniform(sc.truth, points, sc.view_seed);
+    cloud->frame = "world";
+    return true;
+  }
   sq::PartialViewOptions view;
   view.camera_position = sc.camera;
   view.num_points = points;
