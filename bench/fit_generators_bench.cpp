@@ -123,6 +123,8 @@ struct Scene {
   std::uint64_t view_seed = 0;
   // Meshed truth, set when the view is ray cast (MakeProjectedView); a mesh for ycb.
   std::shared_ptr<const sq::TrueShape> shape;
+  // Its ray-cast hits, computed on the first view and shared by every condition.
+  std::shared_ptr<std::vector<Vector3d>> hits;
 };
 
 bool IsMesh(const Scene& sc) { return sc.shape && sc.shape->kind() == sq::TrueShape::Kind::kMesh; }
@@ -320,8 +322,9 @@ bool MakeScenes(const std::string& name, int views, std::uint64_t seed, std::vec
   return true;
 }
 
-// The view of `sc` under condition `cond` (false: unknown condition).
-bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::PointCloud* cloud) {
+// The view of `sc` under condition `cond` (false: unknown condition); ray casts `sc` once, on its first
+// call.
+bool MakeView(Scene& sc, const std::string& cond, std::size_t points, sq::PointCloud* cloud) {
   if (cond == "full") {
     cloud->points = IsMesh(sc) ? sc.shape->SampleSurface(points, sc.view_seed)
                                : sq::SampleSurfaceUniform(sc.truth, points, sc.view_seed);
@@ -341,9 +344,13 @@ bool MakeView(const Scene& sc, const std::string& cond, std::size_t points, sq::
   else if (cond != "clean" && cond != "depthnoise" && cond != "shell10" && cond != "clusters10" &&
            cond != "sphere20")
     return false;
-  sq::ProjectedViewOptions projection;
-  if (sc.shape) projection.target = sc.shape->Centroid();
-  sq::PartialView pv = sc.shape ? sq::MakeProjectedView(*sc.shape, view, projection) : sq::MakePartialView(sc.truth, view);
+  if (sc.shape && !sc.hits) {
+    sq::ProjectedViewOptions projection;
+    projection.target = sc.shape->Centroid();
+    sc.hits = std::make_shared<std::vector<Vector3d>>(sq::ProjectedSurfaceHits(*sc.shape, sc.camera, points, projection));
+  }
+  sq::PartialView pv = sc.shape ? sq::MakeProjectedView(*sc.hits, view, sc.shape->Centroid())
+                                : sq::MakePartialView(sc.truth, view);
   std::mt19937_64 rng(sc.view_seed * 31 + 5);
   std::normal_distribution<double> gauss;
   std::uniform_real_distribution<double> unit(0.0, 1.0);
@@ -439,7 +446,7 @@ int main(int argc, char** argv) {
       std::vector<double> chamfer, ms, work, wrong_mm;
       int wrong = 0, with_view = 0;
       for (std::size_t k = 0; k < scenes.size(); ++k) {
-        const Scene& sc = scenes[k];
+        Scene& sc = scenes[k];
         sq::PointCloud cloud;
         if (!MakeView(sc, cond, points, &cloud)) {
           std::fprintf(stderr, "unknown condition '%s'\n", cond.c_str());

@@ -155,9 +155,15 @@ std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3
 
 PartialView MakeProjectedView(const TrueShape& truth, const PartialViewOptions& o, const ProjectedViewOptions& p) {
   const std::size_t n = std::max<std::size_t>(o.num_points, 1);
+  return MakeProjectedView(ProjectedSurfaceHits(truth, o.camera_position, n - OutlierCount(o), p), o,
+                           truth.Centroid());
+}
+
+PartialView MakeProjectedView(const std::vector<Vector3d>& hits, const PartialViewOptions& o,
+                              const Vector3d& fallback_center) {
+  const std::size_t n = std::max<std::size_t>(o.num_points, 1);
   const std::size_t outliers = OutlierCount(o);
   const std::size_t inliers = n - outliers;
-  const std::vector<Vector3d> hits = ProjectedSurfaceHits(truth, o.camera_position, inliers, p);
   std::vector<Vector3d> visible;
   visible.reserve(inliers);
   std::mt19937_64 rng(o.seed * 7919 + 1);
@@ -174,7 +180,7 @@ PartialView MakeProjectedView(const TrueShape& truth, const PartialViewOptions& 
     std::uniform_int_distribution<std::size_t> pick(0, hits.size() - 1);
     for (std::size_t i = 0; i < inliers; ++i) visible.push_back(hits[pick(rng)]);
   }
-  return Corrupt(std::move(visible), o, outliers, truth.Centroid());
+  return Corrupt(std::move(visible), o, outliers, fallback_center);
 }
 
 }  // namespace sq

@@ -68,4 +68,9 @@ std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3
 PartialView MakeProjectedView(const TrueShape& truth, const PartialViewOptions& options,
                               const ProjectedViewOptions& projection);
 
+// The same from hits computed once (ProjectedSurfaceHits with at least the inliers wanted):
+// options.camera_position is not used; outliers go around `fallback_center` when there are no hits.
+PartialView MakeProjectedView(const std::vector<Vector3d>& hits, const PartialViewOptions& options,
+                              const Vector3d& fallback_center);
+
 }  // namespace sq
