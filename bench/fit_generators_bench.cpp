@@ -59,8 +59,9 @@
 //        [diamond=E2] [pinched=E] [sparse_factor=F] [components=S] [sparse=K] [denoise_noise=X] [restarts=1|0]
 //        [candidate_points=N] [candidate_iterations=N] [candidate_tolerance=T] [size_prior=K]
 //        [max_iterations=N] [tolerance=T] [noise_tolerance=K]
-//        [seed=1] [sampling=own|area|projected]
+//        [seed=1]
 //        [verbose=0|1]
+//        [sampling=own|area|projected]
 // The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_accuracy_bench (its
 // solver, loss, hessian, robust_* ... too); an unknown key or a value its field does not take exits 2.
 // plane=1 gives the table generators' fits the table (FitOptions::support.plane). viewpoint=truedir
