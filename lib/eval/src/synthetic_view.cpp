@@ -5,6 +5,8 @@
 #include <random>
 #include <utility>
 
+#include "sq/core/random_subset.h"
+
 namespace sq {
 
 namespace {
@@ -168,14 +170,8 @@ PartialView MakeProjectedView(const std::vector<Vector3d>& hits, const PartialVi
   visible.reserve(inliers);
   std::mt19937_64 rng(o.seed * 7919 + 1);
   if (hits.size() >= inliers) {
-    // A partial Fisher-Yates shuffle: the first `inliers` of a uniform permutation.
-    std::vector<std::size_t> order(hits.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    for (std::size_t i = 0; i < inliers; ++i) {
-      std::uniform_int_distribution<std::size_t> pick(i, order.size() - 1);
-      std::swap(order[i], order[pick(rng)]);
-      visible.push_back(hits[order[i]]);
-    }
+    for (std::size_t i : internal::RandomPermutationPrefix(hits.size(), inliers, o.seed * 7919 + 1))
+      visible.push_back(hits[i]);
   } else if (!hits.empty()) {
     std::uniform_int_distribution<std::size_t> pick(0, hits.size() - 1);
     for (std::size_t i = 0; i < inliers; ++i) visible.push_back(hits[pick(rng)]);

@@ -10,13 +10,13 @@
 #include <cmath>
 #include <numeric>
 #include <random>
-#include <unordered_map>
 
 #include <Eigen/Eigenvalues>
 
 #include "fit_coverage.h"
 #include "fit_mixture.h"
 #include "fit_problem.h"
+#include "sq/core/random_subset.h"
 #include "sq/fit/fit_support.h"
 #include "sq/io/json_io.h"
 
@@ -246,24 +246,13 @@ double Quantile(std::vector<double>& v, double q) {
 }
 
 // `count` indices of [0, n) drawn without replacement (deterministic in seed), in increasing order.
-// A partial Fisher-Yates shuffle of the identity that stores only the entries beyond `count` a
-// swap moved, so that its work and memory are of order `count`, not n (50,000-point clouds).
 std::vector<std::size_t> RandomSubset(std::size_t n, std::size_t count, std::uint64_t seed) {
-  std::vector<std::size_t> idx(std::min(count, n));
-  std::iota(idx.begin(), idx.end(), 0);
-  if (count >= n) return idx;
-  std::mt19937_64 rng(seed);
-  std::unordered_map<std::size_t, std::size_t> moved;  // position >= count -> its entry
-  moved.reserve(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    std::uniform_int_distribution<std::size_t> pick(i, n - 1);
-    const std::size_t j = pick(rng);
-    if (j < count) {
-      std::swap(idx[i], idx[j]);
-      continue;
-    }
-    std::swap(idx[i], moved.try_emplace(j, j).first->second);
+  if (count >= n) {
+    std::vector<std::size_t> all(n);
+    std::iota(all.begin(), all.end(), 0);
+    return all;
   }
+  std::vector<std::size_t> idx = internal::RandomPermutationPrefix(n, count, seed);
   std::sort(idx.begin(), idx.end());
   return idx;
 }
