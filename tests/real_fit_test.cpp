@@ -4,7 +4,9 @@
 // at least 70 % of the points within 5 mm of the surface, model / visible extent 0.85-1.3 on the
 // two best-seen axes, and with a table the model's lowest point within 5 mm of it. A cloud that
 // meets the rule today asserts it; one that does not asserts its measured level as a floor (a
-// comment gives the measured values and the goal, the rule).
+// comment gives the measured values, what limits the fit, and the goal, the rule). "Best sq-fit
+// run": the best of 96 runs over --cost fe1|euclidean|radial, --loss-scale 0.005-0.05,
+// --start-epsilon and --seed 1-2 on the same filtered cloud that meets both ratio limits.
 #include <algorithm>
 #include <cmath>
 #include <ostream>
@@ -64,15 +66,23 @@ struct ObjectCloud {
 // Measured: share within 5 mm, the two best-seen extent ratios (sq-eval check, default flags).
 const ObjectCloud kObjectClouds[] = {
     {"superquadric-lib/example-bottle", kRule},  // 80.0 %, 0.91 / 0.86
-    // 49.3 %, 0.85 / 0.74: one superquadric for a drill (handle and body). Goal: the rule.
+    // 49.3 %, 0.85 / 0.74: handle, body and battery are not one superquadric (best sq-fit run 52.2 %,
+    // --cost radial --seed 2 --start-epsilon 0.5,1; three `sq-fit --parts` parts hold 89.7 % within
+    // 5 mm, SurfaceDistance to the nearest part). The estimated camera is 82 degrees off the
+    // direction of the iCub's eyes (-0.05, 0, 0.35) m; given that camera the fit is worse (39.8 %).
+    // Goal: the rule.
     {"superquadric-lib/example-drill", {0.47, 0.72, 1.3, 0.005, false}},
     {"pcl/milk.pcd", kRule},                // 88.2 %, 0.97 / 1.11
     {"find-superquadric/box.txt", kRule},   // 93.8 %, 0.91 / 0.95
     {"find-superquadric/car.txt", kRule},   // 81.0 %, 0.92 / 0.86
-    // 67.0 %, 0.89 / 0.92: the share misses 70 % (69.9 % with --viewpoint none). Goal: the rule.
+    // 67.0 %, 0.89 / 0.92: the body fits; the 152 points past its top (the cap, 9 %) are all over
+    // 5 mm off, 73.9 % of the others are near. A single model reaches 70 % only by running past the
+    // cap (best sq-fit run 72.4 % at ratios 1.29 / 1.30, 351 mm long for 272 mm seen); two
+    // `sq-fit --parts` parts hold 88.6 %. Goal: the rule.
     {"find-superquadric/cleanser.txt", {0.66, 0.85, 1.3, 0.005, false}},
-    {"find-superquadric/cylinder.txt", kRule},  // 88.7 %, 1.02 / 0.97
-    // 44.4 %, 0.84 / 0.63: the fit covers part of the toy only. Goal: the rule.
+    {"find-superquadric/cylinder.txt", kRule},  // 86.7 %, 1.10 / 1.05
+    // 44.4 %, 0.84 / 0.63: parts stick out on every side; best sq-fit run 49.2 % (ratios 1.22 /
+    // 1.23), three `sq-fit --parts` parts 64.8 %: not one superquadric. Goal: the rule.
     {"find-superquadric/toy.txt", {0.42, 0.60, 1.3, 0.005, false}},
 };
 
@@ -98,7 +108,9 @@ INSTANTIATE_TEST_SUITE_P(RealFit, RealObjectFitTest, ::testing::ValuesIn(kObject
 
 // The PCL mug scene with default flags: the filter's table and mug, fitted above the table.
 // Measured 81.3 %, extent ratios 0.72 / 0.95, lowest point +0.0 mm: the handle widens the visible
-// extent past the body the superquadric models. Goal: the rule.
+// extent past the body the superquadric models (116 points past the body's side, 112 of them over
+// 5 mm off); a single model meets the ratio only as a pinched shape spanning body and handle
+// (best sq-fit run 76.5 %, ratios 1.16 / 1.11, e1 1.74). Goal: the rule.
 TEST(RealFitSceneTest, MugSceneMug) {
   SQ_REQUIRE_SHARED_DATA();
   const std::string dir = test::ScratchDir(), table = dir + "/table.json", mug = dir + "/mug.pcd";
@@ -118,7 +130,11 @@ struct MilkObject {
 const MilkObject kMilkObjects[] = {
     {"carton", 235, 75, 325, 220, kRule},  // 86.8 %, 0.92 / 1.06, -0.0 mm
     {"bleach", 405, 90, 495, 250, kRule},  // 90.0 %, 0.92 / 0.94, +0.0 mm
-    // 74.0 %, 0.93 / 0.84, +0.0 mm: short along one seen axis. Goal: the rule.
+    // 74.0 %, 0.93 / 0.84, +0.0 mm: the fe1 fit with the 2 % Cauchy scale leaves the silhouette
+    // points out and is 97 mm wide for 115 mm seen; --cost radial --loss-scale 0.05 --seed 2 is
+    // plausible (82.6 %, 1.00 / 0.97). Not as defaults (fit_generators_bench tuning generators,
+    // p90 Chamfer): those two flags take random noise2 from 2.94 to 5.41 mm and tower bbox10 from
+    // 6.95 to 17.21, --loss-scale 0.035 alone endon bbox10 from 2.99 to 12.39. Goal: the rule.
     {"detergent", 90, 150, 190, 290, {0.7, 0.82, 1.3, 0.005, false}},
 };
 
