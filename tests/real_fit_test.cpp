@@ -68,9 +68,9 @@ const ObjectCloud kObjectClouds[] = {
     {"superquadric-lib/example-bottle", kRule},  // 80.0 %, 0.91 / 0.86
     // 49.3 %, 0.85 / 0.74: handle, body and battery are not one superquadric (best sq-fit run 52.2 %,
     // --cost radial --seed 2 --start-epsilon 0.5,1; three `sq-fit --parts` parts hold 89.7 % within
-    // 5 mm, SurfaceDistance to the nearest part). The estimated camera is 82 degrees off the
-    // direction of the iCub's eyes (-0.05, 0, 0.35) m; given that camera the fit is worse (39.8 %).
-    // Goal: the rule.
+    // 5 mm, SurfaceDistance to the nearest part). The estimated camera is 83 degrees off the
+    // direction of sq-eval scene's iCub camera (-0.05, 0, 0.33) m; given that camera (--viewpoint)
+    // the fit is worse (40.9 %). Goal: the rule.
     {"superquadric-lib/example-drill", {0.47, 0.72, 1.3, 0.005, false}},
     {"pcl/milk.pcd", kRule},                // 88.2 %, 0.97 / 1.11
     {"find-superquadric/box.txt", kRule},   // 93.8 %, 0.91 / 0.95
