@@ -15,6 +15,32 @@ using BatchArray = Eigen::Array<double, kFitBatch, 1>;
 // x where `positive`, else 0.
 BatchArray BatchWhere(const Eigen::Array<bool, kFitBatch, 1>& positive, const BatchArray& x) { return positive.select(x, 0.0); }
 
+// log(base), base^exponent and base^exponent / divisor; with kMasked each is 0 where base is not
+// positive (BatchWhere). Not masked when every base is positive: Eigen 3.4's select is not
+// vectorised, and the values there are the same.
+template <bool kMasked>
+inline void BatchPower(const BatchArray& base, double exponent, const BatchArray& divisor, BatchArray* log,
+                       BatchArray* power, BatchArray* quotient) {
+  if constexpr (kMasked) {
+    const Eigen::Array<bool, kFitBatch, 1> positive = base > 0.0;
+    *log = BatchWhere(positive, base.log());
+    const BatchArray unmasked = (exponent * *log).exp();
+    *power = BatchWhere(positive, unmasked);
+    *quotient = BatchWhere(positive, unmasked / divisor);
+  } else {
+    *log = base.log();
+    *power = (exponent * *log).exp();
+    *quotient = *power / divisor;
+  }
+}
+
+// BatchPower masked when some base is not positive.
+inline void BatchPower(bool all_positive, const BatchArray& base, double exponent, const BatchArray& divisor,
+                       BatchArray* log, BatchArray* power, BatchArray* quotient) {
+  if (all_positive) BatchPower<false>(base, exponent, divisor, log, power, quotient);
+  else BatchPower<true>(base, exponent, divisor, log, power, quotient);
+}
+
 }  // namespace
 
 void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, double* residuals,
@@ -29,40 +55,18 @@ void Fe1ResidualBatch(const FitFrame& frame, const Vector3d* q, int count, doubl
   }
   const double e1 = frame.epsilon[0], e2 = frame.epsilon[1];
   const double px = 2.0 / e2, pz = 2.0 / e1;
-  // The inside-outside function F and its derivatives (FastInsideOutsideWithDerivatives).
-  // A zero coordinate contributes nothing (BatchWhere); Eigen 3.4's select is not vectorised, so
-  // a batch without one (almost every batch) skips it, with the same values.
+  // The inside-outside function F and its derivatives (FastInsideOutsideWithDerivatives); a zero
+  // coordinate contributes nothing.
   BatchArray s[3], l[3], pw[3], over[3];
   bool positive = true;
   for (int k = 0; k < 3; ++k) {
     s[k] = p[k].abs() / a[k];
     positive = positive && (s[k] > 0.0).all();
   }
-  for (int k = 0; k < 3; ++k) {
-    if (positive) {
-      l[k] = s[k].log();
-      pw[k] = ((k == 2 ? pz : px) * l[k]).exp();
-      over[k] = pw[k] / p[k];
-      continue;
-    }
-    const Eigen::Array<bool, kFitBatch, 1> nonzero = s[k] > 0.0;
-    l[k] = BatchWhere(nonzero, s[k].log());
-    const BatchArray power = ((k == 2 ? pz : px) * l[k]).exp();
-    pw[k] = BatchWhere(nonzero, power);
-    over[k] = BatchWhere(nonzero, power / p[k]);
-  }
+  for (int k = 0; k < 3; ++k) BatchPower(positive, s[k], k == 2 ? pz : px, p[k], &l[k], &pw[k], &over[k]);
   const BatchArray g = pw[0] + pw[1];
   BatchArray log_g, gq, gq_over_g;
-  if ((g > 0.0).all()) {
-    log_g = g.log();
-    gq = ((e2 / e1) * log_g).exp();
-    gq_over_g = gq / g;
-  } else {
-    const Eigen::Array<bool, kFitBatch, 1> g_positive = g > 0.0;
-    log_g = BatchWhere(g_positive, g.log());
-    gq = BatchWhere(g_positive, ((e2 / e1) * log_g).exp());
-    gq_over_g = BatchWhere(g_positive, gq / g);
-  }
+  BatchPower((g > 0.0).all(), g, e2 / e1, g, &log_g, &gq, &gq_over_g);
   const BatchArray value = gq + pw[2];
   // r = sqrt(V) (F^e1 - 1).
   const double sv = frame.sqrt_volume;
