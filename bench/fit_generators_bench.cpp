@@ -36,10 +36,10 @@
 //                     absent), in turn, half upright on the table seen 20-70 degrees from above, half
 //                     in random poses and views, ray cast as projected. Scored by the symmetric
 //                     Chamfer distance between the fitted superquadric's and the mesh's closed
-//                     surfaces (same sample counts): a mesh is not a superquadric, so the score has a
-//                     floor; condition full with viewpoint=1 (views=16) measures the defaults' fit to
-//                     the whole mesh at 0.6 mm (gelatin box) to 1.9 (cracker box), 2.8 (mustard),
-//                     4.8-5.1 (banana), 8.9-9.1 (drill), median 1.45
+//                     surfaces (ScoreFit, same sample counts): a mesh is not a superquadric, so the
+//                     score has a floor; condition full with viewpoint=1 (views=16) measures the
+//                     defaults' fit to the whole mesh at 0.6 mm (gelatin box) to 1.8-1.9 (cracker
+//                     box), 2.8 (mustard), 5.0-5.1 (banana), 9.1-9.4 (drill), median 1.45
 // The other generators draw the points uniformly by area over the camera-facing surface
 // (MakePartialView); sampling=projected ray casts every generator's shapes, sampling=area draws
 // projected's by area (ycb is always ray cast).
@@ -81,7 +81,6 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -92,6 +91,7 @@
 #include "bench_util.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
+#include "sq/eval/score.h"
 #include "sq/eval/synthetic_view.h"
 #include "sq/eval/true_shape.h"
 #include "sq/fit/fit.h"
@@ -126,6 +126,8 @@ struct Scene {
   std::shared_ptr<const sq::TrueShape> shape;
   // Its ray-cast hits, computed on the first view and shared by every condition.
   std::shared_ptr<std::vector<Vector3d>> hits;
+  // A mesh truth's surface samples for ScoreFit, drawn on the first score and shared likewise.
+  std::shared_ptr<std::vector<Vector3d>> truth_samples;
 };
 
 bool IsMesh(const Scene& sc) { return sc.shape && sc.shape->kind() == sq::TrueShape::Kind::kMesh; }
@@ -193,13 +195,15 @@ void MakeYcbScenes(int views, std::uint64_t seed, std::vector<Scene>* out) {
   }
 }
 
-// Symmetric Chamfer distance [m] between the fitted superquadric's and the truth mesh's closed
-// surfaces, with SuperquadricChamfer's sample counts and seeds.
-double MeshChamfer(const sq::Superquadric& fit, const sq::TrueShape& truth) {
-  const auto ab = sq::NearestNeighbourDistances(truth.SampleSurface(20000, 8), sq::SampleSurfaceUniform(fit, 4000, 7));
-  const auto ba = sq::NearestNeighbourDistances(sq::SampleSurfaceUniform(fit, 20000, 9), truth.SampleSurface(4000, 10));
-  return 0.5 * (std::accumulate(ab.begin(), ab.end(), 0.0) / static_cast<double>(ab.size()) +
-                std::accumulate(ba.begin(), ba.end(), 0.0) / static_cast<double>(ba.size()));
+// A mesh truth's score: ScoreFit's symmetric Chamfer distance, 4,000 query against 20,000 reference
+// samples each way, as SuperquadricChamfer scores the others (the IoU, not reported, at its one-sample
+// minimum).
+sq::FitScoreOptions MeshScoreOptions() {
+  sq::FitScoreOptions o;
+  o.chamfer_query_samples = 4000;
+  o.chamfer_reference_samples = 20000;
+  o.iou_samples = 1;
+  return o;
 }
 
 // A shape of family `family` on the table z = 0 seen from `elevation` degrees (uniform in
@@ -425,6 +429,7 @@ int main(int argc, char** argv) {
   }
   std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%s plane=%s seed=%llu sampling=%s\n", views,
               points, mode.c_str(), args["plane"].c_str(), static_cast<unsigned long long>(seed), sampling.c_str());
+  const sq::FitScoreOptions mesh_score = MeshScoreOptions();
   std::printf("%-8s %-10s %8s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm",
               "med_ms", "med_kev", "wrong_view", "wrong_mm");
   for (const std::string& gen : Split(args["generators"])) {
@@ -475,8 +480,12 @@ int main(int argc, char** argv) {
           if (verbose) std::printf("  %s %zu: %s\n", gen.c_str(), k, fit.status().message().c_str());
           continue;
         }
-        const double c = 1e3 * (IsMesh(sc) ? MeshChamfer(fit->superquadric, *sc.shape)
-                                           : sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric);
+        if (IsMesh(sc) && !sc.truth_samples)
+          sc.truth_samples = std::make_shared<std::vector<Vector3d>>(
+              sc.shape->SampleSurface(mesh_score.chamfer_reference_samples, mesh_score.seed));
+        const double c =
+            1e3 * (IsMesh(sc) ? sq::ScoreFit(*sc.shape, fit->superquadric, mesh_score, sc.truth_samples.get()).chamfer_m
+                              : sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric);
         chamfer.push_back(c);
         ms.push_back(fit->time_ms);
         work.push_back(1e-3 * static_cast<double>(fit->point_evaluations));
