@@ -88,6 +88,42 @@ TEST(ProjectedView, DensityFallsWithIncidenceUnlikeAreaSampling) {
   EXPECT_EQ(MakeProjectedView(truth, o, p).cloud.points[17], projected.cloud.points[17]);
 }
 
+// The hits come from the lowest of the doublings that gives min_hits_per_point x min_hits of them
+// (its half resolution gives fewer), whatever the share of the image the shape covers.
+TEST(ProjectedView, LowestResolutionThatGivesTheHits) {
+  TriangleMesh open;  // one square facing the camera: not closed
+  open.vertices = {Vector3d(-0.01, -0.01, 0.4), Vector3d(0.01, -0.01, 0.4), Vector3d(0.01, 0.01, 0.4),
+                   Vector3d(-0.01, 0.01, 0.4)};
+  open.triangles = {{0, 2, 1}, {0, 3, 2}};
+  std::vector<TrueShape> shapes = {TrueShape::FromMesh(open, Isometry3d::Identity(), "square", "square")};
+  for (const Vector3d& size : {Vector3d(0.04, 0.04, 0.04), Vector3d(0.05, 0.004, 0.004), Vector3d(0.03, 0.02, 0.01)}) {
+    Superquadric s;
+    s.size = size;
+    s.epsilon = Eigen::Vector2d(0.3, 0.7);
+    s.rotation = Eigen::AngleAxisd(0.5, Vector3d(1.0, 2.0, 3.0).normalized()).toRotationMatrix();
+    s.center = Vector3d(0.0, 0.0, 0.4);
+    shapes.push_back(TrueShape::FromSuperquadric(s, "shape"));
+  }
+  for (const TrueShape& truth : shapes) {
+    for (const std::size_t wanted : {100u, 1000u, 3000u}) {
+      ProjectedViewOptions p;
+      p.target = truth.Centroid();
+      PinholeCamera camera;
+      const auto hits = ProjectedSurfaceHits(truth, Vector3d::Zero(), wanted, p, &camera);
+      const int radius = (camera.width - 2) / 2;
+      EXPECT_EQ(radius % p.radius_px, 0);
+      if (radius == p.radius_px << p.max_doublings && hits.size() < 3 * wanted) continue;  // the largest
+      EXPECT_GE(hits.size(), 3 * wanted) << truth.name() << " " << wanted;
+      if (radius == p.radius_px) continue;
+      ProjectedViewOptions half = p;
+      half.radius_px = radius / 2;
+      half.max_doublings = 0;
+      EXPECT_LT(ProjectedSurfaceHits(truth, Vector3d::Zero(), wanted, half).size(), 3 * wanted)
+          << truth.name() << " " << wanted << " at radius " << radius;
+    }
+  }
+}
+
 TEST(ProjectedView, SelfOcclusionOfAMeshAndOutliers) {
   // Two unit-area squares facing the camera (-z), the nearer one hiding the middle of the farther.
   TriangleMesh mesh;

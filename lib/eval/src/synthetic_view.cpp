@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <tuple>
 #include <utility>
 
 #include "sq/core/random_subset.h"
@@ -115,6 +116,52 @@ bool RefineOnSuperquadric(const Superquadric& truth, const Vector3d& origin, con
   return true;
 }
 
+// Whether every edge of `mesh` (its vertices welded by exact position) is shared by exactly two
+// triangles: then the camera's ray through a pixel the surface covers crosses it at least twice.
+bool IsClosed(const TriangleMesh& mesh) {
+  std::vector<int> order(mesh.vertices.size()), id(mesh.vertices.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  auto key = [&](int i) { return std::make_tuple(mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z()); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
+  for (std::size_t k = 0; k < order.size(); ++k)
+    id[order[k]] = k > 0 && key(order[k]) == key(order[k - 1]) ? id[order[k - 1]] : static_cast<int>(k);
+  std::vector<std::pair<int, int>> edges;
+  edges.reserve(3 * mesh.triangles.size());
+  for (const auto& t : mesh.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const int a = id[t[e]], b = id[t[(e + 1) % 3]];
+      if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t k = 0; k < edges.size(); k += 2)
+    if (k + 1 == edges.size() || edges[k] != edges[k + 1] || (k + 2 < edges.size() && edges[k + 2] == edges[k]))
+      return false;
+  return !edges.empty();
+}
+
+// An upper bound on the silhouette's area in `camera`'s pixels, the mesh in front of the camera:
+// the summed projected areas of the triangles, halved for a closed mesh (each pixel it covers,
+// it covers at least twice; exactly twice where it is convex).
+double SilhouetteAreaBoundPx(const TriangleMesh& mesh, const PinholeCamera& camera) {
+  std::vector<Eigen::Vector2d> uv(mesh.vertices.size());
+  for (std::size_t i = 0; i < uv.size(); ++i) {
+    double depth = 0.0;
+    camera.Project(mesh.vertices[i], &uv[i].x(), &uv[i].y(), &depth);
+  }
+  double twice = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector2d ab = uv[t[1]] - uv[t[0]], ac = uv[t[2]] - uv[t[0]];
+    twice += std::abs(ab.x() * ac.y() - ab.y() * ac.x());
+  }
+  return (IsClosed(mesh) ? 0.25 : 0.5) * twice;
+}
+
+// Pixels whose centre falls in a silhouette outnumber its area by less than this factor (the rim;
+// at most 1.009 measured over fit_generators_bench's 360 scenes, sampling=projected), so that the
+// first resolution tried is not above the lowest sufficient one.
+constexpr double kAreaMargin = 1.03;
+
 }  // namespace
 
 std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3d& camera_position,
@@ -128,13 +175,22 @@ std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3
   if (bound <= 0.0 || distance <= bound) return hits;  // no surface, or the camera is inside its bound
   // Half the angle the bounding sphere subtends; its tangent at unit depth is the image half-width.
   const double half_width = std::tan(std::asin(bound / distance));
-  for (int doubling = 0; doubling <= p.max_doublings; ++doubling) {
+  auto camera_at = [&](int doubling) {
     const int radius = std::max(1, p.radius_px) << doubling;
     PinholeCamera intrinsics;
     intrinsics.width = intrinsics.height = 2 * radius + 2;
     intrinsics.fx = intrinsics.fy = radius / half_width;
     intrinsics.cx = intrinsics.cy = radius + 1.0;
-    const PinholeCamera camera = PinholeCamera::LookAt(camera_position, p.target, p.up, intrinsics);
+    return PinholeCamera::LookAt(camera_position, p.target, p.up, intrinsics);
+  };
+  const double wanted = p.min_hits_per_point * static_cast<double>(min_hits);
+  // The first resolution tried: the lowest at which the silhouette's area bound could give the
+  // hits wanted; one cast unless the silhouette covers fewer pixels than its bound says.
+  int doubling = 0;
+  const double area = SilhouetteAreaBoundPx(mesh, camera_at(0));
+  while (doubling < p.max_doublings && kAreaMargin * area * std::pow(4.0, doubling) < wanted) ++doubling;
+  for (; doubling <= p.max_doublings; ++doubling) {
+    const PinholeCamera camera = camera_at(doubling);
     const std::vector<RayHit> rays = RaycastMesh(mesh, camera);
     hits.clear();
     for (int v = 0; v < camera.height; ++v) {
@@ -150,7 +206,7 @@ std::vector<Vector3d> ProjectedSurfaceHits(const TrueShape& truth, const Vector3
       }
     }
     if (camera_out != nullptr) *camera_out = camera;
-    if (static_cast<double>(hits.size()) >= p.min_hits_per_point * static_cast<double>(min_hits)) break;
+    if (static_cast<double>(hits.size()) >= wanted) break;
   }
   return hits;
 }

@@ -46,8 +46,10 @@ struct ProjectedViewOptions {
   // First resolution: the focal length makes the surface's bounding sphere about `target` span this
   // radius in pixels (the image is just large enough to hold it), >= 1.
   int radius_px = 40;
-  // The resolution is doubled (up to `max_doublings` times) until the image has at least this many
-  // hits per point wanted, so that drawing the points from the hits is close to uniform per pixel.
+  // The lowest of the resolutions radius_px x 2^k, k <= `max_doublings`, whose image has at least
+  // this many hits per point wanted (the largest if none has), so that drawing the points from the
+  // hits is close to uniform per pixel. The first one cast is predicted from the mesh's projected
+  // area; a higher one is cast only when that falls short.
   double min_hits_per_point = 3.0;
   int max_doublings = 3;
 };
