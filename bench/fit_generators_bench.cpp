@@ -506,11 +506,17 @@ int main(int argc, char** argv) {
         }
         if (verbose) {
           const sq::Superquadric& m = fit->superquadric;
-          std::printf("  %s %zu %s: %.2f mm  truth %.1f %.1f %.1f e %.2f %.2f  fit %.1f %.1f %.1f e %.2f %.2f %s%s cos %.2f\n",
-                      gen.c_str(), k, cond.c_str(), c, 1e3 * sc.truth.size.x(), 1e3 * sc.truth.size.y(),
-                      1e3 * sc.truth.size.z(), sc.truth.epsilon[0], sc.truth.epsilon[1], 1e3 * m.size.x(),
-                      1e3 * m.size.y(), 1e3 * m.size.z(), m.epsilon[0], m.epsilon[1], fit->viewpoint_source.c_str(),
-                      is_wrong ? " WRONG-VIEW" : "", view_cosine);
+          // A mesh truth has no exponents: its name and the half extents of its box.
+          char truth[160];
+          if (IsMesh(sc))
+            std::snprintf(truth, sizeof truth, "%s box %.1f %.1f %.1f", sc.shape->name().c_str(),
+                          1e3 * sc.truth.size.x(), 1e3 * sc.truth.size.y(), 1e3 * sc.truth.size.z());
+          else
+            std::snprintf(truth, sizeof truth, "%.1f %.1f %.1f e %.2f %.2f", 1e3 * sc.truth.size.x(),
+                          1e3 * sc.truth.size.y(), 1e3 * sc.truth.size.z(), sc.truth.epsilon[0], sc.truth.epsilon[1]);
+          std::printf("  %s %zu %s: %.2f mm  truth %s  fit %.1f %.1f %.1f e %.2f %.2f %s%s cos %.2f\n", gen.c_str(), k,
+                      cond.c_str(), c, truth, 1e3 * m.size.x(), 1e3 * m.size.y(), 1e3 * m.size.z(), m.epsilon[0],
+                      m.epsilon[1], fit->viewpoint_source.c_str(), is_wrong ? " WRONG-VIEW" : "", view_cosine);
         }
       }
       std::printf("%-8s %-10s %8.2f %8.2f %8.2f %8.2f %8.0f %9.0f%% %9.2f\n", gen.c_str(), cond.c_str(),
