@@ -89,6 +89,7 @@
 #include <Eigen/Geometry>
 
 #include "bench_util.h"
+#include "sq/core/cloud.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
 #include "sq/eval/score.h"
@@ -376,9 +377,7 @@ bool MakeView(Scene& sc, const std::string& cond, std::size_t points, sq::PointC
       p[i * 10] = sc.truth.center + r * (1.0 + (0.003 + 0.012 * unit(rng)) / r.norm());
     }
   } else if (cond == "sphere20") {
-    Vector3d centroid = Vector3d::Zero();
-    for (const Vector3d& q : p) centroid += q;
-    centroid /= static_cast<double>(p.size());
+    const Vector3d centroid = sq::Centroid(pv.cloud);
     double radius = 0.0;
     for (const Vector3d& q : p) radius = std::max(radius, (q - centroid).norm());
     radius *= 1.25;
@@ -466,9 +465,7 @@ int main(int argc, char** argv) {
           // the points' centroid), or with its side flipped to the true one; given to the fit.
           const auto estimated = sq::FitSuperquadric(cloud, o);
           if (estimated.ok() && estimated->viewpoint.has_value()) {
-            Vector3d centroid = Vector3d::Zero();
-            for (const Vector3d& p : cloud.points) centroid += p;
-            centroid /= static_cast<double>(cloud.size());
+            const Vector3d centroid = sq::Centroid(cloud);
             const Vector3d offset = *estimated->viewpoint - centroid, truth = sc.camera - centroid;
             if (mode == "truedir") o.coverage.viewpoint = centroid + truth.normalized() * offset.norm();
             else o.coverage.viewpoint = centroid + (offset.dot(truth) < 0.0 ? -offset : offset);
@@ -492,9 +489,7 @@ int main(int argc, char** argv) {
         bool is_wrong = false;
         double view_cosine = 1.0;
         if (fit->viewpoint.has_value()) {
-          Vector3d centroid = Vector3d::Zero();
-          for (const Vector3d& p : cloud.points) centroid += p;
-          centroid /= static_cast<double>(cloud.size());
+          const Vector3d centroid = sq::Centroid(cloud);
           const double cosine = (*fit->viewpoint - centroid).normalized().dot((sc.camera - centroid).normalized());
           ++with_view;
           view_cosine = cosine;
