@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <random>
-#include <tuple>
 #include <utility>
 
 #include "sq/core/random_subset.h"
@@ -116,28 +117,38 @@ bool RefineOnSuperquadric(const Superquadric& truth, const Vector3d& origin, con
   return true;
 }
 
-// Whether every edge of `mesh` (its vertices welded by exact position) is shared by exactly two
-// triangles: then the camera's ray through a pixel the surface covers crosses it at least twice.
+std::uint64_t Mix(std::uint64_t x) {  // the splitmix64 finaliser
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+// Whether every edge of `mesh` (its ends told apart by exact position, so that a seam's copies of
+// a vertex are one) lies in an even number of triangles: then the mesh bounds a solid (mod 2), and
+// the camera's ray through a pixel it covers crosses it at least twice. Tested in one pass by the
+// XOR of the edges' hashes (a wrong "closed" with probability about 2^-64).
 bool IsClosed(const TriangleMesh& mesh) {
-  std::vector<int> order(mesh.vertices.size()), id(mesh.vertices.size());
-  for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-  auto key = [&](int i) { return std::make_tuple(mesh.vertices[i].x(), mesh.vertices[i].y(), mesh.vertices[i].z()); };
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) < key(b); });
-  for (std::size_t k = 0; k < order.size(); ++k)
-    id[order[k]] = k > 0 && key(order[k]) == key(order[k - 1]) ? id[order[k - 1]] : static_cast<int>(k);
-  std::vector<std::pair<int, int>> edges;
-  edges.reserve(3 * mesh.triangles.size());
+  std::vector<std::uint64_t> vertex(mesh.vertices.size());
+  for (std::size_t i = 0; i < vertex.size(); ++i) {
+    std::uint64_t h = 0;
+    for (int k = 0; k < 3; ++k) {
+      std::uint64_t bits;
+      std::memcpy(&bits, &mesh.vertices[i][k], sizeof bits);
+      h = Mix(h ^ bits);
+    }
+    vertex[i] = h;
+  }
+  std::uint64_t parity = 0;
+  bool any = false;
   for (const auto& t : mesh.triangles) {
     for (int e = 0; e < 3; ++e) {
-      const int a = id[t[e]], b = id[t[(e + 1) % 3]];
-      if (a != b) edges.emplace_back(std::min(a, b), std::max(a, b));
+      const std::uint64_t a = vertex[t[e]], b = vertex[t[(e + 1) % 3]];
+      if (a == b) continue;
+      parity ^= Mix(std::min(a, b) * 0x9e3779b97f4a7c15ULL + std::max(a, b));
+      any = true;
     }
   }
-  std::sort(edges.begin(), edges.end());
-  for (std::size_t k = 0; k < edges.size(); k += 2)
-    if (k + 1 == edges.size() || edges[k] != edges[k + 1] || (k + 2 < edges.size() && edges[k + 2] == edges[k]))
-      return false;
-  return !edges.empty();
+  return any && parity == 0;
 }
 
 // An upper bound on the silhouette's area in `camera`'s pixels, the mesh in front of the camera:
