@@ -36,10 +36,10 @@
 //                     absent), in turn, half upright on the table seen 20-70 degrees from above, half
 //                     in random poses and views, ray cast as projected. Scored by the symmetric
 //                     Chamfer distance between the fitted superquadric's and the mesh's closed
-//                     surfaces (same sample counts): a mesh is not a superquadric, so the score has a
-//                     floor; condition full with viewpoint=1 (views=16) measures the defaults' fit to
-//                     the whole mesh at 0.6 mm (gelatin box) to 1.9 (cracker box), 2.8 (mustard),
-//                     4.8-5.1 (banana), 8.9-9.1 (drill), median 1.45
+//                     surfaces (ScoreFit, same sample counts): a mesh is not a superquadric, so the
+//                     score has a floor; condition full with viewpoint=1 (views=16) measures the
+//                     defaults' fit to the whole mesh at 0.6 mm (gelatin box) to 1.8-1.9 (cracker
+//                     box), 2.8 (mustard), 5.0-5.1 (banana), 9.1-9.4 (drill), median 1.45
 // The other generators draw the points uniformly by area over the camera-facing surface
 // (MakePartialView); sampling=projected ray casts every generator's shapes, sampling=area draws
 // projected's by area (ycb is always ray cast).
@@ -81,7 +81,6 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <numeric>
 #include <random>
 #include <sstream>
 #include <string>
@@ -90,8 +89,10 @@
 #include <Eigen/Geometry>
 
 #include "bench_util.h"
+#include "sq/core/cloud.h"
 #include "sq/core/plane.h"
 #include "sq/eval/accuracy_scenes.h"
+#include "sq/eval/score.h"
 #include "sq/eval/synthetic_view.h"
 #include "sq/eval/true_shape.h"
 #include "sq/fit/fit.h"
@@ -126,6 +127,8 @@ struct Scene {
   std::shared_ptr<const sq::TrueShape> shape;
   // Its ray-cast hits, computed on the first view and shared by every condition.
   std::shared_ptr<std::vector<Vector3d>> hits;
+  // A mesh truth's surface samples for ScoreFit, drawn on the first score and shared likewise.
+  std::shared_ptr<std::vector<Vector3d>> truth_samples;
 };
 
 bool IsMesh(const Scene& sc) { return sc.shape && sc.shape->kind() == sq::TrueShape::Kind::kMesh; }
@@ -193,13 +196,15 @@ void MakeYcbScenes(int views, std::uint64_t seed, std::vector<Scene>* out) {
   }
 }
 
-// Symmetric Chamfer distance [m] between the fitted superquadric's and the truth mesh's closed
-// surfaces, with SuperquadricChamfer's sample counts and seeds.
-double MeshChamfer(const sq::Superquadric& fit, const sq::TrueShape& truth) {
-  const auto ab = sq::NearestNeighbourDistances(truth.SampleSurface(20000, 8), sq::SampleSurfaceUniform(fit, 4000, 7));
-  const auto ba = sq::NearestNeighbourDistances(sq::SampleSurfaceUniform(fit, 20000, 9), truth.SampleSurface(4000, 10));
-  return 0.5 * (std::accumulate(ab.begin(), ab.end(), 0.0) / static_cast<double>(ab.size()) +
-                std::accumulate(ba.begin(), ba.end(), 0.0) / static_cast<double>(ba.size()));
+// A mesh truth's score: ScoreFit's symmetric Chamfer distance, 4,000 query against 20,000 reference
+// samples each way, as SuperquadricChamfer scores the others (the IoU, not reported, at its one-sample
+// minimum).
+sq::FitScoreOptions MeshScoreOptions() {
+  sq::FitScoreOptions o;
+  o.chamfer_query_samples = 4000;
+  o.chamfer_reference_samples = 20000;
+  o.iou_samples = 1;
+  return o;
 }
 
 // A shape of family `family` on the table z = 0 seen from `elevation` degrees (uniform in
@@ -372,9 +377,7 @@ bool MakeView(Scene& sc, const std::string& cond, std::size_t points, sq::PointC
       p[i * 10] = sc.truth.center + r * (1.0 + (0.003 + 0.012 * unit(rng)) / r.norm());
     }
   } else if (cond == "sphere20") {
-    Vector3d centroid = Vector3d::Zero();
-    for (const Vector3d& q : p) centroid += q;
-    centroid /= static_cast<double>(p.size());
+    const Vector3d centroid = sq::Centroid(pv.cloud);
     double radius = 0.0;
     for (const Vector3d& q : p) radius = std::max(radius, (q - centroid).norm());
     radius *= 1.25;
@@ -425,6 +428,7 @@ int main(int argc, char** argv) {
   }
   std::printf("# fit_generators_bench views=%d points=%zu viewpoint=%s plane=%s seed=%llu sampling=%s\n", views,
               points, mode.c_str(), args["plane"].c_str(), static_cast<unsigned long long>(seed), sampling.c_str());
+  const sq::FitScoreOptions mesh_score = MeshScoreOptions();
   std::printf("%-8s %-10s %8s %8s %8s %8s %8s %10s %9s\n", "gen", "condition", "med_mm", "p90_mm", "max_mm",
               "med_ms", "med_kev", "wrong_view", "wrong_mm");
   for (const std::string& gen : Split(args["generators"])) {
@@ -461,9 +465,7 @@ int main(int argc, char** argv) {
           // the points' centroid), or with its side flipped to the true one; given to the fit.
           const auto estimated = sq::FitSuperquadric(cloud, o);
           if (estimated.ok() && estimated->viewpoint.has_value()) {
-            Vector3d centroid = Vector3d::Zero();
-            for (const Vector3d& p : cloud.points) centroid += p;
-            centroid /= static_cast<double>(cloud.size());
+            const Vector3d centroid = sq::Centroid(cloud);
             const Vector3d offset = *estimated->viewpoint - centroid, truth = sc.camera - centroid;
             if (mode == "truedir") o.coverage.viewpoint = centroid + truth.normalized() * offset.norm();
             else o.coverage.viewpoint = centroid + (offset.dot(truth) < 0.0 ? -offset : offset);
@@ -475,17 +477,19 @@ int main(int argc, char** argv) {
           if (verbose) std::printf("  %s %zu: %s\n", gen.c_str(), k, fit.status().message().c_str());
           continue;
         }
-        const double c = 1e3 * (IsMesh(sc) ? MeshChamfer(fit->superquadric, *sc.shape)
-                                           : sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric);
+        if (IsMesh(sc) && !sc.truth_samples)
+          sc.truth_samples = std::make_shared<std::vector<Vector3d>>(
+              sc.shape->SampleSurface(mesh_score.chamfer_reference_samples, mesh_score.seed));
+        const double c =
+            1e3 * (IsMesh(sc) ? sq::ScoreFit(*sc.shape, fit->superquadric, mesh_score, sc.truth_samples.get()).chamfer_m
+                              : sq::SuperquadricChamfer(fit->superquadric, sc.truth, 4000, 20000).symmetric);
         chamfer.push_back(c);
         ms.push_back(fit->time_ms);
         work.push_back(1e-3 * static_cast<double>(fit->point_evaluations));
         bool is_wrong = false;
         double view_cosine = 1.0;
         if (fit->viewpoint.has_value()) {
-          Vector3d centroid = Vector3d::Zero();
-          for (const Vector3d& p : cloud.points) centroid += p;
-          centroid /= static_cast<double>(cloud.size());
+          const Vector3d centroid = sq::Centroid(cloud);
           const double cosine = (*fit->viewpoint - centroid).normalized().dot((sc.camera - centroid).normalized());
           ++with_view;
           view_cosine = cosine;
@@ -497,11 +501,17 @@ int main(int argc, char** argv) {
         }
         if (verbose) {
           const sq::Superquadric& m = fit->superquadric;
-          std::printf("  %s %zu %s: %.2f mm  truth %.1f %.1f %.1f e %.2f %.2f  fit %.1f %.1f %.1f e %.2f %.2f %s%s cos %.2f\n",
-                      gen.c_str(), k, cond.c_str(), c, 1e3 * sc.truth.size.x(), 1e3 * sc.truth.size.y(),
-                      1e3 * sc.truth.size.z(), sc.truth.epsilon[0], sc.truth.epsilon[1], 1e3 * m.size.x(),
-                      1e3 * m.size.y(), 1e3 * m.size.z(), m.epsilon[0], m.epsilon[1], fit->viewpoint_source.c_str(),
-                      is_wrong ? " WRONG-VIEW" : "", view_cosine);
+          // A mesh truth has no exponents: its name and the half extents of its box.
+          char truth[160];
+          if (IsMesh(sc))
+            std::snprintf(truth, sizeof truth, "%s box %.1f %.1f %.1f", sc.shape->name().c_str(),
+                          1e3 * sc.truth.size.x(), 1e3 * sc.truth.size.y(), 1e3 * sc.truth.size.z());
+          else
+            std::snprintf(truth, sizeof truth, "%.1f %.1f %.1f e %.2f %.2f", 1e3 * sc.truth.size.x(),
+                          1e3 * sc.truth.size.y(), 1e3 * sc.truth.size.z(), sc.truth.epsilon[0], sc.truth.epsilon[1]);
+          std::printf("  %s %zu %s: %.2f mm  truth %s  fit %.1f %.1f %.1f e %.2f %.2f %s%s cos %.2f\n", gen.c_str(), k,
+                      cond.c_str(), c, truth, 1e3 * m.size.x(), 1e3 * m.size.y(), 1e3 * m.size.z(), m.epsilon[0],
+                      m.epsilon[1], fit->viewpoint_source.c_str(), is_wrong ? " WRONG-VIEW" : "", view_cosine);
         }
       }
       std::printf("%-8s %-10s %8.2f %8.2f %8.2f %8.2f %8.0f %9.0f%% %9.2f\n", gen.c_str(), cond.c_str(),
