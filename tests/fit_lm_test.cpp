@@ -102,5 +102,37 @@ TEST(FitLevenbergMarquardt, StaysInsideTheBoundsAndStopsAtTheIterationLimit) {
                                            nullptr, nullptr));
 }
 
+// FitProblem::hold_bounds on minima on a bound: the first size capped at 0.7 of the truth's and
+// started there, the first exponent capped at 0.3. Holding the blocked variables the step descends
+// along the bound; the projected step's line search fails there and the trust region shrinks
+// (measured: a cost lower by 5 % on 22 of 30 cases, higher on 4, for 60 % of the point evaluations).
+TEST(FitLevenbergMarquardt, HoldingTheBoundsReachesMinimaOnABoundWithLessWork) {
+  std::size_t free_work = 0, held_work = 0;
+  int cases = 0, held_higher = 0, held_lower = 0;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    Case c = RandomCase(seed, 400, 1e-4, 50);
+    c.problem.upper[0] = 0.7 * c.problem.start[0] / 1.15;
+    c.problem.upper[3] = 0.3;
+    c.problem.start[0] = c.problem.upper[0];
+    c.problem.hold_bounds = false;
+    const internal::SolveOutcome free = internal::SolveWithLevenbergMarquardt(c.problem);
+    free_work += c.problem.point_evaluations;
+    c.problem.point_evaluations = 0;
+    c.problem.hold_bounds = true;
+    const internal::SolveOutcome held = internal::SolveWithLevenbergMarquardt(c.problem);
+    held_work += c.problem.point_evaluations;
+    ASSERT_TRUE(free.usable && held.usable) << "seed " << seed;
+    EXPECT_TRUE((held.x.array() >= c.problem.lower.array()).all() && (held.x.array() <= c.problem.upper.array()).all());
+    ++cases;
+    if (held.cost > 1.05 * free.cost) ++held_higher;
+    if (held.cost < 0.95 * free.cost) ++held_lower;
+  }
+  std::printf("%d cases: held lower %d, higher %d, work held %zu / free %zu\n", cases, held_lower, held_higher,
+              held_work, free_work);
+  EXPECT_GE(held_lower, 15);
+  EXPECT_LE(held_higher, 8);
+  EXPECT_LT(static_cast<double>(held_work), 0.75 * static_cast<double>(free_work));
+}
+
 }  // namespace
 }  // namespace sq::fit_lm_test

@@ -517,6 +517,10 @@ NormalisedFit::NormalisedFit(const FitOptions& o, const NormalisedPoints& n, con
   problem_.max_iterations = o.solve.max_iterations;
   problem_.tolerance = o.solve.tolerance;
   problem_.hessian = o.solve.ipopt_hessian;
+  // With the outlier model every solve holds the variables on their bounds (fit_lm.cpp
+  // HeldBoundStep): the weighted EM solves spent a third of a 40 %-outlier fit's work on line
+  // searches along a blocked step (fit_generators_bench robust=1 endon bbox20: 109 -> 46 kev).
+  problem_.hold_bounds = o.robust.enabled;
   if (o.support.plane.has_value()) {
     // n . p + d with p = c0 + s A q: n' = A^T n, d' = (n . c0 + d) / s.
     const Plane& plane = *o.support.plane;

@@ -45,6 +45,9 @@ struct FitProblem {
   // The visible-coverage term of FitOptions::coverage.viewpoint (fit_coverage.h): one extra residual per
   // active sample after the plane's; null = none.
   const CoverageTerm* coverage = nullptr;
+  // Levenberg-Marquardt only: hold a variable at its bound when the step points out of the box
+  // (the step solved again without it), so that the projected path descends (fit_lm.cpp).
+  bool hold_bounds = false;
   // Points evaluated so far (residual and Jacobian of one point = 1), the fit's unit of work.
   mutable std::size_t point_evaluations = 0;
 };
