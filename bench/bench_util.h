@@ -114,6 +114,7 @@ inline const std::vector<FitKnob>& FitKnobs() {
       Knob({"robust_rounds"}, &O::robust, &O::Robust::rounds),
       Knob({"robust_iterations"}, &O::robust, &O::Robust::iterations),
       Knob({"switch"}, &O::robust, &O::Robust::switch_candidates),
+      Knob({"switch_points"}, &O::robust, &O::Robust::switch_points),
       Knob({"core_k"}, &O::robust, &O::Robust::core_neighbours),
       Knob({"core_factor"}, &O::robust, &O::Robust::core_factor),
       Knob({"core_min"}, &O::robust, &O::Robust::core_min_share),

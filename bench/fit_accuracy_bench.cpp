@@ -13,7 +13,7 @@
 //        [cost=fe1|euclidean|radial|eq2] [size_penalty=0.1] [viewpoint=1|0] [coverage_weight=1] [coverage_samples=6] [coverage_dead_zone=3] [coverage_cap=0.05] [clamp=2.5] [estimate=1|0] [depth_bound=1|0] [touch=1|0] [candidate_points=200] [start_e1=1] [start_e2=1] [loss=cauchy|huber|none] [loss_scale=0.02] [restarts=1|0]
 //        [max_points=N] [hessian=gauss-newton|lbfgs] [conditions=clean,noise,outliers,both,out20,out40]
 //        [verbose=0|1] [shapes=0|1] [quick=0|1] [robust=0|1] [robust_rounds=3] [robust_iterations=15]
-//        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1]
+//        [core_factor=1.5] [core_k=8] [core_min=0.1] [keep_loss=1] [switch=1] [switch_points=300]
 //        [denoise_k=30] [denoise_min=0.1] [diamond=1.5] [only=NAME] [candidate_tolerance=1e-4] [tolerance=1e-6] [scenes=random|table] [plane=0|1]
 // The FitOptions keys are the knobs of bench_util.h (FitKnobs), the same in fit_generators_bench,
 // which also spells denoise_k, denoise_min, size_penalty and sparse_k as denoise, denoise_noise,

@@ -325,6 +325,7 @@ TEST(FitRobust, RejectsBadCoreOptions) {
   ExpectRejected("robust.core_factor 1", [](FitOptions& o) { o.robust.core_factor = 1.0; });
   ExpectRejected("robust.core_min_share 1", [](FitOptions& o) { o.robust.core_min_share = 1.0; });
   ExpectRejected("robust.core_neighbours 0", [](FitOptions& o) { o.robust.core_neighbours = 0; });
+  ExpectRejected("robust.switch_points 10", [](FitOptions& o) { o.robust.switch_points = 10; });
   // Off: the neighbour count is then unused, but still checked.
   ExpectRejected("robust.core_neighbours 0, core off", [](FitOptions& o) {
     o.robust.core_neighbours = 0;

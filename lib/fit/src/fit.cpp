@@ -127,6 +127,8 @@ Status ValidateFitOptions(const FitOptions& o) {
   if (robust.rounds < 1) return InvalidArgument("robust.rounds: expected >= 1");
   if (robust.iterations < 1) return InvalidArgument("robust.iterations: expected >= 1");
   if (!(robust.tolerance > 0.0)) return InvalidArgument("robust.tolerance: expected > 0");
+  if (robust.switch_points != 0 && robust.switch_points < 11)
+    return InvalidArgument("robust.switch_points: expected 0 (all) or >= 11");
   if (robust.core_neighbours < 1) return InvalidArgument("robust.core_neighbours: expected >= 1");
   if (!(robust.core_factor == 0.0 || robust.core_factor > 1.0))
     return InvalidArgument("robust.core_factor: expected 0 (off) or > 1");
@@ -674,16 +676,22 @@ void NormalisedFit::RankWithCoverage(std::vector<Candidate>* ranked) {
 }
 
 FitVector NormalisedFit::MixtureRounds(const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
-  const std::vector<Vector3d>& q = n_.q;
+  const std::vector<Vector3d>* subset = problem_.points;
   FitVector x = start;
   for (int round = 0; round < o_.robust.rounds; ++round) {
+    // The last round on all the points: from a subset's solution alone a switched start's
+    // likelihood fell short of its own all-points solution's (one projected bbox20 view 2.26 ->
+    // 1.85, its Chamfer 2.26 -> 6.92 mm).
+    if (round == o_.robust.rounds - 1) problem_.points = &n_.q;
+    const std::vector<Vector3d>& q = *problem_.points;
     internal::MixtureEStep(q, x, state);
     problem_.weights.resize(q.size());
     for (std::size_t i = 0; i < q.size(); ++i) problem_.weights[i] = std::sqrt(state->weights[i]);
     const internal::SolveOutcome s = Solve(x, 1);
     if (s.usable) x = s.x;
   }
-  *log_likelihood = internal::MixtureEStep(q, x, state);
+  problem_.points = subset;
+  *log_likelihood = internal::MixtureEStep(n_.q, x, state);
   return x;
 }
 
@@ -696,6 +704,11 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
   if (!ro.keep_loss) problem_.loss = FitLoss::kNone;
   problem_.max_iterations = ro.iterations;
   problem_.tolerance = ro.tolerance;
+  // The alternatives' rounds but the last on a random subset (FitOptions::robust.switch_points);
+  // every start's likelihood and the winner's weights on all the points.
+  std::vector<Vector3d> q_switch;
+  if (ro.switch_points > 0 && ro.switch_points < q.size())
+    for (std::size_t i : RandomSubset(q.size(), ro.switch_points, o_.sampling.seed + 2)) q_switch.push_back(q[i]);
   FitVector best = start;
   double best_ll = -std::numeric_limits<double>::infinity();
   auto try_start = [&](const FitVector& from) {
@@ -715,7 +728,9 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
     if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
     for (std::size_t i = 1; i < ranked.size() && i <= static_cast<std::size_t>(ro.switch_candidates); ++i)
       alternatives.push_back(ranked[i].outcome.x);
+    if (!q_switch.empty()) problem_.points = &q_switch;
     for (const FitVector& a : alternatives) try_start(a);
+    problem_.points = &q;
   }
   result->outlier_model = "mixture";
   result->mixture_log_likelihood = best_ll;
@@ -729,6 +744,7 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
   result->inlier_weight_count = above_half;
   result->mixture_sigma = mixture_.sigma * n_.scale;
   result->mixture_outlier_share = mixture_.outlier_share;
+  problem_.weights.resize(q.size());
   for (std::size_t i = 0; i < q.size(); ++i) problem_.weights[i] = std::sqrt(mixture_.weights[i]);
   return best;
 }

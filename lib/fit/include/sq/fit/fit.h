@@ -190,6 +190,12 @@ struct FitOptions {
     double tolerance = 1e-4;  // convergence tolerance of each weighted solve, as the candidates'; > 0
     // Runners-up of the candidate stage that also get the EM rounds in candidate switching; >= 0.
     int switch_candidates = 1;
+    // Points of the switched starts' EM rounds but their last (a random subset of the used points,
+    // >= 11; 0 = all): the first start's rounds, every last round and every likelihood use all of
+    // them. The switched starts were half a 20-40 %-outlier fit's work; at 300 the 24 tuning rows'
+    // median work falls 10-30 % against 0, p90 Chamfer down on 2 rows and up on 3, each to its
+    // value before the held bounds (FitProblem::hold_bounds; table sphere20 1.29 -> 1.57 mm).
+    std::size_t switch_points = 300;
     // Robust initialisation: the principal frame, the extents and the candidates' points come
     // from the dense core, the points whose distance to their k-th nearest neighbour is at most
     // `core_factor` x the median one, when it drops at least `core_min_share` of the points left
