@@ -192,9 +192,9 @@ struct FitOptions {
     int switch_candidates = 1;
     // Points of the switched starts' EM rounds but their last (a random subset of the used points,
     // >= 11; 0 = all): the first start's rounds, every last round and every likelihood use all of
-    // them. The switched starts were half a 20-40 %-outlier fit's work; at 300 the 24 tuning rows'
-    // median work falls 10-30 % against 0, p90 Chamfer down on 2 rows and up on 3, each to its
-    // value before the held bounds (FitProblem::hold_bounds; table sphere20 1.29 -> 1.57 mm).
+    // them. 300, not 0: the switched starts are half a 20-40 %-outlier fit's work; the 24 tuning
+    // rows' median work falls 10-30 %, p90 Chamfer within 0.3 mm but table sphere20 1.29 -> 1.57.
+    // Not every round on the subset: slab sphere20 p90 0.90 -> 1.59 mm, plate bbox20 1.02 -> 1.31.
     std::size_t switch_points = 300;
     // Robust initialisation: the principal frame, the extents and the candidates' points come
     // from the dense core, the points whose distance to their k-th nearest neighbour is at most
