@@ -480,9 +480,11 @@ class NormalisedFit {
   // The outlier model (fit_mixture.cpp): EM rounds from `start`, then candidate switching (EMS).
   // Returns the likeliest solution; leaves its weights in the problem.
   FitVector FitMixture(const FitVector& start, const std::vector<Candidate>& ranked, FitResult* result);
-  // `robust.rounds` EM rounds from `start`: E-step, weighted solve. Returns the solution and
-  // sets the mean log-likelihood of the points under the final mixture.
-  FitVector MixtureRounds(const FitVector& start, internal::MixtureState* state, double* log_likelihood);
+  // `robust.rounds` EM rounds from `start`: E-step, weighted solve, on `early` but the last round,
+  // which is on all the points. Returns the solution and sets the mean log-likelihood of all the
+  // points under the final mixture.
+  FitVector MixtureRounds(const FitVector& start, const std::vector<Vector3d>& early, internal::MixtureState* state,
+                          double* log_likelihood);
   // The size prior's lambda (FitOptions::size_prior) from the spread of the points around `best`.
   void SetSizePrior(const FitVector& best, const internal::MixtureState& mixture);
   // The hidden-depth bound (FitOptions::solve.depth_bound) towards `camera`.
@@ -675,14 +677,14 @@ void NormalisedFit::RankWithCoverage(std::vector<Candidate>* ranked) {
   std::stable_sort(ranked->begin(), ranked->end(), CheaperCandidate);
 }
 
-FitVector NormalisedFit::MixtureRounds(const FitVector& start, internal::MixtureState* state, double* log_likelihood) {
-  const std::vector<Vector3d>* subset = problem_.points;
+FitVector NormalisedFit::MixtureRounds(const FitVector& start, const std::vector<Vector3d>& early,
+                                       internal::MixtureState* state, double* log_likelihood) {
   FitVector x = start;
   for (int round = 0; round < o_.robust.rounds; ++round) {
     // The last round on all the points: from a subset's solution alone a switched start's
     // likelihood fell short of its own all-points solution's (one projected bbox20 view 2.26 ->
     // 1.85, its Chamfer 2.26 -> 6.92 mm).
-    if (round == o_.robust.rounds - 1) problem_.points = &n_.q;
+    problem_.points = round == o_.robust.rounds - 1 ? &n_.q : &early;
     const std::vector<Vector3d>& q = *problem_.points;
     internal::MixtureEStep(q, x, state);
     problem_.weights.resize(q.size());
@@ -690,7 +692,6 @@ FitVector NormalisedFit::MixtureRounds(const FitVector& start, internal::Mixture
     const internal::SolveOutcome s = Solve(x, 1);
     if (s.usable) x = s.x;
   }
-  problem_.points = subset;
   *log_likelihood = internal::MixtureEStep(n_.q, x, state);
   return x;
 }
@@ -704,17 +705,12 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
   if (!ro.keep_loss) problem_.loss = FitLoss::kNone;
   problem_.max_iterations = ro.iterations;
   problem_.tolerance = ro.tolerance;
-  // The alternatives' rounds but the last on a random subset (FitOptions::robust.switch_points);
-  // every start's likelihood and the winner's weights on all the points.
-  std::vector<Vector3d> q_switch;
-  if (ro.switch_points > 0 && ro.switch_points < q.size())
-    for (std::size_t i : RandomSubset(q.size(), ro.switch_points, o_.sampling.seed + 2)) q_switch.push_back(q[i]);
   FitVector best = start;
   double best_ll = -std::numeric_limits<double>::infinity();
-  auto try_start = [&](const FitVector& from) {
+  auto try_start = [&](const FitVector& from, const std::vector<Vector3d>& early) {
     internal::MixtureState state;
     double ll = 0.0;
-    const FitVector x = MixtureRounds(from, &state, &ll);
+    const FitVector x = MixtureRounds(from, early, &state, &ll);
     if (ll > best_ll) {
       best_ll = ll;
       best = x;
@@ -722,16 +718,20 @@ FitVector NormalisedFit::FitMixture(const FitVector& start, const std::vector<Ca
     }
     return x;
   };
-  const FitVector first = try_start(start);
+  const FitVector first = try_start(start, q);
   if (o_.candidates.restarts && o_.exponents.prior != FitPrior::kSphere) {
     std::vector<FitVector> alternatives;
     if (const auto turned = TurnedCandidate(first)) alternatives.push_back(*turned);
     for (std::size_t i = 1; i < ranked.size() && i <= static_cast<std::size_t>(ro.switch_candidates); ++i)
       alternatives.push_back(ranked[i].outcome.x);
-    if (!q_switch.empty()) problem_.points = &q_switch;
-    for (const FitVector& a : alternatives) try_start(a);
-    problem_.points = &q;
+    // The alternatives' rounds but the last on a random subset (FitOptions::robust.switch_points);
+    // every start's likelihood and the winner's weights on all the points.
+    std::vector<Vector3d> q_switch;
+    if (ro.switch_points > 0 && ro.switch_points < q.size())
+      for (std::size_t i : RandomSubset(q.size(), ro.switch_points, o_.sampling.seed + 2)) q_switch.push_back(q[i]);
+    for (const FitVector& a : alternatives) try_start(a, q_switch.empty() ? q : q_switch);
   }
+  problem_.points = &q;
   result->outlier_model = "mixture";
   result->mixture_log_likelihood = best_ll;
   double sum_z = 0.0;

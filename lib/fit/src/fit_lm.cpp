@@ -120,27 +120,27 @@ void ArmijoStep(const FitProblem& problem, const Linearisation& at, const FitVec
 // it, the slope g . delta of the line search counts a descent the projection cannot make: at an
 // exponent or a size on its bound every trial point failed the sufficient decrease and the search
 // spent its 11-20 evaluations per iteration (fit_generators_bench robust=1, endon bbox40).
-FitVector HeldBoundStep(const FitProblem& problem, const FitVector& x, const FitVector& scale, Matrix11* a,
+FitVector HeldBoundStep(const FitProblem& problem, const FitVector& x, const FitVector& scale, Matrix11 a,
                         const FitVector& rhs) {
   auto solve = [&](const Matrix11& m, const FitVector& b) {
     const Eigen::LLT<Matrix11> llt(m);
     return llt.info() == Eigen::Success ? FitVector(scale.cwiseProduct(llt.solve(b)))
                                         : FitVector::Constant(std::numeric_limits<double>::quiet_NaN());
   };
-  const FitVector delta = solve(*a, rhs);
+  const FitVector delta = solve(a, rhs);
   if (!problem.hold_bounds || !delta.allFinite()) return delta;
   bool held = false;
   FitVector b = rhs;
   for (int i = 0; i < kFitParameterCount; ++i) {
     if (!((x[i] <= problem.lower[i] && delta[i] < 0.0) || (x[i] >= problem.upper[i] && delta[i] > 0.0))) continue;
-    const double diagonal = (*a)(i, i);
-    a->row(i).setZero();
-    a->col(i).setZero();
-    (*a)(i, i) = diagonal;
+    const double diagonal = a(i, i);
+    a.row(i).setZero();
+    a.col(i).setZero();
+    a(i, i) = diagonal;
     b[i] = 0.0;
     held = true;
   }
-  return held ? solve(*a, b) : delta;
+  return held ? solve(a, b) : delta;
 }
 
 }  // namespace
@@ -177,7 +177,7 @@ SolveOutcome SolveWithLevenbergMarquardt(const FitProblem& problem) {
     Matrix11 a = scale.asDiagonal() * at.jtj * scale.asDiagonal();
     const FitVector damping = a.diagonal().cwiseMax(kMinDiagonal).cwiseMin(kMaxDiagonal) / radius;
     a.diagonal() += damping;
-    const FitVector delta = HeldBoundStep(problem, at.x, scale, &a, -scale.cwiseProduct(at.gradient));
+    const FitVector delta = HeldBoundStep(problem, at.x, scale, a, -scale.cwiseProduct(at.gradient));
     // The model's decrease -(g . delta + delta^T A delta / 2), A = J^T J.
     const double model_change = -(at.gradient.dot(delta) + 0.5 * delta.dot(at.jtj * delta));
     if (!(delta.allFinite() && model_change > 0.0)) {
