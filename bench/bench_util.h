@@ -172,6 +172,12 @@ inline bool ParseBenchArgs(int argc, char** argv, const std::vector<std::string>
     }
     (*args)[key] = value;
   }
+  // A knob value its field takes can still be out of range (robust.switch_points 5): said once
+  // here, not as a failed fit per view.
+  if (const sq::Status s = sq::ValidateFitOptions(*options); !s.ok()) {
+    std::fprintf(stderr, "%s\n", s.message().c_str());
+    return false;
+  }
   return true;
 }
 
